@@ -1,0 +1,41 @@
+"""Small drivers shared by the physics tests: prescribed motions."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from strut_physics import Strut
+
+
+def drive(strut: Strut, h: float, n: int, motion, spring=0, damper=0, record=("F", "F_gas", "p1", "p2", "p_junction", "T1", "T2", "V1", "V2", "Q1", "Q2", "spring_state", "damper_state")):
+    """Step the strut over t_k = k h, k = 0..n, with x, v = motion(t); spring/damper constant
+    or callables of t. Returns a dict of arrays of the outputs at each t_k plus time, x, v."""
+    out = {name: np.empty(n + 1) for name in record}
+    out["time"] = h * np.arange(n + 1)
+    out["x"] = np.empty(n + 1)
+    out["v"] = np.empty(n + 1)
+    for k in range(n + 1):
+        t = k * h
+        x, v = motion(t)
+        o = strut.outputs(x, v)
+        out["x"][k], out["v"][k] = x, v
+        for name in record:
+            out[name][k] = getattr(o, name)
+        if k < n:
+            s = spring(t) if callable(spring) else spring
+            d = damper(t) if callable(damper) else damper
+            strut.step(t, h, x, v, s, d)
+    return out
+
+
+def sine(amplitude: float, frequency: float, phase: float = 0.0):
+    w = 2.0 * math.pi * frequency
+    return lambda t: (amplitude * math.sin(w * t + phase), amplitude * w * math.cos(w * t + phase))
+
+
+def ramp(x_end: float, duration: float):
+    """Constant-speed move from 0 to x_end over duration, then hold."""
+    rate = x_end / duration
+    return lambda t: (rate * t, rate) if t < duration else (x_end, 0.0)

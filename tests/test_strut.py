@@ -1,0 +1,288 @@
+"""The strut assembly: valves, hydraulics, conservation, errors, alternative models, accuracy."""
+
+import math
+
+import numpy as np
+import pytest
+
+from cosim.signals import actuator_step
+from drivers import drive, sine
+from strut_physics import (BottomingError, DamperTableError, GasStateError, InvalidInputError,
+                           InvalidParameterError, RigParameters, SprungMass, StrokeLimitError, Strut,
+                           StrutParameters)
+from strut_physics.sdof import monolithic_derivatives, simulate_cosim
+
+
+# -- spring valve and hydraulics ---------------------------------------------------------------
+def test_closed_spring_valve_holds_accumulator_2():
+    strut = Strut()
+    out = drive(strut, 1e-3, 3000, sine(0.02, 1.5), spring=lambda t: 1 if t >= 0.5 else 0)
+    closed = out["spring_state"] == 1
+    assert closed.sum() > 2000
+    first = np.argmax(closed)
+    assert np.all(out["Q2"][closed] == 0.0)
+    assert np.all(out["V2"][closed] == out["V2"][first])
+    # ... while its gas still relaxes towards ambient, and accumulator 1 keeps working.
+    assert np.ptp(out["T2"][closed]) > 0.0
+    assert np.ptp(out["V1"][closed]) > 1e-4
+
+
+def test_open_valve_shares_flow_and_equalises_pressure():
+    strut = Strut()
+    out = drive(strut, 1e-3, 2000, sine(0.02, 0.5))
+    assert np.ptp(out["Q2"]) > 0.0
+    # Q1 + Q2 = Q0 = -A v at every instant.
+    np.testing.assert_allclose(out["Q1"] + out["Q2"], -strut.A * out["v"], rtol=0, atol=1e-12)
+    # At 0.5 Hz the 38 Hz branch mode is far away: the two gases sit at nearly one pressure.
+    assert np.max(np.abs(out["p1"] - out["p2"])) < 0.01 * 9.42e6
+
+
+def test_accumulator_to_accumulator_mode_is_near_38_hz():
+    # MODEL.md: the oil between the accumulators oscillates at about 38 Hz with the defaults.
+    strut = Strut(StrutParameters(R_flow=0.0, damper_fitted=False, F_coulomb=0.0))
+    T1, T2, V2, Q2, y = strut.state
+    strut.state = (T1, T2, V2, 1e-4, y)  # kick the branch flow
+    out = drive(strut, 1e-4, 5000, lambda t: (0.0, 0.0))
+    q = out["Q2"] - out["Q2"].mean()
+    crossings = np.sum(np.diff(np.signbit(q).astype(int)) != 0)
+    frequency = crossings / 2 / out["time"][-1]
+    assert frequency == pytest.approx(38.0, rel=0.05)
+
+
+def test_gas_volumes_follow_the_displacement_without_drift():
+    # Two minutes of two-tone motion with both valves switching: the oil volume V1 + V2 - A x
+    # stays what it was at the static charge.
+    strut = Strut()
+    h = 1e-3
+    w1, w2 = 2 * math.pi * 0.7, 2 * math.pi * 3.1
+    for k in range(120000):
+        t = k * h
+        x = 0.03 * math.sin(w1 * t) + 0.01 * math.sin(w2 * t)
+        v = 0.03 * w1 * math.cos(w1 * t) + 0.01 * w2 * math.cos(w2 * t)
+        strut.step(t, h, x, v, (k // 7000) % 2, (k // 3000) % 2)
+    o = strut.outputs(x, v)
+    p = strut.params
+    assert o.V1 + o.V2 - strut.A * x == pytest.approx(p.V1_static + p.V2_static, rel=1e-12)
+    assert o.V2 != p.V2_static
+
+
+# -- valve delays --------------------------------------------------------------------------
+def switch_time(out, name):
+    states = out[name]
+    changes = np.nonzero(np.diff(states))[0]
+    return out["time"][changes + 1]
+
+
+@pytest.mark.parametrize("h", [1e-3, 2e-3])
+def test_spring_valve_switches_after_half_its_response_time(h):
+    strut = Strut()
+    law = strut.spring_law
+    t_close, t_open = 0.3, 0.75  # opens at full bump, accumulator 1 compressed alone
+    cmd = lambda t: 1 if t_close <= t < t_open else 0
+    out = drive(strut, h, int(1.6 / h), sine(0.03, 1.0), spring=cmd, record=("spring_state", "p_junction", "p2"))
+    closed_at, opened_at = switch_time(out, "spring_state")
+    # Closing: valve open, almost no pressure difference -> the longest response, 170 ms.
+    assert closed_at == pytest.approx(t_close + 0.5 * law.t_max, abs=h)
+    # Opening: accumulator 1 was compressed alone -> a large difference -> a faster valve.
+    k = int(round(opened_at / h))
+    dF = strut.A * abs(out["p_junction"][k] - out["p2"][k])
+    assert dF > 2000.0
+    assert opened_at == pytest.approx(t_open + 0.5 * law(dF), abs=h)
+    assert opened_at - t_open < 0.5 * law.t_max - 0.005
+
+
+@pytest.mark.parametrize("speed", [0.0, 0.2, 0.4, 0.8])
+def test_damper_valve_switches_after_half_its_response_time(speed):
+    strut = Strut()
+    strut.reset(x0=-0.09, v0=speed)
+    h = 1e-3
+    motion = lambda t: (-0.09 + speed * t, speed)
+    out = drive(strut, h, 200, motion, damper=lambda t: 1 if t >= 0.1 else 0, record=("damper_state",))
+    (switched_at,) = switch_time(out, "damper_state")
+    expected = 0.1 + 0.5 * strut.damper_law(speed)
+    assert switched_at == pytest.approx(expected, abs=h)
+
+
+def test_valve_response_laws_reproduce_the_seeds_ranges():
+    strut = Strut()
+    assert strut.spring_law(0.0) == pytest.approx(0.170)
+    assert strut.spring_law(1e6) == pytest.approx(0.070)
+    assert strut.damper_law(0.0) == pytest.approx(0.145)
+    assert strut.damper_law(1.0) == pytest.approx(0.040)
+    speeds = np.linspace(0, 0.5, 11)
+    assert np.all(np.diff([strut.damper_law(s) for s in speeds]) < 0)
+
+
+def test_a_short_command_pulse_still_switches_twice():
+    strut = Strut()
+    out = drive(strut, 1e-3, 500, lambda t: (0.0, 0.0), damper=lambda t: 1 if 0.1 <= t < 0.12 else 0,
+                record=("damper_state",))
+    assert len(switch_time(out, "damper_state")) == 2
+
+
+# -- forces ------------------------------------------------------------------------------------
+def at(x, v=0.0, damper=0):
+    """Outputs of a strut that starts at extension x (the oil shared as at a slow approach)."""
+    strut = Strut(StrutParameters(damper_cmd_start=damper))
+    strut.reset(x0=x, v0=v)
+    return strut.outputs(x, v)
+
+
+def test_force_is_the_sum_of_its_parts_and_parts_have_their_signs():
+    for v in (-0.5, 0.5):
+        o = at(0.0, v, damper=1)
+        assert o.F == pytest.approx(o.F_gas + o.F_damper + o.F_friction + o.F_stop, rel=1e-15)
+        assert math.copysign(1, o.F_damper) == -math.copysign(1, v)
+        assert abs(o.F_damper) > abs(at(0.0, v, damper=0).F_damper)
+        assert o.F_friction == pytest.approx(-math.copysign(200.0, v))
+    assert at(0.12).F_stop < 0 < at(-0.12).F_stop
+    assert at(0.099).F_stop == 0.0 == at(-0.099).F_stop
+
+
+def test_end_stop_is_progressive():
+    f = [at(-0.10 - d).F_stop for d in (0.005, 0.01, 0.02)]
+    assert f[1] / f[0] > 2.0 and f[2] / f[1] > 2.0
+
+
+def test_added_mass_matches_piston_and_oil():
+    strut = Strut()
+    # MODEL.md: about 16 kg of piston and pipe-0 oil; the branch oil adds 3.2 kg (open) or 6.4 kg (closed).
+    A = strut.A
+    L = 917 * 0.3 / (math.pi / 4 * 0.0245**2)
+    assert strut.outputs(0.0, 0.0).m_added == pytest.approx(10.0 + A * A * 1.5 * L, rel=1e-12)
+    assert 10.0 + A * A * L == pytest.approx(16.4, abs=0.1)
+
+
+# -- alternative models ---------------------------------------------------------------------
+def test_polytropic_model_is_the_closed_form_curve():
+    strut = Strut(StrutParameters(gas_model="polytropic", polytropic_n=1.5, spring_cmd_start=1,
+                                  damper_fitted=False, F_coulomb=0.0, R_flow=0.0))
+    out = drive(strut, 1e-3, 1000, sine(0.03, 0.5), spring=1, record=("F_gas", "V1", "T1"))
+    expected = 9.42e6 * (0.35e-3 / out["V1"]) ** 1.5 * strut.A
+    np.testing.assert_allclose(out["F_gas"], expected, rtol=1e-12)
+    np.testing.assert_allclose(out["T1"], 293.0 * (0.35e-3 / out["V1"]) ** 0.5, rtol=1e-12)
+
+
+def test_anelastic_series_element_relaxes_with_time_constant_c_over_k1():
+    params = StrutParameters(gas_model="anelastic", spring_cmd_start=1, damper_fitted=False,
+                             F_coulomb=0.0, R_flow=0.0)
+    strut = Strut(params)
+    poly = Strut(params.with_changes(gas_model="polytropic"))
+    x = -0.02
+    for k in range(2000):  # a hold after a quick (50 ms) move
+        xt = x * min(1.0, k / 50)
+        vt = x / 0.05 if k < 50 else 0.0
+        strut.step(k * 1e-3, 1e-3, xt, vt, 1, 0)
+        poly.step(k * 1e-3, 1e-3, xt, vt, 1, 0)
+        if k == 50:
+            extra0 = strut.outputs(x, 0.0).F_gas - poly.outputs(x, 0.0).F_gas
+    extra = strut.outputs(x, 0.0).F_gas - poly.outputs(x, 0.0).F_gas
+    tau = params.anelastic_c / params.anelastic_k1
+    assert extra0 > 0.8 * params.anelastic_k1 * abs(x)
+    assert extra == pytest.approx(extra0 * math.exp(-(2.0 - 0.051) / tau), rel=0.01)
+
+
+def test_semi_active_anelastic_holds_the_isolated_accumulator():
+    strut = Strut(StrutParameters(gas_model="anelastic"))
+    out = drive(strut, 1e-3, 2000, sine(0.02, 1.0), spring=lambda t: 1 if t > 0.3 else 0)
+    closed = out["spring_state"] == 1
+    assert np.ptp(out["V2"][closed]) == 0.0 and np.ptp(out["V1"][closed]) > 1e-5
+
+
+# -- bad input --------------------------------------------------------------------------------
+@pytest.mark.parametrize("name, x, v", [("x", math.nan, 0.0), ("x", math.inf, 0.0), ("v", 0.0, math.nan),
+                                        ("v", 0.0, -math.inf)])
+def test_non_finite_inputs_are_refused_by_name(name, x, v):
+    strut = Strut()
+    with pytest.raises(InvalidInputError, match=f"input {name} ="):
+        strut.step(0.0, 1e-3, x, v, 0, 0)
+    with pytest.raises(InvalidInputError, match=f"input {name} ="):
+        strut.outputs(x, v)
+
+
+@pytest.mark.parametrize("name, value", [
+    ("V1_static", 0.0), ("V2_static", -1e-4), ("p_static", 0.0), ("p_static", -9e6), ("tau_thermal", 0.0),
+    ("tau_thermal", -6.0), ("T_static", math.nan), ("d_piston", 0.0), ("max_step", 0.05),
+])
+def test_non_physical_parameters_are_refused_by_name(name, value):
+    with pytest.raises(InvalidParameterError, match=name):
+        StrutParameters(**{name: value})
+
+
+def test_unknown_and_badly_typed_parameters_are_refused():
+    with pytest.raises(InvalidParameterError, match="p_statik"):
+        StrutParameters.from_mapping({"p_statik": 9e6})
+    with pytest.raises(InvalidParameterError, match="gas_model"):
+        StrutParameters(gas_model="vdw")
+    with pytest.raises(InvalidParameterError, match="spring_cmd_start"):
+        StrutParameters(spring_cmd_start=2)
+
+
+def test_bad_commands_and_steps_are_refused():
+    strut = Strut()
+    with pytest.raises(InvalidInputError, match="spring_cmd"):
+        strut.step(0.0, 1e-3, 0.0, 0.0, 2, 0)
+    with pytest.raises(InvalidInputError, match="step h"):
+        strut.step(0.0, 0.0, 0.0, 0.0, 0, 0)
+
+
+def test_driving_past_the_stroke_is_refused_and_loses_nothing():
+    strut = Strut()
+    out = drive(strut, 1e-3, 100, sine(0.02, 1.0))
+    before = strut.get_state()
+    with pytest.raises(StrokeLimitError, match="x = -0.2"):
+        strut.step(0.1, 1e-3, -0.2, 0.0, 0, 0)
+    assert strut.get_state() == before
+    assert strut.outputs(out["x"][-1], out["v"][-1]).F == pytest.approx(out["F"][-1])
+
+
+def test_bottoming_is_refused_with_the_accumulator_named_and_loses_nothing():
+    # Stiff spring: accumulator 1 alone takes the whole stroke; with a 60 % floor it bottoms early.
+    strut = Strut(StrutParameters(spring_cmd_start=1, V_floor_fraction=0.6))
+    before = strut.get_state()
+    with pytest.raises(BottomingError, match="accumulator 1"):
+        strut.step(0.0, 1e-3, -0.05, 0.0, 1, 0)
+    assert strut.get_state() == before
+
+
+def test_gas_outside_its_range_is_refused():
+    # Stiff spring at full bump: far beyond the BWR's validated density.
+    strut = Strut(StrutParameters(spring_cmd_start=1, V_floor_fraction=0.01))
+    with pytest.raises(GasStateError, match="bwr"):
+        strut.outputs(-0.1, 0.0)
+
+
+def test_non_monotonic_damper_table_is_refused(tmp_path):
+    path = tmp_path / "damper.csv"
+    path.write_text("v,D_on,D_off\n-1,-5000,-2000\n0.5,3000,1000\n0.2,2000,800\n")
+    with pytest.raises(DamperTableError, match="increase strictly"):
+        Strut(StrutParameters(damper_table=str(path)))
+
+
+# -- accuracy of the stepping against a stiff solver ------------------------------------------
+@pytest.mark.parametrize("spring", [0, 1])
+def test_sdof_step_matches_radau_to_a_tenth_of_a_percent(spring):
+    """The seed's 30 mm step on the SDOF rig, 1 ms communication steps, strut and rig coupled
+    as two co-simulation slaves, against scipy's Radau (rtol 1e-10) on the monolithic equations."""
+    from scipy.integrate import solve_ivp
+
+    params = StrutParameters(spring_cmd_start=spring, damper_cmd_start=1)
+    road = actuator_step(0.03)
+    t_end, h = 4.0, 1e-3
+    cosim = simulate_cosim(Strut(params), SprungMass(RigParameters()), road, t_end, h, spring, 1)
+
+    strut, rig = Strut(params), SprungMass(RigParameters())
+    f = monolithic_derivatives(strut, rig, road)
+    y0 = (0.0, 0.0) + strut.state
+    sol = solve_ivp(f, (0.0, t_end), y0, method="Radau", rtol=1e-10, dense_output=True, max_step=0.01,
+                    atol=[1e-12, 1e-12, 1e-9, 1e-9, 1e-15, 1e-14, 1e-12])
+    assert sol.success
+    times = cosim["time"]
+    Y = sol.sol(times)
+    F_ref = np.array([strut.outputs(Y[0, k] - road(t)[0], Y[1, k] - road(t)[1], tuple(Y[2:, k])).F
+                      for k, t in enumerate(times)])
+    rms_error = np.sqrt(np.mean((cosim["F"] - F_ref) ** 2))
+    rms_force = np.sqrt(np.mean(F_ref**2))
+    assert rms_error <= 1e-3 * rms_force
+    # The comparison is not trivial: the step moves the force by kilonewtons.
+    assert np.ptp(F_ref) > 5000.0
