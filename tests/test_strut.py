@@ -286,3 +286,12 @@ def test_sdof_step_matches_radau_to_a_tenth_of_a_percent(spring):
     assert rms_error <= 1e-3 * rms_force
     # The comparison is not trivial: the step moves the force by kilonewtons.
     assert np.ptp(F_ref) > 5000.0
+
+
+def test_parameter_documentation_is_in_step_with_the_code():
+    from pathlib import Path
+
+    from strut_physics.parameters import parameter_table_markdown
+
+    page = (Path(__file__).resolve().parents[1] / "docs" / "parameters.md").read_text()
+    assert page.endswith(parameter_table_markdown())

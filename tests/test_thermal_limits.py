@@ -137,3 +137,21 @@ def test_linearised_natural_frequency_lies_in_coolprop_band(spring, volume, band
     assert 0.98 * f_iso <= f <= 1.02 * f_ad
     # tau = 6 s against a period below 1 s: the gas is near its adiabatic end.
     assert f > 0.5 * (f_iso + f_ad)
+
+
+@pytest.mark.parametrize("spring", [0, 1])
+def test_lossless_strut_returns_the_work_done_on_it(spring):
+    # No flow loss, damper, friction or heat transfer: the strut is a reversible spring, so the
+    # net work over each cycle of a 20 mm, 1 Hz sine is zero (quadrature and round-off aside).
+    strut = Strut(StrutParameters(R_flow=0.0, damper_fitted=False, F_coulomb=0.0, tau_thermal=1e6,
+                                  spring_cmd_start=spring))
+    out = drive(strut, 1e-3, 4000, sine(0.02, 1.0), spring=spring, record=("F",))
+    for cycle in range(4):
+        last = slice(1000 * cycle, 1000 * (cycle + 1) + 1)
+        work = -np.trapezoid(out["F"][last], out["x"][last])
+        stored = 0.5 * np.ptp(out["F"][last]) * 0.02
+        assert abs(work) < 1e-3 * stored
+    # ... while the same cycle with heat transfer at omega tau ~ 1 does lose energy.
+    lossy = bare_gas_spring(R_flow=0.0, tau_thermal=0.16, spring_cmd_start=spring)
+    out = drive(lossy, 1e-3, 2000, sine(0.02, 1.0), spring=spring, record=("F",))
+    assert -np.trapezoid(out["F"][1000:], out["x"][1000:]) > 0.01 * stored

@@ -44,9 +44,11 @@ class HydraulicGeometry:
         return self.L1 + self.L2
 
 
-def flow_derivative(geom: HydraulicGeometry, p1: float, p2: float, Q1: float, Q2: float) -> float:
-    """dQ2/dt [m^3/s^2] with the spring valve open, at constant strut velocity (dQ0/dt = 0)."""
-    return (p1 - p2 + geom.R_flow * (Q1 - Q2)) / geom.L_sum
+def flow_derivative(geom: HydraulicGeometry, p1: float, p2: float, Q1: float, Q2: float,
+                    dQ0_dt: float = 0.0) -> float:
+    """dQ2/dt [m^3/s^2] with the spring valve open; ``dQ0_dt = -A a`` is the strut's
+    acceleration term (the stepper passes 0 and applies :func:`flow_split_of_jump` instead)."""
+    return (p1 - p2 + geom.R_flow * (Q1 - Q2) + geom.L1 * dQ0_dt) / geom.L_sum
 
 
 def flow_split_of_jump(geom: HydraulicGeometry, dQ0: float) -> float:

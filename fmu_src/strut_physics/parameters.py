@@ -144,3 +144,19 @@ def sdof_rig() -> StrutParameters:
 def characterisation_rig() -> StrutParameters:
     """The seed's characterisation rig (``hidropsim.m``): 6.33 MPa, 0.33 l + 0.70 l, no damper."""
     return StrutParameters(p_static=6.33e6, V1_static=0.33e-3, V2_static=0.70e-3, damper_fitted=False)
+
+
+def parameter_table_markdown() -> str:
+    """The parameters as a Markdown table (name, default, unit, range, meaning): docs/parameters.md."""
+    lines = ["| name | default | unit | range | meaning |", "|---|---|---|---|---|"]
+    for f in fields(StrutParameters):
+        meta = f.metadata
+        if "choices" in meta:
+            span = ", ".join(meta["choices"])
+        elif "min" in meta:
+            span = f"{'(' if meta.get('low_open') else '['}{meta['min']:g}, {meta['max']:g}]"
+        else:
+            span = ""
+        default = f"`{f.default!r}`" if isinstance(f.default, str) else f"{f.default!r}"
+        lines.append(f"| `{f.name}` | {default} | {meta['unit']} | {span} | {meta['description']} |")
+    return "\n".join(lines) + "\n"

@@ -28,7 +28,7 @@ from dataclasses import dataclass
 from . import hydraulics
 from .accumulator import PolytropicAccumulator, ThermalAccumulator
 from .damper import DamperTables, default_tables
-from .errors import InvalidInputError, InvalidParameterError, StrokeLimitError, StrutModelError
+from .errors import InvalidInputError, StrokeLimitError, StrutModelError
 from .friction import end_stop_force, friction_force
 from .gas import THERMAL_GAS_MODELS, make_gas_model
 from .parameters import StrutParameters
@@ -141,8 +141,7 @@ class Strut:
         p1, dT1 = self.acc1.evaluate(T1, V1, -Q1)
         p2, dT2 = self.acc2.evaluate(T2, V2, -Q2)
         if spring_open:
-            geom = self.geom
-            dQ2 = (p1 - p2 + geom.R_flow * (Q1 - Q2) - geom.L1 * A * a) / geom.L_sum
+            dQ2 = hydraulics.flow_derivative(self.geom, p1, p2, Q1, Q2, -A * a)
             dV2 = -Q2
         else:
             dQ2 = 0.0
@@ -269,11 +268,3 @@ class Strut:
                 f"{self.params.stop_max_penetration} m of penetration".replace("  ", " ")
             )
 
-
-def make_strut(**changes) -> Strut:
-    """A strut with default parameters changed by keyword (unknown names are an error)."""
-    try:
-        params = StrutParameters().with_changes(**changes)
-    except TypeError as exc:  # pragma: no cover - defensive: replace() refuses odd keys
-        raise InvalidParameterError(str(exc)) from exc
-    return Strut(params)
