@@ -152,7 +152,11 @@ class Strut:
         """Force and its parts, pressures, temperatures, volumes and flows at the current state
         (or at ``state``, with the current valve positions)."""
         self._check_inputs(x, v)
-        T1, T2, V2, Q2, y = self.state if state is None else state
+        if state is None:
+            T1, T2, V2, Q2, y = self.state
+            T1 = self._T1_at(x, T1, V2)
+        else:
+            T1, T2, V2, Q2, y = state
         A = self.A
         spring_open = self.spring_valve.state == 0
         Q0 = -A * v
@@ -202,12 +206,7 @@ class Strut:
         self.spring_valve.command(t, spring_cmd)
         self.damper_valve.command(t, damper_cmd)
         T1, T2, V2, Q2, y = self.state
-        if self.x_end is not None and x != self.x_end and self.acc1.thermal:
-            # The new x differs from where the last step extrapolated to: the gas in
-            # accumulator 1 took that volume change too, adiabatically. Without this the held
-            # rate v_k lags the true compression by half a step and biases the temperature.
-            V1 = self.V_circuit + self.A * self.x_end - V2
-            T1 += self.acc1.adiabatic_temperature_change(T1, V1, self.A * (x - self.x_end))
+        T1 = self._T1_at(x, T1, V2)
         if self.spring_valve.state == 0 and v != self.v_prev:
             Q2 += hydraulics.flow_split_of_jump(self.geom, -self.A * (v - self.v_prev))
         state = (T1, T2, V2, Q2, y)
@@ -236,6 +235,18 @@ class Strut:
         self.t = t + h
         self.v_prev = v
         self.x_end = x + v * h
+
+    def _T1_at(self, x: float, T1: float, V2: float) -> float:
+        """Gas temperature of accumulator 1 once the input x has replaced the extrapolated one.
+
+        A new x that differs from where the last step extrapolated to (``x_end``) moved the gas
+        in accumulator 1 too, adiabatically. Without this the held rate v_k lags the true
+        compression by half a step and biases the temperature (0.1 % of force on the 30 mm step).
+        """
+        if self.x_end is None or x == self.x_end or not self.acc1.thermal:
+            return T1
+        V1 = self.V_circuit + self.A * self.x_end - V2
+        return T1 + self.acc1.adiabatic_temperature_change(T1, V1, self.A * (x - self.x_end))
 
     def _update_valves(self, t: float, state: tuple, x: float, v: float) -> tuple:
         """Apply the valve switches due at t; closing the spring valve stops branch 2."""
