@@ -19,11 +19,22 @@ from .errors import BottomingError, InvalidParameterError
 from .gas import GasModel
 
 
-def gas_mass_from_charge(gas: GasModel, p_static: float, T_static: float, V_static: float) -> float:
-    """Gas mass [kg] of an accumulator charged to V_static [m^3] at p_static [Pa], T_static [K]."""
+def _check_charge(p_static: float, T_static: float, V_static: float) -> None:
     for name, value in (("p_static", p_static), ("T_static", T_static), ("V_static", V_static)):
         if not (math.isfinite(value) and value > 0.0):
             raise InvalidParameterError(f"{name} = {value!r} must be finite and > 0")
+
+
+def _raise_bottoming(name: str, V: float, V_floor: float) -> None:
+    raise BottomingError(
+        f"accumulator {name}: gas volume {V!r} m^3 below its floor {V_floor!r} m^3 "
+        "(the floating piston would bottom out)"
+    )
+
+
+def gas_mass_from_charge(gas: GasModel, p_static: float, T_static: float, V_static: float) -> float:
+    """Gas mass [kg] of an accumulator charged to V_static [m^3] at p_static [Pa], T_static [K]."""
+    _check_charge(p_static, T_static, V_static)
     return V_static / gas.specific_volume(p_static, T_static)
 
 
@@ -49,10 +60,7 @@ class ThermalAccumulator:
     def evaluate(self, T: float, V: float, dV_dt: float) -> tuple[float, float]:
         """Pressure [Pa] and dT/dt [K/s] at gas temperature T, volume V and its rate dV_dt."""
         if not V >= self.V_floor:
-            raise BottomingError(
-                f"accumulator {self.name}: gas volume {V!r} m^3 below its floor {self.V_floor!r} m^3 "
-                "(the floating piston would bottom out)"
-            )
+            _raise_bottoming(self.name, V, self.V_floor)
         p, T_dpdT, cv = self.gas.state(T, V * self.inv_mass)
         dT_dt = (self.T_ambient - T) * self.inv_tau - T_dpdT / cv * dV_dt * self.inv_mass
         return p, dT_dt
@@ -73,9 +81,7 @@ class PolytropicAccumulator:
 
     def __init__(self, name: str, p_static: float, T_static: float, V_static: float,
                  n: float, V_floor: float):
-        for pname, value in (("p_static", p_static), ("T_static", T_static), ("V_static", V_static)):
-            if not (math.isfinite(value) and value > 0.0):
-                raise InvalidParameterError(f"{pname} = {value!r} must be finite and > 0")
+        _check_charge(p_static, T_static, V_static)
         if not (math.isfinite(n) and 1.0 <= n <= 2.0):
             raise InvalidParameterError(f"polytropic_n = {n!r} must lie in [1, 2]")
         self.name = name
@@ -87,10 +93,7 @@ class PolytropicAccumulator:
 
     def evaluate(self, T: float, V: float, dV_dt: float) -> tuple[float, float]:
         if not V >= self.V_floor:
-            raise BottomingError(
-                f"accumulator {self.name}: gas volume {V!r} m^3 below its floor {self.V_floor!r} m^3 "
-                "(the floating piston would bottom out)"
-            )
+            _raise_bottoming(self.name, V, self.V_floor)
         return self.p_static * (self.V_static / V) ** self.n, 0.0
 
     def temperature(self, T_state: float, V: float) -> float:
