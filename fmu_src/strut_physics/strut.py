@@ -132,21 +132,27 @@ class Strut:
         if spring_open is None:
             spring_open = self.spring_valve.state == 0
         T1, T2, V2, Q2, y = state
-        A = self.A
-        Q0 = -A * v
-        if not spring_open:
-            Q2 = 0.0
-        Q1 = Q0 - Q2
-        V1 = self.V_circuit + A * x - V2
-        p1, dT1 = self.acc1.evaluate(T1, V1, -Q1)
-        p2, dT2 = self.acc2.evaluate(T2, V2, -Q2)
+        Q1, Q2, V1, p1, dT1, p2, dT2 = self._circuit(T1, T2, V2, Q2, x, v, spring_open)
         if spring_open:
-            dQ2 = hydraulics.flow_derivative(self.geom, p1, p2, Q1, Q2, -A * a)
+            dQ2 = hydraulics.flow_derivative(self.geom, p1, p2, Q1, Q2, -self.A * a)
             dV2 = -Q2
         else:
             dQ2 = 0.0
             dV2 = 0.0
         return dT1, dT2, dV2, dQ2, self.k1_over_c * (x - y)
+
+    def _circuit(self, T1: float, T2: float, V2: float, Q2: float, x: float, v: float,
+                 spring_open: bool) -> tuple:
+        """Flows, volume V1, pressures and temperature rates of the circuit at one instant:
+        ``(Q1, Q2, V1, p1, dT1/dt, p2, dT2/dt)``, with Q2 = 0 behind a closed spring valve."""
+        A = self.A
+        if not spring_open:
+            Q2 = 0.0
+        Q1 = -A * v - Q2
+        V1 = self.V_circuit + A * x - V2
+        p1, dT1 = self.acc1.evaluate(T1, V1, -Q1)
+        p2, dT2 = self.acc2.evaluate(T2, V2, -Q2)
+        return Q1, Q2, V1, p1, dT1, p2, dT2
 
     def outputs(self, x: float, v: float, state: tuple | None = None) -> StrutOutputs:
         """Force and its parts, pressures, temperatures, volumes and flows at the current state
@@ -157,17 +163,10 @@ class Strut:
             T1 = self._T1_at(x, T1, V2)
         else:
             T1, T2, V2, Q2, y = state
-        A = self.A
         spring_open = self.spring_valve.state == 0
-        Q0 = -A * v
-        if not spring_open:
-            Q2 = 0.0
-        Q1 = Q0 - Q2
-        V1 = self.V_circuit + A * x - V2
-        p1 = self.acc1.evaluate(T1, V1, -Q1)[0]
-        p2 = self.acc2.evaluate(T2, V2, -Q2)[0]
+        Q1, Q2, V1, p1, _, p2, _ = self._circuit(T1, T2, V2, Q2, x, v, spring_open)
         pJ = hydraulics.junction_pressure(self.geom, p1, p2, Q1, Q2, spring_open)
-        F_gas = A * pJ - self.k1 * (x - y)
+        F_gas = self.A * pJ - self.k1 * (x - y)
         hard = self.damper_valve.state == 1
         F_damper = -self.damper.force(v, hard) if self.damper is not None else 0.0
         prm = self.params
@@ -253,16 +252,10 @@ class Strut:
         spring = self.spring_valve
         if spring.pending:
             T1, T2, V2, Q2, y = state
-            A = self.A
             spring_open = spring.state == 0
-            if not spring_open:
-                Q2 = 0.0
-            Q1 = -A * v - Q2
-            V1 = self.V_circuit + A * x - V2
-            p1 = self.acc1.evaluate(T1, V1, -Q1)[0]
-            p2 = self.acc2.evaluate(T2, V2, -Q2)[0]
+            Q1, Q2, _, p1, _, p2, _ = self._circuit(T1, T2, V2, Q2, x, v, spring_open)
             pJ = hydraulics.junction_pressure(self.geom, p1, p2, Q1, Q2, spring_open)
-            if spring.update(t, A * abs(pJ - p2)) and spring.state == 1:
+            if spring.update(t, self.A * abs(pJ - p2)) and spring.state == 1:
                 state = (T1, T2, V2, 0.0, y)
         if self.damper_valve.pending:
             self.damper_valve.update(t, abs(v))
