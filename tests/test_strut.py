@@ -37,16 +37,24 @@ def test_open_valve_shares_flow_and_equalises_pressure():
     assert np.max(np.abs(out["p1"] - out["p2"])) < 0.01 * 9.42e6
 
 
-def test_accumulator_to_accumulator_mode_is_near_38_hz():
-    # MODEL.md: the oil between the accumulators oscillates at about 38 Hz with the defaults.
+def test_accumulator_to_accumulator_mode_matches_its_closed_form():
+    # Oil between the accumulators on two adiabatic gas springs: f = sqrt(K / (L1 + L2)) / 2 pi
+    # with K = kappa p (1/V1 + 1/V2) and kappa CoolProp's isentropic exponent (MODEL.md: ~38 Hz).
+    CP = pytest.importorskip("CoolProp.CoolProp")
+    state = CP.AbstractState("HEOS", "Nitrogen")
+    state.update(CP.PT_INPUTS, 9.42e6, 293.0)
+    kappa = state.rhomass() / state.p() * state.first_partial_deriv(CP.iP, CP.iDmass, CP.iSmass)
     strut = Strut(StrutParameters(R_flow=0.0, damper_fitted=False, F_coulomb=0.0))
+    K = kappa * 9.42e6 * (1 / 0.35e-3 + 1 / 0.60e-3)
+    expected = math.sqrt(K / strut.geom.L_sum) / (2 * math.pi)
     T1, T2, V2, Q2, y = strut.state
-    strut.state = (T1, T2, V2, 1e-4, y)  # kick the branch flow
+    strut.state = (T1, T2, V2, 1e-5, y)  # kick the branch flow
     out = drive(strut, 1e-4, 5000, lambda t: (0.0, 0.0))
-    q = out["Q2"] - out["Q2"].mean()
-    crossings = np.sum(np.diff(np.signbit(q).astype(int)) != 0)
-    frequency = crossings / 2 / out["time"][-1]
-    assert frequency == pytest.approx(38.0, rel=0.05)
+    q = out["Q2"]
+    times = [(k + q[k] / (q[k] - q[k + 1])) * 1e-4 for k in range(len(q) - 1) if q[k] > 0 >= q[k + 1]]
+    frequency = (len(times) - 1) / (times[-1] - times[0])
+    assert expected == pytest.approx(38.0, abs=1.0)
+    assert frequency == pytest.approx(expected, rel=0.01)
 
 
 def test_gas_volumes_follow_the_displacement_without_drift():
@@ -64,6 +72,33 @@ def test_gas_volumes_follow_the_displacement_without_drift():
     p = strut.params
     assert o.V1 + o.V2 - strut.A * x == pytest.approx(p.V1_static + p.V2_static, rel=1e-12)
     assert o.V2 != p.V2_static
+
+
+def test_state_round_trip_repeats_a_step_exactly():
+    strut = Strut()
+    drive(strut, 1e-3, 300, sine(0.02, 1.5), spring=lambda t: 1 if t > 0.25 else 0, damper=1)
+    saved = strut.get_state()
+    assert strut.spring_valve.pending  # a switch is still on its way: it must travel with the state
+    strut.step(0.3, 1e-3, 0.01, 0.05, 0, 0)
+    first = strut.outputs(0.01005, 0.05)
+    for _ in range(3):
+        strut.step(0.301, 1e-3, 0.01005, 0.05, 0, 0)
+    strut.set_state(saved)
+    strut.step(0.3, 1e-3, 0.01, 0.05, 0, 0)
+    assert strut.outputs(0.01005, 0.05) == first
+
+
+@pytest.mark.parametrize("preset, masses_g", [("sdof", (38.0, 65.1)), ("characterisation", (24.2, 51.3))])
+def test_gas_masses_of_the_static_charge_match_coolprop(preset, masses_g):
+    CP = pytest.importorskip("CoolProp.CoolProp")
+    from strut_physics import characterisation_rig
+
+    params = characterisation_rig() if preset == "characterisation" else StrutParameters()
+    strut = Strut(params)
+    rho = CP.PropsSI("D", "P", params.p_static, "T", params.T_static, "Nitrogen")
+    for acc, V, grams in ((strut.acc1, params.V1_static, masses_g[0]), (strut.acc2, params.V2_static, masses_g[1])):
+        assert acc.mass == pytest.approx(rho * V, rel=3e-3)  # the BWR's density error at the charge
+        assert 1000 * acc.mass == pytest.approx(grams, abs=0.15)  # MODEL.md section 4
 
 
 # -- valve delays --------------------------------------------------------------------------
