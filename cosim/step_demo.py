@@ -75,7 +75,7 @@ def _write_csv(path: Path, results: dict) -> None:
     first = results[names[0]]
     with path.open("w", newline="") as handle:
         writer = csv.writer(handle)
-        writer.writerow([f"# configurations: " + "; ".join(f"[{i}] {n}" for i, n in enumerate(names))])
+        writer.writerow(["# configurations: " + "; ".join(f"[{i}] {n}" for i, n in enumerate(names))])
         writer.writerow(columns)
         for k in range(len(first["time"])):
             row = [first["time"][k], first["z_road"][k]]

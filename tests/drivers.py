@@ -9,7 +9,11 @@ import numpy as np
 from strut_physics import Strut
 
 
-def drive(strut: Strut, h: float, n: int, motion, spring=0, damper=0, record=("F", "F_gas", "p1", "p2", "p_junction", "T1", "T2", "V1", "V2", "Q1", "Q2", "spring_state", "damper_state")):
+RECORDED = ("F", "F_gas", "p1", "p2", "p_junction", "T1", "T2", "V1", "V2", "Q1", "Q2", "spring_state",
+            "damper_state")
+
+
+def drive(strut: Strut, h: float, n: int, motion, spring=0, damper=0, record=RECORDED):
     """Step the strut over t_k = k h, k = 0..n, with x, v = motion(t); spring/damper constant
     or callables of t. Returns a dict of arrays of the outputs at each t_k plus time, x, v."""
     out = {name: np.empty(n + 1) for name in record}

@@ -1,6 +1,5 @@
 """Damper tables: interpolation, extrapolation, files, validation and the default shape."""
 
-import math
 
 import numpy as np
 import pytest

@@ -38,7 +38,8 @@ class StrutParameters:
     polytropic_n: float = _p(1.6, "1", 1.0, 2.0, "polytropic exponent (gas_model polytropic/anelastic)")
     anelastic_k1: float = _p(3.0e3, "N/m", 0.0, 1.0e9, "anelastic series spring, at the strut", True)
     anelastic_c: float = _p(2.5e3, "N.s/m", 0.0, 1.0e9, "anelastic series damper, at the strut", True)
-    V_floor_fraction: float = _p(0.1, "1", 0.0, 1.0, "gas volume floor as a fraction of the static volume (bottoming)", True)
+    V_floor_fraction: float = _p(0.1, "1", 0.0, 1.0,
+                                 "gas volume floor as a fraction of the static volume (bottoming)", True)
     # --- strut and oil ----------------------------------------------------------------------
     d_piston: float = _p(0.065, "m", 0.0, 1.0, "strut piston diameter", True)
     d_pipe: float = _p(0.0245, "m", 0.0, 1.0, "pipe bore (all three pipes)", True)
@@ -54,7 +55,8 @@ class StrutParameters:
     x_max: float = _p(0.10, "m", 0.0, 10.0, "rebound end stop")
     k_stop: float = _p(1.0e6, "N/m", 0.0, 1.0e12, "end-stop stiffness at contact", True)
     stop_progression: float = _p(0.01, "m", 0.0, 10.0, "penetration that doubles the end-stop stiffness", True)
-    stop_max_penetration: float = _p(0.03, "m", 0.0, 10.0, "penetration of an end stop that is refused as driven past the stroke", True)
+    stop_max_penetration: float = _p(0.03, "m", 0.0, 10.0,
+                                     "penetration of an end stop that is refused as driven past the stroke", True)
     # --- damper ---------------------------------------------------------------------------------
     damper_fitted: bool = field(default=True, metadata=dict(
         unit="", description="damper pack present (False: the characterisation rig)"))
@@ -63,18 +65,24 @@ class StrutParameters:
     # --- valves ---------------------------------------------------------------------------------
     valve_delay_fraction: float = _p(0.5, "1", 0.0, 1.0, "delay as a fraction of the 5-95 % response time")
     spring_t_response_0: float = _p(0.170, "s", -_INF, _INF, "spring valve response time at zero force difference")
-    spring_t_response_slope: float = _p(1.0e-5, "s/N", -_INF, _INF, "decrease of the spring valve response time per N of force difference")
+    spring_t_response_slope: float = _p(1.0e-5, "s/N", -_INF, _INF,
+                                        "decrease of the spring valve response time per N of force difference")
     spring_t_response_min: float = _p(0.070, "s", 0.0, 10.0, "shortest spring valve response time")
     spring_t_response_max: float = _p(0.170, "s", 0.0, 10.0, "longest spring valve response time")
-    damper_t_response_fast: float = _p(0.040, "s", -_INF, _INF, "damper valve response time at and above the knee speed")
-    damper_t_response_curvature: float = _p(0.42, "s.s2/m2", -_INF, _INF, "curvature of the damper valve response parabola")
+    damper_t_response_fast: float = _p(0.040, "s", -_INF, _INF,
+                                       "damper valve response time at and above the knee speed")
+    damper_t_response_curvature: float = _p(0.42, "s.s2/m2", -_INF, _INF,
+                                            "curvature of the damper valve response parabola")
     damper_v_knee: float = _p(0.5, "m/s", 0.0, 100.0, "speed where the damper valve parabola ends", True)
     damper_t_response_min: float = _p(0.040, "s", 0.0, 10.0, "shortest damper valve response time")
     damper_t_response_max: float = _p(0.145, "s", 0.0, 10.0, "longest damper valve response time")
-    spring_cmd_start: int = field(default=0, metadata=dict(unit="", min=0, max=1, description="spring valve state at t = 0 (1 = stiff)"))
-    damper_cmd_start: int = field(default=0, metadata=dict(unit="", min=0, max=1, description="damper valve state at t = 0 (1 = hard)"))
+    spring_cmd_start: int = field(default=0, metadata=dict(
+        unit="", min=0, max=1, description="spring valve state at t = 0 (1 = stiff)"))
+    damper_cmd_start: int = field(default=0, metadata=dict(
+        unit="", min=0, max=1, description="damper valve state at t = 0 (1 = hard)"))
     # --- numerics ---------------------------------------------------------------------------
-    max_step: float = _p(1.0e-3, "s", 0.0, 0.01, "longest internal integration step (RK4); the flow mode needs < 0.01 s", True)
+    max_step: float = _p(1.0e-3, "s", 0.0, 0.01,
+                         "longest internal integration step (RK4); the flow mode needs < 0.01 s", True)
 
     def __post_init__(self):
         for f in fields(self):
