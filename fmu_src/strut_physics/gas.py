@@ -23,9 +23,8 @@ from dataclasses import dataclass
 
 from .errors import GasStateError
 
-#: Molar mass of nitrogen [kg/kmol] and the specific gas constant used with the BWR constants.
-MOLAR_MASS_N2 = 28.0134
-R_N2 = 296.80  # J/(kg K), as in the converted Cooper & Goldfrank set
+#: Specific gas constant of nitrogen used with the BWR constants (8314.46 / 28.0134), J/(kg K).
+R_N2 = 296.80
 
 
 @dataclass(frozen=True)
@@ -84,13 +83,17 @@ class GasModel:
     T_max = 1000.0
     rho_max = 700.0  # kg/m^3
 
-    def check(self, T: float, v: float) -> None:
-        """Raise :class:`GasStateError` if (T, v) is outside this model's valid range."""
+    def check_temperature(self, T: float, context: str = "") -> None:
         if not (self.T_min <= T <= self.T_max):
             raise GasStateError(
                 f"{self.name}: gas temperature T = {T!r} K outside the valid range "
-                f"[{self.T_min}, {self.T_max}] K (v = {v!r} m^3/kg)"
+                f"[{self.T_min}, {self.T_max}] K{context}"
             )
+
+    def check(self, T: float, v: float) -> None:
+        """Raise :class:`GasStateError` if (T, v) is outside this model's valid range."""
+        if not (self.T_min <= T <= self.T_max):
+            self.check_temperature(T, f" (v = {v!r} m^3/kg)")
         if not (v * self.rho_max >= 1.0):
             raise GasStateError(
                 f"{self.name}: gas specific volume v = {v!r} m^3/kg (density "
@@ -124,11 +127,7 @@ class GasModel:
         """
         if not (math.isfinite(p) and p > 0.0):
             raise GasStateError(f"{self.name}: cannot invert for pressure p = {p!r} Pa (must be > 0)")
-        if not (self.T_min <= T <= self.T_max):
-            raise GasStateError(
-                f"{self.name}: gas temperature T = {T!r} K outside the valid range "
-                f"[{self.T_min}, {self.T_max}] K"
-            )
+        self.check_temperature(T)
         lo, hi = 0.0, self.rho_max
         if self.pressure(T, 1.0 / hi) < p:
             raise GasStateError(

@@ -26,9 +26,10 @@ def simulate_cosim(strut: Strut, rig: SprungMass, road: Road, t_end: float, h: f
     Returns arrays of time, road, body motion, strut extension and the strut outputs at each t_k.
     """
     n = int(round(t_end / h))
-    names = ("z_road", "z_body", "v_body", "a_body", "x", "v", "F", "F_gas", "F_damper",
-             "F_friction", "p1", "p2", "T1", "T2", "V1", "V2", "Q2", "spring_state", "damper_state")
-    out = {name: np.empty(n + 1) for name in names}
+    rig_names = ("z_road", "z_body", "v_body", "a_body", "x", "v")
+    strut_names = ("F", "F_gas", "F_damper", "F_friction", "p1", "p2", "T1", "T2", "V1", "V2", "Q2",
+                   "spring_state", "damper_state")
+    out = {name: np.empty(n + 1) for name in rig_names + strut_names}
     out["time"] = h * np.arange(n + 1)
     spring = spring_cmd if callable(spring_cmd) else (lambda t, c=spring_cmd: c)
     damper = damper_cmd if callable(damper_cmd) else (lambda t, c=damper_cmd: c)
@@ -39,12 +40,10 @@ def simulate_cosim(strut: Strut, rig: SprungMass, road: Road, t_end: float, h: f
         v = rig.vz - v_road
         so = strut.outputs(x, v)
         a_body = rig.acceleration(so.F, rig.vz)
-        for name, value in (("z_road", z_road), ("z_body", rig.z), ("v_body", rig.vz), ("a_body", a_body),
-                            ("x", x), ("v", v), ("F", so.F), ("F_gas", so.F_gas), ("F_damper", so.F_damper),
-                            ("F_friction", so.F_friction), ("p1", so.p1), ("p2", so.p2), ("T1", so.T1),
-                            ("T2", so.T2), ("V1", so.V1), ("V2", so.V2), ("Q2", so.Q2),
-                            ("spring_state", so.spring_state), ("damper_state", so.damper_state)):
+        for name, value in zip(rig_names, (z_road, rig.z, rig.vz, a_body, x, v)):
             out[name][k] = value
+        for name in strut_names:
+            out[name][k] = getattr(so, name)
         if k == n:
             break
         rig.step(t, h, so.F)

@@ -93,6 +93,9 @@ class Strut:
                                                 p.damper_t_response_max)
         # Oil conservation: V1 + V2 - A x is this constant.
         self.V_circuit = p.V1_static + p.V2_static
+        # The added mass depends only on the spring valve: [open, closed].
+        self.m_added = (hydraulics.added_mass(self.geom, p.m_piston, True),
+                        hydraulics.added_mass(self.geom, p.m_piston, False))
         self.x_lo = p.x_min - p.stop_max_penetration
         self.x_hi = p.x_max + p.stop_max_penetration
         self.reset()
@@ -178,7 +181,7 @@ class Strut:
             T1=self.acc1.temperature(T1, V1), T2=self.acc2.temperature(T2, V2),
             V1=V1, V2=V2, Q1=Q1, Q2=Q2,
             spring_state=self.spring_valve.state, damper_state=self.damper_valve.state,
-            m_added=hydraulics.added_mass(self.geom, prm.m_piston, spring_open),
+            m_added=self.m_added[0 if spring_open else 1],
         )
 
     # -- stepping --------------------------------------------------------------------------------
