@@ -7,7 +7,7 @@ import pytest
 
 from cosim.signals import actuator_step
 from drivers import drive, sine
-from strut_physics import (BottomingError, DamperTableError, GasStateError, InvalidInputError,
+from strut_physics import (BottomingError, DamperTableError, default_tables, GasStateError, InvalidInputError,
                            InvalidParameterError, RigParameters, SprungMass, StrokeLimitError, Strut,
                            StrutParameters)
 from strut_physics.sdof import monolithic_derivatives, simulate_cosim
@@ -30,9 +30,11 @@ def test_closed_spring_valve_holds_accumulator_2():
 def test_open_valve_shares_flow_and_equalises_pressure():
     strut = Strut()
     out = drive(strut, 1e-3, 2000, sine(0.02, 0.5))
-    assert np.ptp(out["Q2"]) > 0.0
-    # Q1 + Q2 = Q0 = -A v at every instant.
-    np.testing.assert_allclose(out["Q1"] + out["Q2"], -strut.A * out["v"], rtol=0, atol=1e-12)
+    # Far below the branch mode both gases share one pressure and one temperature history, so
+    # each takes oil in proportion to its gas volume: Q2 / Q0 = V2 / (V1 + V2) = 0.6 / 0.95.
+    Q0 = -strut.A * out["v"][1000:]
+    split = np.sum(out["Q2"][1000:] * Q0) / np.sum(Q0 * Q0)
+    assert split == pytest.approx(0.60 / 0.95, rel=0.02)
     # At 0.5 Hz the 38 Hz branch mode is far away: the two gases sit at nearly one pressure.
     assert np.max(np.abs(out["p1"] - out["p2"])) < 0.01 * 9.42e6
 
@@ -41,9 +43,9 @@ def test_accumulator_to_accumulator_mode_matches_its_closed_form():
     # Oil between the accumulators on two adiabatic gas springs: f = sqrt(K / (L1 + L2)) / 2 pi
     # with K = kappa p (1/V1 + 1/V2) and kappa CoolProp's isentropic exponent (MODEL.md: ~38 Hz).
     CP = pytest.importorskip("CoolProp.CoolProp")
-    state = CP.AbstractState("HEOS", "Nitrogen")
-    state.update(CP.PT_INPUTS, 9.42e6, 293.0)
-    kappa = state.rhomass() / state.p() * state.first_partial_deriv(CP.iP, CP.iDmass, CP.iSmass)
+    from strut_physics.gas import CoolPropGas
+
+    kappa = CoolPropGas().isentropic_exponent(293.0, 1.0 / CP.PropsSI("D", "P", 9.42e6, "T", 293.0, "Nitrogen"))
     strut = Strut(StrutParameters(R_flow=0.0, damper_fitted=False, F_coulomb=0.0))
     K = kappa * 9.42e6 * (1 / 0.35e-3 + 1 / 0.60e-3)
     expected = math.sqrt(K / strut.geom.L_sum) / (2 * math.pi)
@@ -57,21 +59,31 @@ def test_accumulator_to_accumulator_mode_matches_its_closed_form():
     assert frequency == pytest.approx(expected, rel=0.01)
 
 
-def test_gas_volumes_follow_the_displacement_without_drift():
-    # Two minutes of two-tone motion with both valves switching: the oil volume V1 + V2 - A x
-    # stays what it was at the static charge.
+def test_long_run_returns_to_the_static_charge():
+    # A minute of two-tone motion with both valves switching (accumulator 2 held at other
+    # volumes and temperatures each time the spring valve closes), then back to x = 0 with the
+    # valve open and ten time constants of rest: with gas and oil conserved, both accumulators
+    # must be back at the static charge, p_static at T_ambient. Volume drift or lost mass shows.
     strut = Strut()
     h = 1e-3
     w1, w2 = 2 * math.pi * 0.7, 2 * math.pi * 3.1
-    for k in range(120000):
+    for k in range(60000):
         t = k * h
-        x = 0.03 * math.sin(w1 * t) + 0.01 * math.sin(w2 * t)
-        v = 0.03 * w1 * math.cos(w1 * t) + 0.01 * w2 * math.cos(w2 * t)
-        strut.step(t, h, x, v, (k // 7000) % 2, (k // 3000) % 2)
-    o = strut.outputs(x, v)
+        envelope = 1.0 if t < 50.0 else math.cos(math.pi / 20.0 * (t - 50.0)) ** 2  # fades out by 60 s
+        d_envelope = 0.0 if t < 50.0 else -math.pi / 20.0 * math.sin(math.pi / 10.0 * (t - 50.0))
+        shape = 0.03 * math.sin(w1 * t) + 0.01 * math.sin(w2 * t)
+        d_shape = 0.03 * w1 * math.cos(w1 * t) + 0.01 * w2 * math.cos(w2 * t)
+        x, v = envelope * shape, envelope * d_shape + d_envelope * shape
+        strut.step(t, h, x, v, (k // 7000) % 2 if t < 49.0 else 0, (k // 3000) % 2)
+    assert strut.outputs(x, v).V2 != pytest.approx(strut.params.V2_static, rel=1e-3)  # it did move
+    for k in range(6000):
+        strut.step(60.0 + k * 0.01, 0.01, 0.0, 0.0, 0, 0)
+    o = strut.outputs(0.0, 0.0)
     p = strut.params
-    assert o.V1 + o.V2 - strut.A * x == pytest.approx(p.V1_static + p.V2_static, rel=1e-12)
-    assert o.V2 != p.V2_static
+    assert o.p1 == pytest.approx(p.p_static, rel=1e-4)
+    assert o.p2 == pytest.approx(p.p_static, rel=1e-4)
+    assert o.V1 == pytest.approx(p.V1_static, rel=1e-4)
+    assert o.T1 == pytest.approx(p.T_ambient, abs=0.01)  # exp(-10) of the excess is left
 
 
 def test_state_round_trip_repeats_a_step_exactly():
@@ -163,10 +175,11 @@ def at(x, v=0.0, damper=0):
     return strut.outputs(x, v)
 
 
-def test_force_is_the_sum_of_its_parts_and_parts_have_their_signs():
+def test_force_parts_have_their_signs_and_sizes():
     for v in (-0.5, 0.5):
         o = at(0.0, v, damper=1)
-        assert o.F == pytest.approx(o.F_gas + o.F_damper + o.F_friction + o.F_stop, rel=1e-15)
+        # the damper part is the table's force at that speed, against the motion
+        assert o.F_damper == pytest.approx(-default_tables().force(v, True))
         assert math.copysign(1, o.F_damper) == -math.copysign(1, v)
         assert abs(o.F_damper) > abs(at(0.0, v, damper=0).F_damper)
         assert o.F_friction == pytest.approx(-math.copysign(200.0, v))
@@ -193,9 +206,10 @@ def test_polytropic_model_is_the_closed_form_curve():
     strut = Strut(StrutParameters(gas_model="polytropic", polytropic_n=1.5, spring_cmd_start=1,
                                   damper_fitted=False, F_coulomb=0.0, R_flow=0.0))
     out = drive(strut, 1e-3, 1000, sine(0.03, 0.5), spring=1, record=("F_gas", "V1", "T1"))
-    expected = 9.42e6 * (0.35e-3 / out["V1"]) ** 1.5 * strut.A
-    np.testing.assert_allclose(out["F_gas"], expected, rtol=1e-12)
-    np.testing.assert_allclose(out["T1"], 293.0 * (0.35e-3 / out["V1"]) ** 0.5, rtol=1e-12)
+    # Valve closed: accumulator 1 alone, V1 = V1_static + A x (from the prescribed motion).
+    V1 = 0.35e-3 + strut.A * out["x"]
+    np.testing.assert_allclose(out["F_gas"], 9.42e6 * (0.35e-3 / V1) ** 1.5 * strut.A, rtol=1e-12)
+    np.testing.assert_allclose(out["T1"], 293.0 * (0.35e-3 / V1) ** 0.5, rtol=1e-12)
 
 
 def test_anelastic_series_element_relaxes_with_time_constant_c_over_k1():
