@@ -10,18 +10,24 @@ coupling it to the strut closes no algebraic loop.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 from .errors import InvalidInputError, InvalidParameterError
 
 
+def _rig(default, unit: str, description: str):
+    return field(default=default, metadata=dict(unit=unit, description=description))
+
+
 @dataclass(frozen=True)
 class RigParameters:
-    m: float = 3186.0          # kg, sprung mass (= p_static A / g in the seed)
-    g: float = 9.81            # m/s2
-    F_static: float | None = None  # N, strut force in equilibrium at x = 0; None = m g
-    F_bearing: float = 0.0     # N, Coulomb friction of the guides (the seed lumps it in the strut)
-    v_bearing: float = 1.0e-3  # m/s, speed scale of the smoothed bearing friction
+    """Parameters of the seed's SDOF rig; each field's metadata gives its unit and meaning."""
+
+    m: float = _rig(3186.0, "kg", "sprung mass (p_static A / g in the seed)")
+    g: float = _rig(9.81, "m/s2", "gravitational acceleration")
+    F_static: float | None = _rig(None, "N", "strut force in equilibrium at x = 0 (default m g)")
+    F_bearing: float = _rig(0.0, "N", "Coulomb friction of the rig's guides (the seed lumps it into the strut)")
+    v_bearing: float = _rig(1.0e-3, "m/s", "speed scale of the tanh-smoothed bearing friction")
 
     def __post_init__(self):
         for name in ("m", "g", "v_bearing"):

@@ -122,8 +122,8 @@ class Strut:
                 self.damper_valve.get_state())
 
     def set_state(self, saved: tuple) -> None:
-        self.t, self.state, self.v_prev, self.x_end, spring, damper = saved
-        self.state = tuple(self.state)
+        self.t, state, self.v_prev, self.x_end, spring, damper = saved
+        self.state = tuple(state)  # a tuple again after a round trip through JSON
         self.spring_valve.set_state(spring)
         self.damper_valve.set_state(damper)
 

@@ -125,4 +125,4 @@ class DelayedValve:
 
     def set_state(self, saved: tuple) -> None:
         self.state, self.last_command, pending = saved
-        self.pending = list(pending)
+        self.pending = [tuple(item) for item in pending]

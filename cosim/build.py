@@ -1,0 +1,210 @@
+"""Build the HydroPneumaticStrut and SprungMassRig FMUs (``strut-cosim build``, ``build_fmu.py``).
+
+Steps per FMU:
+
+1. stage the slave script with copies of :mod:`strut_physics` and :mod:`strut_fmi` beside it;
+2. let pythonfmu (pinned 0.7.0) build the FMU from the staged script;
+3. rewrite ``modelDescription.xml`` from the variable table: units and ``UnitDefinitions``,
+   descriptions, min/max, variability, ``initial``, output dependencies, ``InitialUnknowns``
+   (pythonfmu 0.7 writes none of these), then check the value references against the table;
+4. refuse the FMU if ``fmpy.validate_fmu`` reports any problem.
+"""
+
+from __future__ import annotations
+
+import argparse
+import hashlib
+import shutil
+import sys
+import tempfile
+import zipfile
+from dataclasses import dataclass
+from pathlib import Path
+from xml.dom import minidom
+from xml.etree import ElementTree as ET
+
+import strut_fmi
+import strut_physics
+from strut_fmi import table as tables
+from strut_fmi.units import BASE_UNITS, base_exponents
+
+DEFAULT_OUT = Path("build") / "fmu"
+
+
+@dataclass(frozen=True)
+class FmuSpec:
+    model_identifier: str
+    script: str  # file name in strut_fmi/slaves
+    variables: tuple
+
+
+FMUS = (
+    FmuSpec("HydroPneumaticStrut", "hydropneumatic_strut_slave.py", tables.STRUT_VARIABLES),
+    FmuSpec("SprungMassRig", "sprung_mass_rig_slave.py", tables.RIG_VARIABLES),
+)
+
+
+class BuildError(RuntimeError):
+    """The FMU could not be built or failed its checks."""
+
+
+def _copy_package(package, dest: Path) -> None:
+    src = Path(package.__file__).resolve().parent
+    shutil.copytree(src, dest / src.name,
+                    ignore=shutil.ignore_patterns("__pycache__", "*.pyc", "slaves"))
+
+
+def stage(spec: FmuSpec, staging: Path) -> Path:
+    """Lay out what goes into the FMU's resources: the script and the two packages.
+
+    The script's name carries a digest of everything staged. pythonfmu imports it under that
+    name into the host's interpreter, where the first FMU of a name wins: with the digest,
+    two different builds never share a module, and copies of one build share identical code.
+    """
+    _copy_package(strut_physics, staging)
+    _copy_package(strut_fmi, staging)
+    source = Path(strut_fmi.__file__).resolve().parent / "slaves" / spec.script
+    digest = hashlib.sha256(source.read_bytes())
+    for path in sorted(staging.rglob("*.py")):
+        digest.update(path.relative_to(staging).as_posix().encode())
+        digest.update(path.read_bytes())
+    script = staging / f"{source.stem}_{digest.hexdigest()[:12]}.py"
+    shutil.copy2(source, script)
+    return script
+
+
+def _fmt(value) -> str:
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, float):
+        return f"{value:.16g}"
+    return str(value)
+
+
+def _unit_definitions(variables) -> ET.Element:
+    node = ET.Element("UnitDefinitions")
+    for unit in sorted({v.unit for v in variables if v.unit}):
+        unit_node = ET.SubElement(node, "Unit", name=unit)
+        exponents = base_exponents(unit)
+        ET.SubElement(unit_node, "BaseUnit", {b: str(exponents[b]) for b in BASE_UNITS if b in exponents})
+    return node
+
+
+def rewrite_model_description(xml_text: bytes, variables) -> bytes:
+    """The pythonfmu model description with every attribute the table knows added."""
+    root = ET.fromstring(xml_text)
+    model_variables = root.find("ModelVariables")
+    scalars = model_variables.findall("ScalarVariable")
+    if [s.get("name") for s in scalars] != [v.name for v in variables]:
+        raise BuildError("pythonfmu registered the variables in another order than the table")
+    for vr, (node, var) in enumerate(zip(scalars, variables)):
+        if int(node.get("valueReference")) != vr:
+            raise BuildError(f"{var.name}: value reference {node.get('valueReference')} is not its table row {vr}")
+        node.set("description", var.description)
+        node.set("causality", var.causality)
+        node.set("variability", var.variability)
+        node.set("initial", var.initial)
+        type_node = node.find(var.type)
+        if type_node is None:
+            raise BuildError(f"{var.name}: pythonfmu wrote no <{var.type}> element")
+        type_node.attrib.clear()
+        if var.unit:
+            type_node.set("unit", var.unit)
+        if var.causality != "output":
+            type_node.set("start", _fmt(var.start))
+        if var.min is not None:
+            type_node.set("min", _fmt(var.min))
+        if var.max is not None:
+            type_node.set("max", _fmt(var.max))
+    # UnitDefinitions come right after the CoSimulation element (FMI 2.0 schema order).
+    children = list(root)
+    position = next(i for i, child in enumerate(children) if child.tag == "CoSimulation") + 1
+    root.insert(position, _unit_definitions(variables))
+    structure = root.find("ModelStructure")
+    for child in list(structure):
+        structure.remove(child)
+    index = {v.name: i + 1 for i, v in enumerate(variables)}  # ModelStructure counts from 1
+    outputs = ET.SubElement(structure, "Outputs")
+    initial_unknowns = []
+    for var in variables:
+        if var.causality == "output":
+            ET.SubElement(outputs, "Unknown", index=str(index[var.name]),
+                          dependencies=" ".join(str(index[name]) for name in var.depends_on))
+            initial_unknowns.append(var)
+    if initial_unknowns:
+        node = ET.SubElement(structure, "InitialUnknowns")
+        for var in initial_unknowns:  # no dependencies attribute: may depend on every known
+            ET.SubElement(node, "Unknown", index=str(index[var.name]))
+    pretty = minidom.parseString(ET.tostring(root, encoding="utf-8")).toprettyxml(indent="  ", encoding="UTF-8")
+    return b"\n".join(line for line in pretty.splitlines() if line.strip())
+
+
+def _replace_in_zip(fmu: Path, member: str, data: bytes) -> None:
+    rebuilt = fmu.with_suffix(".tmp")
+    with zipfile.ZipFile(fmu) as src, zipfile.ZipFile(rebuilt, "w", zipfile.ZIP_DEFLATED) as dst:
+        for item in src.infolist():
+            dst.writestr(item.filename, data if item.filename == member else src.read(item.filename))
+    rebuilt.replace(fmu)
+
+
+def validate(fmu: Path) -> list[str]:
+    from fmpy.validation import validate_fmu
+
+    return validate_fmu(str(fmu))
+
+
+def build_one(spec: FmuSpec, out_dir: Path) -> Path:
+    from pythonfmu.builder import FmuBuilder
+
+    out_dir.mkdir(parents=True, exist_ok=True)
+    with tempfile.TemporaryDirectory(prefix=f"build_{spec.model_identifier}_") as tmp:
+        staging = Path(tmp) / "staging"
+        staging.mkdir()
+        script = stage(spec, staging)
+        try:
+            built = FmuBuilder.build_FMU(
+                script, dest=Path(tmp), project_files=[staging / "strut_physics", staging / "strut_fmi"],
+                canGetAndSetFMUstate=True, canSerializeFMUstate=True)
+        finally:
+            # pythonfmu imports the script to read its variables and leaves it behind.
+            sys.modules.pop(script.stem, None)
+            while str(staging) in sys.path:
+                sys.path.remove(str(staging))
+        with zipfile.ZipFile(built) as zf:
+            xml_text = zf.read("modelDescription.xml")
+        _replace_in_zip(built, "modelDescription.xml", rewrite_model_description(xml_text, spec.variables))
+        problems = validate(built)
+        if problems:
+            raise BuildError(f"{spec.model_identifier}: fmpy validate reports:\n  " + "\n  ".join(problems))
+        target = out_dir / f"{spec.model_identifier}.fmu"
+        shutil.copy2(built, target)
+    return target
+
+
+def build_all(out_dir: Path = DEFAULT_OUT) -> list[Path]:
+    return [build_one(spec, Path(out_dir)) for spec in FMUS]
+
+
+def sha256(path: Path) -> str:
+    return hashlib.sha256(Path(path).read_bytes()).hexdigest()
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--out", type=Path, default=DEFAULT_OUT, help="folder for the FMUs (default build/fmu)")
+
+
+def run(args: argparse.Namespace) -> int:
+    try:
+        paths = build_all(args.out)
+    except BuildError as exc:
+        print(f"strut-cosim build: {exc}", file=sys.stderr)
+        return 1
+    for path in paths:
+        print(f"built {path}  (sha256 {sha256(path)[:16]}, fmpy validate: no problems)")
+    return 0
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(prog="build_fmu.py", description=__doc__.splitlines()[0])
+    add_arguments(parser)
+    return run(parser.parse_args(argv))

@@ -1,0 +1,205 @@
+"""Load and drive the built FMUs with fmpy: a named-variable wrapper and the bare coupled loop.
+
+:class:`FmuInstance` wraps ``fmpy.fmi2.FMU2Slave`` with access by variable name, the FMU's log
+kept in a list, and FMI failures turned into :class:`FmuError` with the FMU's own message.
+:func:`run_sdof` is the plain strut-rig loop on the exact grid ``t_k = t0 + k h``: the reference
+the harness's master is measured against, and what the FMU benchmark times.
+"""
+
+from __future__ import annotations
+
+import shutil
+import tempfile
+from pathlib import Path
+from typing import Callable
+
+import numpy as np
+
+from .build import DEFAULT_OUT, FMUS, build_all
+
+STRUT = "HydroPneumaticStrut"
+RIG = "SprungMassRig"
+
+
+class FmuError(RuntimeError):
+    """An FMI call failed; ``messages`` holds what the FMU logged."""
+
+    def __init__(self, instance: str, call: str, t: float | None, messages: list[str]):
+        self.instance, self.call, self.t, self.messages = instance, call, t, messages
+        when = f" at t = {t:.6g} s" if t is not None else ""
+        detail = messages[-1] if messages else "no message logged"
+        super().__init__(f"{instance}: {call} failed{when}: {detail}")
+
+
+def fmu_paths(folder: Path = DEFAULT_OUT) -> dict[str, Path]:
+    return {spec.model_identifier: Path(folder) / f"{spec.model_identifier}.fmu" for spec in FMUS}
+
+
+def ensure_built(folder: Path = DEFAULT_OUT) -> dict[str, Path]:
+    """The FMU paths, building them first if any is missing."""
+    paths = fmu_paths(folder)
+    if not all(p.exists() for p in paths.values()):
+        build_all(folder)
+    return paths
+
+
+class FmuInstance:
+    """One instance of a co-simulation FMU, addressed by variable name."""
+
+    def __init__(self, fmu_path: Path, instance_name: str | None = None, unzip_dir: Path | None = None):
+        from ctypes import byref
+
+        from fmpy import calloc, extract, free, read_model_description
+        from fmpy.fmi2 import (FMU2Slave, fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE,
+                               fmi2CallbackFunctions, fmi2CallbackLoggerTYPE)
+        from fmpy.logging import addLoggerProxy
+
+        self.path = Path(fmu_path)
+        if not self.path.exists():
+            raise FileNotFoundError(f"FMU {self.path} not found: build it with `strut-cosim build`")
+        self.md = read_model_description(str(self.path))
+        self._own_dir = unzip_dir is None
+        self.unzip_dir = Path(extract(str(self.path), unzipdir=None if unzip_dir is None else str(unzip_dir)))
+        self.name = instance_name or self.md.coSimulation.modelIdentifier
+        self.variables = {v.name: v for v in self.md.modelVariables}
+        self.messages: list[str] = []
+
+        def log(_env, _name, status, _category, message):
+            self.messages.append(message.decode("utf-8", "replace"))
+
+        # The callbacks must live as long as the instance; fmpy's proxy formats the message.
+        self._callbacks = callbacks = fmi2CallbackFunctions()
+        callbacks.logger = fmi2CallbackLoggerTYPE(log)
+        callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
+        callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
+        addLoggerProxy(byref(callbacks))
+        self.fmu = FMU2Slave(guid=self.md.guid, unzipDirectory=str(self.unzip_dir),
+                             modelIdentifier=self.md.coSimulation.modelIdentifier, instanceName=self.name)
+        try:
+            # pythonfmu 0.7 drops every message, errors included, unless logging is on.
+            self.fmu.instantiate(loggingOn=True, callbacks=callbacks)
+        except Exception as exc:  # fmpy raises a bare Exception here
+            self.fmu.freeLibrary()
+            raise FmuError(self.name, "instantiate", None, list(self.messages)) from exc
+        self.t: float | None = None
+
+    def vr(self, name: str) -> int:
+        try:
+            return self.variables[name].valueReference
+        except KeyError:
+            raise KeyError(f"{self.name} has no variable {name!r}") from None
+
+    def _call(self, call: str, fn: Callable, *args):
+        from fmpy.fmi1 import FMICallException
+
+        try:
+            return fn(*args)
+        except FMICallException as exc:
+            raise FmuError(self.name, call, self.t, list(self.messages)) from exc
+
+    def set(self, **values) -> None:
+        """Set variables by name; the FMI type follows the model description."""
+        for name, value in values.items():
+            kind = self.variables[name].type if name in self.variables else None
+            if kind is None:
+                raise KeyError(f"{self.name} has no variable {name!r}")
+            setter = {"Real": self.fmu.setReal, "Integer": self.fmu.setInteger,
+                      "Boolean": self.fmu.setBoolean, "String": self.fmu.setString}[kind]
+            if kind == "String":
+                value = value.encode("utf-8") if isinstance(value, str) else value
+            self._call(f"set{kind}({name})", setter, [self.vr(name)], [value])
+
+    def get(self, name: str):
+        kind = self.variables[name].type if name in self.variables else None
+        if kind is None:
+            raise KeyError(f"{self.name} has no variable {name!r}")
+        getter = {"Real": self.fmu.getReal, "Integer": self.fmu.getInteger,
+                  "Boolean": self.fmu.getBoolean, "String": self.fmu.getString}[kind]
+        value = self._call(f"get{kind}({name})", getter, [self.vr(name)])[0]
+        return value.decode("utf-8") if isinstance(value, bytes) else value
+
+    def initialize(self, start_time: float = 0.0, **values) -> None:
+        self._call("setupExperiment", self.fmu.setupExperiment, None, start_time)
+        self._call("enterInitializationMode", self.fmu.enterInitializationMode)
+        self.set(**values)
+        self._call("exitInitializationMode", self.fmu.exitInitializationMode)
+        self.t = start_time
+        failures = [m for m in self.messages if "initialisation failed" in m]
+        if failures:
+            raise FmuError(self.name, "exitInitializationMode", start_time, failures)
+
+    def do_step(self, t: float, h: float) -> None:
+        self.t = t
+        self._call("doStep", self.fmu.doStep, t, h)
+
+    def free(self) -> None:
+        if self.fmu is not None:
+            try:
+                self.fmu.terminate()
+            finally:
+                self.fmu.freeInstance()
+                self.fmu = None
+                if self._own_dir:
+                    shutil.rmtree(self.unzip_dir, ignore_errors=True)
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.free()
+
+
+Road = Callable[[float], tuple[float, float, float]]
+
+
+def run_sdof(paths: dict[str, Path], road: Road, t_end: float, h: float = 1e-3,
+             spring_cmd: Callable[[float], int] | int = 0, damper_cmd: Callable[[float], int] | int = 0,
+             strut_parameters: dict | None = None, record: tuple[str, ...] = ("F",)) -> dict[str, np.ndarray]:
+    """The strut FMU on the rig FMU, driven by ``road`` on the grid ``t_k = k h``: the bare loop.
+
+    At each t_k: road into the rig, rig x and v into the strut, strut F into the rig, then both
+    step. Returns time, z_road, z_body, a_body, x, v and the strut outputs named in ``record``.
+    """
+    n = int(round(t_end / h))
+    spring = spring_cmd if callable(spring_cmd) else (lambda t, c=spring_cmd: c)
+    damper = damper_cmd if callable(damper_cmd) else (lambda t, c=damper_cmd: c)
+    names = ("z_road", "z_body", "a_body", "x", "v") + tuple(record)
+    out = {name: np.empty(n + 1) for name in names}
+    out["time"] = h * np.arange(n + 1)
+    with FmuInstance(paths[STRUT]) as strut, FmuInstance(paths[RIG]) as rig:
+        strut.initialize(0.0, **(strut_parameters or {}))
+        rig.initialize(0.0)
+        sf, rf = strut.fmu, rig.fmu
+        vr_road = [rig.vr("z_road"), rig.vr("v_road")]
+        vr_xv = [rig.vr("x"), rig.vr("v")]
+        vr_body = [rig.vr("z_body"), rig.vr("a_body")]
+        vr_F_strut = [rig.vr("F_strut")]
+        vr_strut_xv = [strut.vr("x"), strut.vr("v")]
+        vr_cmd = [strut.vr("spring_cmd"), strut.vr("damper_cmd")]
+        vr_record = [strut.vr(name) for name in record]
+        i_F = list(record).index("F") if "F" in record else None
+        vr_F = [strut.vr("F")]
+        for k in range(n + 1):
+            t = k * h
+            z_road, v_road, _ = road(t)
+            rf.setReal(vr_road, [z_road, v_road])
+            x, v = rf.getReal(vr_xv)
+            sf.setReal(vr_strut_xv, [x, v])
+            sf.setInteger(vr_cmd, [spring(t), damper(t)])
+            recorded = sf.getReal(vr_record) if vr_record else []
+            F = recorded[i_F] if i_F is not None else sf.getReal(vr_F)[0]
+            rf.setReal(vr_F_strut, [F])
+            z_body, a_body = rf.getReal(vr_body)
+            for name, value in zip(names, (z_road, z_body, a_body, x, v, *recorded)):
+                out[name][k] = value
+            if k == n:
+                break
+            strut.do_step(t, h)
+            rig.do_step(t, h)
+    return out
+
+
+def temporary_copy(path: Path) -> Path:
+    """A copy of an FMU in a fresh folder (tests that must not share an unzip directory)."""
+    folder = Path(tempfile.mkdtemp(prefix="fmu_copy_"))
+    return Path(shutil.copy2(path, folder / Path(path).name))

@@ -1,0 +1,43 @@
+"""Import the packages embedded in an FMU under private names.
+
+pythonfmu runs an FMU's Python code in the host's interpreter, so a plain ``import
+strut_physics`` inside the FMU would return whatever copy the host imported first (an installed
+version of this project, say) instead of the copy embedded in the FMU. This loader imports the
+FMU's own copies from its resources folder, then files them under private names and puts back
+whatever the host had: the FMU always runs the code it was built with, and the host is left as
+it was.
+
+The packages must not import their own modules lazily (inside functions): such an import would
+resolve to the host's copy. This file itself is loaded by path, so it needs no package.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import importlib
+import sys
+from pathlib import Path
+
+
+def _owned(name: str, packages: tuple[str, ...]) -> bool:
+    return name.split(".")[0] in packages
+
+
+def import_private(packages: tuple[str, ...], root: Path, tag: str) -> dict[str, object]:
+    """Import ``packages`` (and all their modules) from ``root``; return them by name."""
+    root = Path(root).resolve()
+    prefix = f"_{tag}_{hashlib.sha1(str(root).encode()).hexdigest()[:12]}"
+    already = {pkg: sys.modules.get(f"{prefix}.{pkg}") for pkg in packages}
+    if all(already.values()):
+        return already
+    host = {name: sys.modules.pop(name) for name in list(sys.modules) if _owned(name, packages)}
+    sys.path.insert(0, str(root))
+    try:
+        loaded = {pkg: importlib.import_module(pkg) for pkg in packages}
+    finally:
+        sys.path.remove(str(root))
+        ours = {name: sys.modules.pop(name) for name in list(sys.modules) if _owned(name, packages)}
+        sys.modules.update(host)
+    for name, module in ours.items():
+        sys.modules[f"{prefix}.{name}"] = module
+    return loaded

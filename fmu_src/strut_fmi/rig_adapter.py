@@ -1,0 +1,44 @@
+"""The seed's single-degree-of-freedom rig behind the SprungMassRig slave."""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+from strut_physics.errors import InvalidInputError
+from strut_physics.rig import RigParameters, SprungMass
+
+from .runtime import ModelAdapter
+
+
+class RigAdapter(ModelAdapter):
+    def __init__(self, values: dict[str, Any], start_time: float, explicitly_set: frozenset[str]):
+        # F_static follows m g unless the master set it.
+        F_static = values["F_static"] if "F_static" in explicitly_set else None
+        params = RigParameters(m=values["m"], g=values["g"], F_static=F_static,
+                               F_bearing=values["F_bearing"], v_bearing=values["v_bearing"])
+        self.rig = SprungMass(params)
+        for name in ("z_body_start", "v_body_start"):
+            if not math.isfinite(values[name]):
+                raise InvalidInputError(f"parameter {name} = {values[name]!r} is not finite")
+        self.rig.reset(values["z_body_start"], values["v_body_start"])
+        self.rig.t = start_time
+
+    def initial_inputs(self) -> dict[str, Any]:
+        # An unconnected strut force holds the mass in equilibrium.
+        return {"F_strut": self.rig.params.static_force}
+
+    def outputs(self, values: dict[str, Any]) -> dict[str, Any]:
+        return self.rig.outputs(values["F_strut"], values["z_road"], values["v_road"])
+
+    def step(self, t: float, h: float, values: dict[str, Any]) -> None:
+        for name, unit in (("z_road", "m"), ("v_road", "m/s")):
+            if not math.isfinite(values[name]):
+                raise InvalidInputError(f"input {name} = {values[name]!r} {unit} is not finite")
+        self.rig.step(t, h, values["F_strut"])
+
+    def get_state(self) -> Any:
+        return self.rig.get_state()
+
+    def set_state(self, state: Any) -> None:
+        self.rig.set_state(tuple(state))

@@ -1,0 +1,41 @@
+"""FMU HydroPneumaticStrut: the seed's four-state switchable strut (springs, flow, damper,
+valves, friction, end stops) as an FMI 2.0 co-simulation slave.
+
+The physics is :mod:`strut_physics`; the FMI plumbing is :mod:`strut_fmi`. Both are embedded
+in the FMU's resources and imported under private names (see ``strut_fmi/private_import.py``).
+"""
+
+import importlib.util
+from pathlib import Path
+
+from pythonfmu.default_experiment import DefaultExperiment
+
+# pythonfmu 0.7 runs this script again at every instantiation and then releases a reference to
+# the module's namespace that it never took (findClass decrefs the borrowed PyModule_GetDict).
+# Unbalanced, that frees the namespace and the next instantiation fails; so each run holds one.
+globals().setdefault("_NAMESPACE_REFERENCES_FOR_PYTHONFMU", []).append(globals())
+
+if "_fmi" not in globals():  # the first run only: later runs reuse the module's packages
+    _RESOURCES = Path(__file__).resolve().parent
+    _spec = importlib.util.spec_from_file_location(
+        "_HydroPneumaticStrut_private_import", _RESOURCES / "strut_fmi" / "private_import.py")
+    _loader = importlib.util.module_from_spec(_spec)
+    _spec.loader.exec_module(_loader)
+    _fmi = _loader.import_private(("strut_physics", "strut_fmi"), _RESOURCES, "HydroPneumaticStrut")["strut_fmi"]
+
+    # pythonfmu's loader looks for the literal base name "Fmi2Slave": this is pythonfmu's
+    # Fmi2Slave with the table-driven values, modes, state and errors both FMUs share.
+    Fmi2Slave = _fmi.runtime.TableDrivenSlave
+
+
+class HydroPneumaticStrut(Fmi2Slave):
+    """Inputs x, v, spring_cmd, damper_cmd; outputs F and its parts, pressures, temperatures,
+    volumes, flows and valve states; parameters as in docs/parameters.md."""
+
+    description = "Semi-active hydro-pneumatic strut (Giliomee 2005): BWR gas springs, pipe flow, damper, valves"
+    author = "hydropneumatic-strut-fmu developers"
+    license = "MIT"
+    version = _fmi.physics_version()
+    default_experiment = DefaultExperiment(start_time=0.0, stop_time=2.0, step_size=1e-3)
+    variables = _fmi.table.STRUT_VARIABLES
+    adapter = _fmi.strut_adapter.StrutAdapter

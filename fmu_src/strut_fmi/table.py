@@ -1,0 +1,147 @@
+"""The variable tables of the two FMUs: one declaration per variable drives registration with
+pythonfmu, the value lookups of the slave, and every attribute the build writes into
+``modelDescription.xml`` (units, descriptions, ranges, variability, initial, dependencies).
+
+Value references are the position in the table (pythonfmu numbers variables in registration
+order), so the tables are append-only: a new variable goes at the end, and
+``tests/snapshots/*_variables.json`` pins the references users have wired into their tools.
+The parameter rows come from the metadata of :class:`strut_physics.StrutParameters` and
+:class:`strut_physics.RigParameters`; new parameter fields go at the end of those classes.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import MISSING, dataclass, fields
+
+from strut_physics.parameters import StrutParameters
+from strut_physics.rig import RigParameters
+
+TYPES = ("Real", "Integer", "Boolean", "String")
+
+
+@dataclass(frozen=True)
+class Variable:
+    name: str
+    type: str             # Real, Integer, Boolean or String
+    causality: str        # input, output or parameter
+    description: str
+    unit: str = ""        # SI, as understood by strut_fmi.units; "" for Integer/Boolean/String
+    start: object = None  # inputs and parameters; outputs are calculated at initialisation
+    min: float | None = None
+    max: float | None = None
+    depends_on: tuple[str, ...] = ()  # outputs: the inputs with direct feedthrough
+
+    def __post_init__(self):
+        if self.type not in TYPES:
+            raise ValueError(f"variable {self.name}: type {self.type!r} not in {TYPES}")
+        if self.causality not in ("input", "output", "parameter"):
+            raise ValueError(f"variable {self.name}: causality {self.causality!r}")
+        if self.causality != "output" and self.start is None:
+            raise ValueError(f"variable {self.name}: inputs and parameters need a start value")
+
+    @property
+    def variability(self) -> str:
+        if self.causality == "parameter":
+            return "fixed"  # set before initialisation; the model is built from them once
+        return "continuous" if self.type == "Real" else "discrete"
+
+    @property
+    def initial(self) -> str:
+        return "calculated" if self.causality == "output" else "exact"
+
+
+def _real(name, causality, unit, description, start=None, depends_on=(), low=None, high=None):
+    return Variable(name, "Real", causality, description, unit, start, low, high, depends_on)
+
+
+def _valve(name, causality, description, start=None):
+    return Variable(name, "Integer", causality, description, start=start, min=0, max=1)
+
+
+def _parameter_rows(cls, overrides: dict[str, object] | None = None) -> list[Variable]:
+    """One parameter row per dataclass field, typed from the field's default."""
+    rows = []
+    for f in fields(cls):
+        meta = f.metadata
+        start = (overrides or {}).get(f.name, f.default)
+        if start is MISSING or start is None:
+            raise ValueError(f"{cls.__name__}.{f.name} needs a default or an override for the FMU")
+        description = meta["description"]
+        if "choices" in meta:
+            rows.append(Variable(f.name, "String", "parameter", description, start=start))
+        elif isinstance(start, bool):
+            rows.append(Variable(f.name, "Boolean", "parameter", description, start=start))
+        elif isinstance(start, str):
+            rows.append(Variable(f.name, "String", "parameter", description, start=start))
+        elif isinstance(start, int):
+            rows.append(Variable(f.name, "Integer", "parameter", description, start=start,
+                                 min=meta.get("min"), max=meta.get("max")))
+        else:
+            low, high = meta.get("min"), meta.get("max")
+            rows.append(_real(f.name, "parameter", meta["unit"], description, float(start),
+                              low=low if low is not None and math.isfinite(low) else None,
+                              high=high if high is not None and math.isfinite(high) else None))
+    return rows
+
+
+STRUT_OUTPUTS = (
+    _real("F", "output", "N", "total strut force, + pushes the ends apart (F_gas + F_damper + F_friction + F_stop)",
+          depends_on=("x", "v")),
+    _real("F_gas", "output", "N", "gas spring force: junction pressure times piston area", depends_on=("x", "v")),
+    _real("F_damper", "output", "N", "damper force from the active table", depends_on=("v",)),
+    _real("F_friction", "output", "N", "dry friction of bearings and seals", depends_on=("v",)),
+    _real("F_stop", "output", "N", "end-stop force", depends_on=("x",)),
+    _real("p1", "output", "Pa", "gas pressure, accumulator 1 (absolute)", depends_on=("x",)),
+    _real("p2", "output", "Pa", "gas pressure, accumulator 2 (absolute)"),
+    _real("T1", "output", "K", "gas temperature, accumulator 1", depends_on=("x",)),
+    _real("T2", "output", "K", "gas temperature, accumulator 2"),
+    _real("V1", "output", "m3", "gas volume, accumulator 1", depends_on=("x",)),
+    _real("V2", "output", "m3", "gas volume, accumulator 2"),
+    _real("Q1", "output", "m3/s", "oil flow into accumulator 1", depends_on=("v",)),
+    _real("Q2", "output", "m3/s", "oil flow into accumulator 2"),
+    _valve("spring_state", "output", "spring valve position after its delay (1 = stiff)"),
+    _valve("damper_state", "output", "damper valve position after its delay (1 = hard)"),
+    _real("p_junction", "output", "Pa", "oil pressure at the strut side of the pipes", depends_on=("x", "v")),
+    _real("m_added", "output", "kg",
+          "piston and oil inertia left out of F: add it to the mass driven by the strut"),
+)
+
+STRUT_VARIABLES: tuple[Variable, ...] = (
+    _real("x", "input", "m", "strut extension from static length, + = rebound", 0.0),
+    _real("v", "input", "m/s", "extension rate", 0.0),
+    _valve("spring_cmd", "input", "spring valve command: 0 = soft (both accumulators), 1 = stiff "
+           "(accumulator 2 isolated); until first set, spring_cmd_start", 0),
+    _valve("damper_cmd", "input", "damper valve command: 0 = soft (bypass open), 1 = hard; "
+           "until first set, damper_cmd_start", 0),
+    *STRUT_OUTPUTS,
+    *_parameter_rows(StrutParameters),
+)
+
+_RIG_DEFAULTS = RigParameters()
+
+RIG_VARIABLES: tuple[Variable, ...] = (
+    _real("F_strut", "input", "N", "strut force on the mass, + pushes the mass up",
+          _RIG_DEFAULTS.static_force),
+    _real("z_road", "input", "m", "actuator (road) displacement", 0.0),
+    _real("v_road", "input", "m/s", "actuator (road) velocity", 0.0),
+    _real("z_body", "output", "m", "sprung-mass displacement from static equilibrium"),
+    _real("v_body", "output", "m/s", "sprung-mass velocity"),
+    _real("a_body", "output", "m/s2", "sprung-mass acceleration", depends_on=("F_strut",)),
+    _real("x", "output", "m", "strut extension z_body - z_road", depends_on=("z_road",)),
+    _real("v", "output", "m/s", "strut extension rate v_body - v_road", depends_on=("v_road",)),
+    *_parameter_rows(RigParameters, overrides={"F_static": _RIG_DEFAULTS.static_force}),
+    _real("z_body_start", "parameter", "m", "sprung-mass displacement at the start time", 0.0),
+    _real("v_body_start", "parameter", "m/s", "sprung-mass velocity at the start time", 0.0),
+)
+
+
+def by_name(table: tuple[Variable, ...]) -> dict[str, Variable]:
+    return {var.name: var for var in table}
+
+
+def value_reference(table: tuple[Variable, ...], name: str) -> int:
+    for vr, var in enumerate(table):
+        if var.name == name:
+            return vr
+    raise KeyError(f"no variable {name!r}")
