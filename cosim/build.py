@@ -103,7 +103,10 @@ def rewrite_model_description(xml_text: bytes, variables) -> bytes:
         node.set("description", var.description)
         node.set("causality", var.causality)
         node.set("variability", var.variability)
-        node.set("initial", var.initial)
+        if var.initial:
+            node.set("initial", var.initial)
+        elif "initial" in node.attrib:
+            del node.attrib["initial"]
         type_node = node.find(var.type)
         if type_node is None:
             raise BuildError(f"{var.name}: pythonfmu wrote no <{var.type}> element")

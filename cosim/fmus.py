@@ -24,11 +24,14 @@ RIG = "SprungMassRig"
 class FmuError(RuntimeError):
     """An FMI call failed; ``messages`` holds what the FMU logged."""
 
-    def __init__(self, instance: str, call: str, t: float | None, messages: list[str]):
-        self.instance, self.call, self.t, self.messages = instance, call, t, messages
+    STATUS = ("ok", "warning", "discard", "error", "fatal", "pending")
+
+    def __init__(self, instance: str, call: str, t: float | None, messages: list[str], status: int | None = None):
+        self.instance, self.call, self.t, self.messages, self.status = instance, call, t, messages, status
         when = f" at t = {t:.6g} s" if t is not None else ""
+        label = f" with fmi2{self.STATUS[status].capitalize()}" if status is not None and 0 <= status < 6 else ""
         detail = messages[-1] if messages else "no message logged"
-        super().__init__(f"{instance}: {call} failed{when}: {detail}")
+        super().__init__(f"{instance}: {call} failed{label}{when}: {detail}")
 
 
 def fmu_paths(folder: Path = DEFAULT_OUT) -> dict[str, Path]:
@@ -95,7 +98,7 @@ class FmuInstance:
         try:
             return fn(*args)
         except FMICallException as exc:
-            raise FmuError(self.name, call, self.t, list(self.messages)) from exc
+            raise FmuError(self.name, call, self.t, list(self.messages), exc.status) from exc
 
     def set(self, **values) -> None:
         """Set variables by name; the FMI type follows the model description."""
@@ -105,8 +108,6 @@ class FmuInstance:
                 raise KeyError(f"{self.name} has no variable {name!r}")
             setter = {"Real": self.fmu.setReal, "Integer": self.fmu.setInteger,
                       "Boolean": self.fmu.setBoolean, "String": self.fmu.setString}[kind]
-            if kind == "String":
-                value = value.encode("utf-8") if isinstance(value, str) else value
             self._call(f"set{kind}({name})", setter, [self.vr(name)], [value])
 
     def get(self, name: str):
@@ -131,6 +132,27 @@ class FmuInstance:
     def do_step(self, t: float, h: float) -> None:
         self.t = t
         self._call("doStep", self.fmu.doStep, t, h)
+
+    # -- FMU state (canGetAndSetFMUstate, canSerializeFMUstate) ------------------------------------
+    def get_state(self):
+        return self._call("getFMUstate", self.fmu.getFMUstate)
+
+    def set_state(self, state) -> None:
+        self._call("setFMUstate", self.fmu.setFMUstate, state)
+
+    def free_state(self, state) -> None:
+        self._call("freeFMUstate", self.fmu.freeFMUstate, state)
+
+    def serialize_state(self, state) -> bytes:
+        return bytes(self._call("serializeFMUstate", self.fmu.serializeFMUstate, state))
+
+    def deserialize_state(self, data: bytes):
+        return self._call("deSerializeFMUstate", self.fmu.deSerializeFMUstate, data)
+
+    def reset(self) -> None:
+        """fmi2Reset: back to the state after instantiation (pythonfmu builds a new slave)."""
+        self._call("reset", self.fmu.reset)
+        self.t = None
 
     def free(self) -> None:
         if self.fmu is not None:

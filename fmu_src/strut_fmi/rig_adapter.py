@@ -28,8 +28,14 @@ class RigAdapter(ModelAdapter):
         # An unconnected strut force holds the mass in equilibrium.
         return {"F_strut": self.rig.params.static_force}
 
-    def outputs(self, values: dict[str, Any]) -> dict[str, Any]:
-        return self.rig.outputs(values["F_strut"], values["z_road"], values["v_road"])
+    def outputs(self, values: dict[str, Any], fresh: set[str]) -> dict[str, Any]:
+        F_strut, z_road = values["F_strut"], values["z_road"]
+        if self.rig.F_end is not None:  # after a step: the inputs not set since then as the step held them
+            if "F_strut" not in fresh:
+                F_strut = self.rig.F_end
+            if "z_road" not in fresh:
+                z_road = z_road + values["v_road"] * self.rig.h_prev
+        return self.rig.outputs(F_strut, z_road, values["v_road"])
 
     def step(self, t: float, h: float, values: dict[str, Any]) -> None:
         for name, unit in (("z_road", "m"), ("v_road", "m/s")):

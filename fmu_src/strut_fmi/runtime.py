@@ -44,8 +44,14 @@ class ModelAdapter:
         """Values for the inputs the master has not set by the end of initialisation."""
         return {}
 
-    def outputs(self, values: dict[str, Any]) -> dict[str, Any]:
-        """Outputs at the current model state and the input values in ``values``."""
+    def outputs(self, values: dict[str, Any], fresh: set[str]) -> dict[str, Any]:
+        """Outputs at the current model state and the inputs in ``values``.
+
+        ``fresh`` names the inputs set since the last step. An input not set since then is
+        taken where the model's own input hold carried it to the end of that step (x + v h for
+        a displacement): a master that reads outputs before it sets the new inputs (libcosim,
+        and any Jacobi scheme) then sees outputs consistent with the step just taken.
+        """
         raise NotImplementedError
 
     def step(self, t: float, h: float, values: dict[str, Any]) -> None:
@@ -78,6 +84,7 @@ class TableDrivenSlave(Fmi2Slave):
         self._outputs: dict[str, Any] = {}
         self._outputs_stale = True
         self._reported: str | None = None  # last output-evaluation problem logged
+        self._fresh: set[str] = set()  # inputs set since the last step
         self._lookup: list[tuple[str, Variable]] = []
         self._index: dict[str, int] = {}
         for vr, var in enumerate(self.variables):
@@ -93,7 +100,7 @@ class TableDrivenSlave(Fmi2Slave):
         kind = _PYTHONFMU_TYPE[var.type]
         causality = getattr(Fmi2Causality, var.causality)
         variability = getattr(Fmi2Variability, var.variability)
-        initial = getattr(Fmi2Initial, var.initial)
+        initial = getattr(Fmi2Initial, var.initial) if var.initial else None
         name = var.name
         return kind(name, causality=causality, variability=variability, initial=initial,
                     description=var.description, getter=lambda: self._value(name),
@@ -134,6 +141,7 @@ class TableDrivenSlave(Fmi2Slave):
             return False
         try:
             self.model.step(current_time, step_size, self.values)
+            self._fresh = set()
         except Exception as exc:  # noqa: BLE001
             self._error(f"doStep from t = {current_time!r} s over h = {step_size!r} s failed, state kept "
                         f"at t = {current_time!r} s: {type(exc).__name__}: {exc}")
@@ -171,7 +179,7 @@ class TableDrivenSlave(Fmi2Slave):
         self._rebuild_if_needed()
         if self._outputs_stale and self.model is not None:
             try:
-                outputs = self.model.outputs(self.values)
+                outputs = self.model.outputs(self.values, self._fresh)
                 bad = [name for name in self._output_names
                        if isinstance(outputs[name], float) and not math.isfinite(outputs[name])]
                 if bad:
@@ -198,6 +206,8 @@ class TableDrivenSlave(Fmi2Slave):
             return
         self.values[name] = _CAST[var.type](value)
         self.explicitly_set.add(name)
+        if var.causality == "input":
+            self._fresh.add(name)
         self._outputs_stale = True
 
     def _get(self, vrs, kind: str, fallback):
@@ -258,6 +268,7 @@ class TableDrivenSlave(Fmi2Slave):
             return {
                 "values": dict(self.values),
                 "explicitly_set": sorted(self.explicitly_set),
+                "fresh": sorted(self._fresh),
                 "start_time": self.start_time,
                 "initialised": self.initialised,
                 "failure": self.failure,
@@ -273,6 +284,7 @@ class TableDrivenSlave(Fmi2Slave):
                 raise ValueError("empty FMU state (its getFMUstate had failed)")
             self.values = dict(state["values"])
             self.explicitly_set = set(state["explicitly_set"])
+            self._fresh = set(state["fresh"])
             self.start_time = state["start_time"]
             self.failure = state["failure"]
             if state["model"] is None:

@@ -26,8 +26,11 @@ class StrutAdapter(ModelAdapter):
         p = self.strut.params
         return {"spring_cmd": p.spring_cmd_start, "damper_cmd": p.damper_cmd_start}
 
-    def outputs(self, values: dict[str, Any]) -> dict[str, Any]:
-        out = self.strut.outputs(values["x"], values["v"])
+    def outputs(self, values: dict[str, Any], fresh: set[str]) -> dict[str, Any]:
+        x = values["x"]
+        if "x" not in fresh and self.strut.x_end is not None:
+            x = self.strut.x_end  # where the step carried x at rate v
+        out = self.strut.outputs(x, values["v"])
         return {name: getattr(out, name) for name in _OUTPUTS}
 
     def step(self, t: float, h: float, values: dict[str, Any]) -> None:

@@ -47,8 +47,9 @@ class Variable:
         return "continuous" if self.type == "Real" else "discrete"
 
     @property
-    def initial(self) -> str:
-        return "calculated" if self.causality == "output" else "exact"
+    def initial(self) -> str | None:
+        # FMI 2.0 allows no initial attribute on inputs (their start value is used).
+        return {"output": "calculated", "parameter": "exact"}.get(self.causality)
 
 
 def _real(name, causality, unit, description, start=None, depends_on=(), low=None, high=None):

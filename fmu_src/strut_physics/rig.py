@@ -63,12 +63,13 @@ class SprungMass:
         self.vz = float(v0)
         self.F_prev: float | None = None  # strut force at the last step, for the extrapolation
         self.h_prev = 0.0
+        self.F_end: float | None = None  # the force the last step's integration reached at its end
 
     def get_state(self) -> tuple:
-        return (self.t, self.z, self.vz, self.F_prev, self.h_prev)
+        return (self.t, self.z, self.vz, self.F_prev, self.h_prev, self.F_end)
 
     def set_state(self, saved: tuple) -> None:
-        self.t, self.z, self.vz, self.F_prev, self.h_prev = saved
+        self.t, self.z, self.vz, self.F_prev, self.h_prev, self.F_end = saved
 
     def acceleration(self, F_strut: float, v_body: float) -> float:
         p = self.params
@@ -96,6 +97,7 @@ class SprungMass:
         self.t = t + h
         self.F_prev = F_strut
         self.h_prev = h
+        self.F_end = F_strut + h * slope
 
     def outputs(self, F_strut: float, z_road: float, v_road: float) -> dict:
         return dict(z_body=self.z, v_body=self.vz, a_body=self.acceleration(F_strut, self.vz),

@@ -1,0 +1,13 @@
+"""Shared fixtures: the two FMUs, built once per test session into a temporary folder."""
+
+import pytest
+
+
+@pytest.fixture(scope="session")
+def built_fmus(tmp_path_factory):
+    from cosim.build import build_all
+    from cosim.fmus import fmu_paths
+
+    folder = tmp_path_factory.mktemp("fmu")
+    build_all(folder)
+    return fmu_paths(folder)
