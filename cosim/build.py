@@ -7,14 +7,17 @@ Steps per FMU:
 3. rewrite ``modelDescription.xml`` from the variable table: units and ``UnitDefinitions``,
    descriptions, min/max, variability, ``initial``, output dependencies, ``InitialUnknowns``
    (pythonfmu 0.7 writes none of these), then check the value references against the table;
-4. refuse the FMU if ``fmpy.validate_fmu`` reports any problem.
+4. refuse the FMU if ``fmpy.validate_fmu`` reports any problem, or if ``fmutool -check``
+   (fmu-manipulation-toolbox, installed with the ``test`` extra) reports an error.
 """
 
 from __future__ import annotations
 
 import argparse
 import hashlib
+import os
 import shutil
+import subprocess
 import sys
 import tempfile
 import zipfile
@@ -156,6 +159,24 @@ def validate(fmu: Path) -> list[str]:
     return validate_fmu(str(fmu))
 
 
+def fmutool_path() -> str | None:
+    """fmutool beside this Python (a venv's bin/) or on PATH; None if not installed."""
+    return shutil.which("fmutool", path=os.pathsep.join([str(Path(sys.executable).parent),
+                                                         os.environ.get("PATH", "")]))
+
+
+def fmutool_check(fmu: Path) -> list[str] | None:
+    """The errors ``fmutool -check`` reports (schema and semantic checks); None if not installed."""
+    fmutool = fmutool_path()
+    if fmutool is None:
+        return None
+    run = subprocess.run([fmutool, "-input", str(fmu), "-check"], capture_output=True, text=True, timeout=300)
+    errors = [line.split("|", 1)[-1].strip() for line in (run.stdout + run.stderr).splitlines() if "ERROR" in line]
+    if run.returncode != 0 and not errors:
+        errors = [f"fmutool exited with {run.returncode}"]
+    return errors
+
+
 def build_one(spec: FmuSpec, out_dir: Path) -> Path:
     from pythonfmu.builder import FmuBuilder
 
@@ -179,6 +200,9 @@ def build_one(spec: FmuSpec, out_dir: Path) -> Path:
         problems = validate(built)
         if problems:
             raise BuildError(f"{spec.model_identifier}: fmpy validate reports:\n  " + "\n  ".join(problems))
+        errors = fmutool_check(built)
+        if errors:
+            raise BuildError(f"{spec.model_identifier}: fmutool -check reports:\n  " + "\n  ".join(errors))
         target = out_dir / f"{spec.model_identifier}.fmu"
         shutil.copy2(built, target)
     return target
@@ -188,12 +212,9 @@ def build_all(out_dir: Path = DEFAULT_OUT) -> list[Path]:
     return [build_one(spec, Path(out_dir)) for spec in FMUS]
 
 
+
 def sha256(path: Path) -> str:
     return hashlib.sha256(Path(path).read_bytes()).hexdigest()
-
-
-def add_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--out", type=Path, default=DEFAULT_OUT, help="folder for the FMUs (default build/fmu)")
 
 
 def run(args: argparse.Namespace) -> int:
@@ -202,12 +223,15 @@ def run(args: argparse.Namespace) -> int:
     except BuildError as exc:
         print(f"strut-cosim build: {exc}", file=sys.stderr)
         return 1
+    checks = "fmpy validate" + (", fmutool -check" if fmutool_path() else "")
     for path in paths:
-        print(f"built {path}  (sha256 {sha256(path)[:16]}, fmpy validate: no problems)")
+        print(f"built {path}  (sha256 {sha256(path)[:16]}; {checks}: no problems)")
+    if not fmutool_path():
+        print("note: fmutool is not installed, so only fmpy validate ran (pip install fmu-manipulation-toolbox)")
     return 0
 
 
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="build_fmu.py", description=__doc__.splitlines()[0])
-    add_arguments(parser)
+    parser.add_argument("--out", type=Path, default=DEFAULT_OUT, help="FMU folder (default: build/fmu/)")
     return run(parser.parse_args(argv))

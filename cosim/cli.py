@@ -1,7 +1,6 @@
 """``strut-cosim``: the command line. Each subcommand calls one library function.
 
-Only what works is exposed: ``build``, ``run`` and ``validate`` arrive with the FMUs and the
-harness (issues 3-5).
+Only what works is exposed: ``run`` and ``validate`` arrive with the harness (issues 4-5).
 """
 
 from __future__ import annotations
@@ -27,11 +26,20 @@ def _demo(args: argparse.Namespace) -> int:
     return 0
 
 
+def _build(args: argparse.Namespace) -> int:
+    from . import build  # noqa: PLC0415 - pythonfmu and fmpy load only when building
+
+    return build.run(args)
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="strut-cosim",
         description="Semi-active hydro-pneumatic strut (Giliomee 2005): simulation and validation.")
     sub = parser.add_subparsers(dest="command", required=True)
+    build = sub.add_parser("build", help="build the HydroPneumaticStrut and SprungMassRig FMUs into build/fmu/")
+    build.add_argument("--out", type=Path, default=Path("build") / "fmu", help="FMU folder (default: build/fmu/)")
+    build.set_defaults(func=_build)
     demo = sub.add_parser("demo", help="the seed's 30 mm step on the SDOF rig in its four passive states")
     demo.add_argument("--out", default="out", help="results folder (default: out/)")
     demo.add_argument("--no-plot", action="store_true", help="skip the figure")

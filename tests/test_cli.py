@@ -3,6 +3,7 @@
 import math
 import subprocess
 import sys
+from pathlib import Path
 
 import pytest
 
@@ -31,7 +32,18 @@ def test_demo_writes_results_and_reproduces_the_seeds_qualitative_step_results(t
 def test_console_script_help_lists_only_working_subcommands():
     result = subprocess.run([sys.executable, "-m", "cosim.cli", "--help"], capture_output=True, text=True)
     assert result.returncode == 0
-    assert "demo" in result.stdout
+    assert "demo" in result.stdout and "build" in result.stdout
+
+
+def test_build_subcommand_and_build_script_write_both_fmus(tmp_path, capsys):
+    assert main(["build", "--out", str(tmp_path / "cli")]) == 0
+    assert "fmpy validate, fmutool -check: no problems" in capsys.readouterr().out
+    script = subprocess.run([sys.executable, "build_fmu.py", "--out", str(tmp_path / "script")],
+                            capture_output=True, text=True, cwd=Path(__file__).parents[1])
+    assert script.returncode == 0, script.stderr
+    for folder in ("cli", "script"):
+        for name in ("HydroPneumaticStrut", "SprungMassRig"):
+            assert (tmp_path / folder / f"{name}.fmu").stat().st_size > 100_000
 
 
 def test_unknown_subcommand_fails():

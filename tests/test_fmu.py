@@ -68,6 +68,27 @@ def test_model_description_passes_fmpy_validate_and_declares_units(built_fmus, n
         assert (flow_loss.kg, flow_loss.m, flow_loss.s) == (1, -4, -1)
 
 
+def test_the_build_checks_catch_a_broken_model_description(built_fmus, tmp_path):
+    """Both checkers the build relies on must be able to fail: break one attribute and see."""
+    import zipfile
+
+    from cosim.build import _replace_in_zip, fmutool_check, validate
+
+    broken = tmp_path / "HydroPneumaticStrut.fmu"
+    broken.write_bytes(built_fmus[STRUT].read_bytes())
+    with zipfile.ZipFile(broken) as zf:
+        xml = zf.read("modelDescription.xml").decode()
+    start = xml.index('name="spring_cmd"')
+    xml = xml[:start] + xml[start:].replace('variability="discrete"', 'variability="continuous"', 1)
+    _replace_in_zip(broken, "modelDescription.xml", xml.encode())
+    assert any("spring_cmd" in problem for problem in validate(broken))
+    errors = fmutool_check(broken)
+    if errors is None:
+        pytest.skip("fmutool (fmu-manipulation-toolbox) is not installed")
+    assert any("spring_cmd" in error for error in errors)
+    assert fmutool_check(built_fmus[STRUT]) == []
+
+
 def test_output_dependencies_say_which_outputs_feed_through(built_fmus):
     from fmpy import read_model_description
 
