@@ -201,13 +201,17 @@ def run_sdof(paths: dict[str, Path], road: Road, t_end: float, h: float = 1e-3,
         vr_record = [strut.vr(name) for name in record]
         i_F = list(record).index("F") if "F" in record else None
         vr_F = [strut.vr("F")]
+        last_cmd = None
         for k in range(n + 1):
             t = k * h
             z_road, v_road, _ = road(t)
             rf.setReal(vr_road, [z_road, v_road])
             x, v = rf.getReal(vr_xv)
             sf.setReal(vr_strut_xv, [x, v])
-            sf.setInteger(vr_cmd, [spring(t), damper(t)])
+            cmd = [spring(t), damper(t)]
+            if cmd != last_cmd:  # valve commands are discrete: set them when they change
+                sf.setInteger(vr_cmd, cmd)
+                last_cmd = cmd
             recorded = sf.getReal(vr_record) if vr_record else []
             F = recorded[i_F] if i_F is not None else sf.getReal(vr_F)[0]
             rf.setReal(vr_F_strut, [F])

@@ -93,7 +93,6 @@ class TableDrivenSlave(Fmi2Slave):
             self._index[var.name] = vr
             self.register_variable(self._pythonfmu_variable(var))
         self._parameters = [v.name for v in self.variables if v.causality == "parameter"]
-        self._output_names = [v.name for v in self.variables if v.causality == "output"]
         self._rebuild_if_needed()
 
     def _pythonfmu_variable(self, var: Variable):
@@ -180,9 +179,8 @@ class TableDrivenSlave(Fmi2Slave):
         if self._outputs_stale and self.model is not None:
             try:
                 outputs = self.model.outputs(self.values, self._fresh)
-                bad = [name for name in self._output_names
-                       if isinstance(outputs[name], float) and not math.isfinite(outputs[name])]
-                if bad:
+                if not math.isfinite(sum(outputs.values())):  # any NaN or inf makes the sum one
+                    bad = [name for name, value in outputs.items() if not math.isfinite(value)]
                     raise ValueError(f"non-finite output(s) {bad}")
                 self._outputs = outputs
                 self._outputs_stale = False
