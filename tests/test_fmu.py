@@ -161,6 +161,12 @@ def test_value_references_are_append_only(built_fmus, name, table):
     assert [[vr, v.name, v.type, v.causality] for vr, v in enumerate(table)] == built
 
 
+def test_variable_documentation_is_in_step_with_the_table():
+    from strut_fmi.table import variables_markdown
+
+    assert (Path(__file__).resolve().parents[1] / "docs" / "fmu_variables.md").read_text() == variables_markdown()
+
+
 # -- behaviour ---------------------------------------------------------------------------------
 def test_fmus_in_fmpy_reproduce_the_physics_library_exactly(built_fmus):
     road = actuator_step(0.03)

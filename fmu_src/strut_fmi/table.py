@@ -146,3 +146,20 @@ def value_reference(table: tuple[Variable, ...], name: str) -> int:
         if var.name == name:
             return vr
     raise KeyError(f"no variable {name!r}")
+
+
+def variables_markdown() -> str:
+    """Both FMUs' variables as Markdown tables (docs/fmu_variables.md)."""
+    lines = ["# FMU variables", "",
+             "Generated from `fmu_src/strut_fmi/table.py` by `strut_fmi.table.variables_markdown()`; a test keeps",
+             "this page in step with the code.",
+             "Value references are append-only: they never change between versions.", ""]
+    for title, table in (("HydroPneumaticStrut", STRUT_VARIABLES), ("SprungMassRig", RIG_VARIABLES)):
+        lines += [f"## {title}", "", "| vr | name | causality | type | unit | start | meaning |",
+                  "|---|---|---|---|---|---|---|"]
+        for vr, var in enumerate(table):
+            start = "" if var.start is None else f"`{var.start!r}`" if isinstance(var.start, str) else repr(var.start)
+            lines.append(f"| {vr} | `{var.name}` | {var.causality} | {var.type} | {var.unit} | {start} "
+                         f"| {var.description} |")
+        lines.append("")
+    return "\n".join(lines)
