@@ -193,6 +193,40 @@ def test_parameters_of_every_type_reach_the_model(built_fmus):
         assert rig.get("a_body") == 0.0 and rig.get("z_body") == 0.0
 
 
+def test_rig_static_force_follows_m_g_unless_set_to_another_value(built_fmus):
+    for parameters, expected in (({"m": 2000.0}, 2000.0 * 9.81),
+                                 ({"m": 2000.0, "F_static": 3186.0 * 9.81}, 2000.0 * 9.81),  # its start value
+                                 ({"m": 2000.0, "F_static": 25000.0}, 25000.0)):
+        with FmuInstance(built_fmus[RIG]) as rig:
+            rig.initialize(0.0, **parameters)
+            rig.set(F_strut=expected)
+            rig.do_step(0.0, 1e-3)
+            assert rig.get("a_body") == pytest.approx(0.0, abs=1e-12), parameters
+
+
+def test_a_damper_table_file_reaches_the_strut(built_fmus, tmp_path):
+    table = tmp_path / "damper.csv"
+    table.write_text("v,D_on,D_off\n-1.0,-8000,-3000\n0.0,0,0\n1.0,6000,2000\n")
+    with FmuInstance(built_fmus[STRUT]) as fmu:
+        fmu.initialize(0.0, damper_table=str(table), damper_cmd_start=1)
+        fmu.set(v=0.5)
+        assert fmu.get("F_damper") == pytest.approx(-3000.0)  # hard table at 0.5 m/s, opposing v
+
+
+def test_the_start_time_is_honoured(built_fmus):
+    runs = []
+    for t_start in (0.0, 5.0):
+        with FmuInstance(built_fmus[STRUT]) as fmu:
+            fmu.initialize(t_start)
+            rows = []
+            for k in range(300):  # a spring switch commanded at step 50 lands at the same step
+                fmu.set(x=0.01, v=0.0, spring_cmd=1 if k >= 50 else 0)
+                fmu.do_step(t_start + k * 1e-3, 1e-3)
+                rows.append(fmu.get("spring_state"))
+            runs.append(rows)
+    assert runs[0] == runs[1] and 0 in runs[0] and 1 in runs[0]
+
+
 def test_valve_commands_start_where_the_parameters_put_the_valves(built_fmus):
     with FmuInstance(built_fmus[STRUT]) as fmu:
         fmu.initialize(0.0, spring_cmd_start=1, damper_cmd_start=1)
@@ -393,8 +427,23 @@ HOST_SCRIPT = textwrap.dedent("""
         forces.append(fmu.getReal([vr["F"]])[0])
     fmu.terminate()
     fmu.freeInstance()
+    # A gas model this host cannot run is refused with a message that says what is missing.
+    fmu = FMU2Slave(guid=md.guid, unzipDirectory=extract(path), modelIdentifier="HydroPneumaticStrut",
+                    instanceName="c")
+    fmu.instantiate(loggingOn=True)
+    fmu.setupExperiment(startTime=0.0)
+    fmu.enterInitializationMode()
+    fmu.setString([vr["gas_model"]], ["coolprop"])
+    fmu.exitInitializationMode()
+    try:
+        fmu.doStep(0.0, 1e-3)
+        refused = False
+    except Exception:
+        refused = True
+    fmu.terminate()
+    fmu.freeInstance()
     assert sys.modules["strut_physics"].__version__ == "decoy"  # the host is left as it was
-    print(json.dumps(forces))
+    print(json.dumps({"forces": forces, "coolprop_refused": refused}))
 """)
 
 
@@ -419,7 +468,10 @@ def test_fmu_runs_in_a_fresh_environment_with_only_fmpy_and_numpy(built_fmus, tm
     run = subprocess.run([str(python), str(script), str(built_fmus[STRUT]), str(decoy.parent)],
                          capture_output=True, text=True, timeout=300, cwd=tmp_path)
     assert run.returncode == 0, run.stderr
-    forces = json.loads(run.stdout.strip().splitlines()[-1])
+    result = json.loads(run.stdout.strip().splitlines()[-1])
+    forces = result["forces"]
+    assert result["coolprop_refused"]
+    assert "gas_model 'coolprop' needs the CoolProp package: pip install coolprop" in run.stdout
 
     strut = Strut(StrutParameters())
     expected = []

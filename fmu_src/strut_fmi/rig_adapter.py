@@ -10,11 +10,16 @@ from strut_physics.rig import RigParameters, SprungMass
 
 from .runtime import ModelAdapter
 
+_DEFAULT_F_STATIC = RigParameters().static_force  # the start value of F_static in the table
+
 
 class RigAdapter(ModelAdapter):
     def __init__(self, values: dict[str, Any], start_time: float, explicitly_set: frozenset[str]):
-        # F_static follows m g unless the master set it.
-        F_static = values["F_static"] if "F_static" in explicitly_set else None
+        # F_static follows m g unless the master set it to something other than its start value
+        # (some masters set every parameter to its start value, which must not pin it).
+        F_static = values["F_static"]
+        if "F_static" not in explicitly_set or F_static == _DEFAULT_F_STATIC:
+            F_static = None
         params = RigParameters(m=values["m"], g=values["g"], F_static=F_static,
                                F_bearing=values["F_bearing"], v_bearing=values["v_bearing"])
         self.rig = SprungMass(params)

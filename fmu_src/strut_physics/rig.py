@@ -25,7 +25,8 @@ class RigParameters:
 
     m: float = _rig(3186.0, "kg", "sprung mass (p_static A / g in the seed)")
     g: float = _rig(9.81, "m/s2", "gravitational acceleration")
-    F_static: float | None = _rig(None, "N", "strut force in equilibrium at x = 0; follows m g unless set")
+    F_static: float | None = _rig(None, "N",
+                                  "strut force in equilibrium at x = 0; follows m g unless set to another value")
     F_bearing: float = _rig(0.0, "N", "Coulomb friction of the rig's guides (the seed lumps it into the strut)")
     v_bearing: float = _rig(1.0e-3, "m/s", "speed scale of the tanh-smoothed bearing friction")
 
