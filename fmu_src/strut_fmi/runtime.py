@@ -277,6 +277,7 @@ class TableDrivenSlave(Fmi2Slave):
             return {}
 
     def _set_fmu_state(self, state: dict[str, Any]) -> None:
+        previous = self._get_fmu_state()
         try:
             if not state:
                 raise ValueError("empty FMU state (its getFMUstate had failed)")
@@ -295,4 +296,6 @@ class TableDrivenSlave(Fmi2Slave):
             self.initialised = state["initialised"]
             self._outputs_stale = True
         except Exception as exc:  # noqa: BLE001
-            self._error(f"setFMUstate: {exc}")
+            self._error(f"setFMUstate: {exc}; the instance keeps the state it had")
+            if previous and state is not previous:
+                self._set_fmu_state(previous)
