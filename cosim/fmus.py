@@ -50,12 +50,9 @@ class FmuInstance:
     """One instance of a co-simulation FMU, addressed by variable name."""
 
     def __init__(self, fmu_path: Path, instance_name: str | None = None, unzip_dir: Path | None = None):
-        from ctypes import byref
-
         from fmpy import calloc, extract, free, read_model_description
         from fmpy.fmi2 import (FMU2Slave, fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE,
                                fmi2CallbackFunctions, fmi2CallbackLoggerTYPE)
-        from fmpy.logging import addLoggerProxy
 
         self.path = Path(fmu_path)
         if not self.path.exists():
@@ -68,14 +65,15 @@ class FmuInstance:
         self.messages: list[str] = []
 
         def log(_env, _name, status, _category, message):
-            self.messages.append(message.decode("utf-8", "replace"))
+            # An FMI log message is a printf format; the slaves send no arguments, only "%%".
+            self.messages.append(message.decode("utf-8", "replace").replace("%%", "%"))
 
-        # The callbacks must live as long as the instance; fmpy's proxy formats the message.
+        # The callbacks must live as long as the instance. No fmpy.logging.addLoggerProxy: it keeps
+        # one logger for the whole process, so every instance's messages would reach the last one.
         self._callbacks = callbacks = fmi2CallbackFunctions()
         callbacks.logger = fmi2CallbackLoggerTYPE(log)
         callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
         callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
-        addLoggerProxy(byref(callbacks))
         self.fmu = FMU2Slave(guid=self.md.guid, unzipDirectory=str(self.unzip_dir),
                              modelIdentifier=self.md.coSimulation.modelIdentifier, instanceName=self.name)
         try:

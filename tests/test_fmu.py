@@ -270,6 +270,22 @@ def test_state_round_trip_covers_pending_valve_switches(built_fmus):
         fmu.free_state(state)
 
 
+def test_an_unreadable_or_foreign_state_is_refused_and_the_instance_keeps_its_own(built_fmus):
+    with FmuInstance(built_fmus[STRUT]) as reference:
+        reference.initialize(0.0)
+        expected = sine_drive(reference, 60)
+    with FmuInstance(built_fmus[STRUT]) as fmu, FmuInstance(built_fmus[RIG]) as rig:
+        fmu.initialize(0.0)
+        rig.initialize(0.0)
+        before = sine_drive(fmu, 30)
+        fmu.set_state(fmu.deserialize_state(b"not a state"))
+        fmu.set_state(fmu.deserialize_state(rig.serialize_state(rig.get_state())))
+        assert sum("setFMUstate" in m and "keeps the state it had" in m for m in fmu.messages) == 2, fmu.messages
+        assert any("cannot read the serialised FMU state" in m for m in fmu.messages)
+        after = sine_drive(fmu, 30, k0=30)
+        np.testing.assert_array_equal(np.vstack([before, after]), expected)
+
+
 def test_rig_state_round_trip_includes_its_force_extrapolation(built_fmus):
     def run(rig, k0, n):
         out = []
@@ -385,6 +401,33 @@ def test_an_invalid_parameter_is_reported_at_initialisation_and_refuses_steps(bu
             fmu.do_step(0.0, 1e-3)
         assert failure.value.status == DISCARD
         assert any(message.split(" ")[0] in m for m in fmu.messages)
+
+
+def test_a_percent_sign_in_a_message_cannot_upset_a_formatting_logger(built_fmus, tmp_path):
+    """FMI log messages are printf formats: a file name with %s in it must arrive as text."""
+    with FmuInstance(built_fmus[STRUT]) as fmu:
+        with pytest.raises(FmuError, match=r"/no/such/%s%n%d.csv"):
+            fmu.initialize(0.0, damper_table="/no/such/%s%n%d.csv")
+    script = tmp_path / "formatting_host.py"
+    script.write_text(textwrap.dedent(f"""
+        from fmpy import extract, read_model_description
+        from fmpy.fmi2 import FMU2Slave
+        path = {str(built_fmus[STRUT])!r}
+        md = read_model_description(path)
+        vr = {{v.name: v.valueReference for v in md.modelVariables}}
+        fmu = FMU2Slave(guid=md.guid, unzipDirectory=extract(path), modelIdentifier="HydroPneumaticStrut",
+                        instanceName="p")
+        fmu.instantiate(loggingOn=True)  # fmpy's own logger, which formats the message
+        fmu.setupExperiment(startTime=0.0)
+        fmu.enterInitializationMode()
+        fmu.setString([vr["damper_table"]], ["/no/such/%s%n%d.csv"])
+        fmu.exitInitializationMode()
+        fmu.terminate()
+        fmu.freeInstance()
+    """))
+    run = subprocess.run([sys.executable, str(script)], capture_output=True, text=True, timeout=120)
+    assert run.returncode == 0, run.stderr
+    assert "/no/such/%s%n%d.csv" in run.stdout
 
 
 # -- a second master -------------------------------------------------------------------------

@@ -20,6 +20,7 @@ this class. Instead:
 
 from __future__ import annotations
 
+import json
 import math
 from typing import Any
 
@@ -106,11 +107,13 @@ class TableDrivenSlave(Fmi2Slave):
                     setter=lambda value: self._set(name, value))
 
     # -- logging ---------------------------------------------------------------------------------
+    # pythonfmu hands the message to the FMI logger as its printf format string, so a "%" in a
+    # value (a file name, say) would make a formatting master read arguments that are not there.
     def _error(self, message: str) -> None:
-        self.log(f"{self.modelName} '{self.instance_name}': {message}", Fmi2Status.error)
+        self.log(f"{self.modelName} '{self.instance_name}': {message}".replace("%", "%%"), Fmi2Status.error)
 
     def _warning(self, message: str) -> None:
-        self.log(f"{self.modelName} '{self.instance_name}': {message}", Fmi2Status.warning)
+        self.log(f"{self.modelName} '{self.instance_name}': {message}".replace("%", "%%"), Fmi2Status.warning)
 
     # -- modes -----------------------------------------------------------------------------------
     def setup_experiment(self, start_time: float = 0.0, stop_time=None, tolerance=None):
@@ -276,11 +279,22 @@ class TableDrivenSlave(Fmi2Slave):
             self._error(f"getFMUstate: {exc}")
             return {}
 
+    @staticmethod
+    def _fmu_state_from_bytes(state: bytes) -> dict[str, Any]:
+        # Called by pythonfmu on the class, so there is no instance to log to: a state that
+        # cannot be read becomes a marker that fmi2SetFMUstate reports and refuses.
+        try:
+            return json.loads(state.decode("utf-8"))
+        except Exception as exc:  # noqa: BLE001
+            return {"unreadable": f"cannot read the serialised FMU state: {exc}"}
+
     def _set_fmu_state(self, state: dict[str, Any]) -> None:
         previous = self._get_fmu_state()
         try:
             if not state:
                 raise ValueError("empty FMU state (its getFMUstate had failed)")
+            if "unreadable" in state:
+                raise ValueError(state["unreadable"])
             self.values = dict(state["values"])
             self.explicitly_set = set(state["explicitly_set"])
             self._fresh = set(state["fresh"])
