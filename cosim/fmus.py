@@ -9,11 +9,16 @@ the harness's master is measured against, and what the FMU benchmark times.
 from __future__ import annotations
 
 import shutil
-import tempfile
 from pathlib import Path
 from typing import Callable
 
 import numpy as np
+from fmpy import calloc, extract, free, read_model_description
+from fmpy.fmi1 import FMICallException
+from fmpy.fmi2 import (FMU2Slave, fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE, fmi2CallbackFunctions,
+                       fmi2CallbackLoggerTYPE)
+
+from strut_fmi.runtime import INITIALISATION_FAILED
 
 from .build import DEFAULT_OUT, FMUS, build_all
 
@@ -50,10 +55,6 @@ class FmuInstance:
     """One instance of a co-simulation FMU, addressed by variable name."""
 
     def __init__(self, fmu_path: Path, instance_name: str | None = None, unzip_dir: Path | None = None):
-        from fmpy import calloc, extract, free, read_model_description
-        from fmpy.fmi2 import (FMU2Slave, fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE,
-                               fmi2CallbackFunctions, fmi2CallbackLoggerTYPE)
-
         self.path = Path(fmu_path)
         if not self.path.exists():
             raise FileNotFoundError(f"FMU {self.path} not found: build it with `strut-cosim build`")
@@ -91,8 +92,6 @@ class FmuInstance:
             raise KeyError(f"{self.name} has no variable {name!r}") from None
 
     def _call(self, call: str, fn: Callable, *args):
-        from fmpy.fmi1 import FMICallException
-
         try:
             return fn(*args)
         except FMICallException as exc:
@@ -123,7 +122,7 @@ class FmuInstance:
         self.set(**values)
         self._call("exitInitializationMode", self.fmu.exitInitializationMode)
         self.t = start_time
-        failures = [m for m in self.messages if "initialisation failed" in m]
+        failures = [m for m in self.messages if INITIALISATION_FAILED in m]
         if failures:
             raise FmuError(self.name, "exitInitializationMode", start_time, failures)
 
@@ -182,6 +181,10 @@ def run_sdof(paths: dict[str, Path], road: Road, t_end: float, h: float = 1e-3,
     """
     n = int(round(t_end / h))
     spring = spring_cmd if callable(spring_cmd) else (lambda t, c=spring_cmd: c)
+    real_outputs = {v.name for v in read_model_description(str(paths[STRUT])).modelVariables
+                    if v.type == "Real" and v.causality == "output"}
+    if not set(record) <= real_outputs:
+        raise ValueError(f"run_sdof records Real strut outputs only, not {sorted(set(record) - real_outputs)}")
     damper = damper_cmd if callable(damper_cmd) else (lambda t, c=damper_cmd: c)
     names = ("z_road", "z_body", "a_body", "x", "v") + tuple(record)
     out = {name: np.empty(n + 1) for name in names}
@@ -221,9 +224,3 @@ def run_sdof(paths: dict[str, Path], road: Road, t_end: float, h: float = 1e-3,
             strut.do_step(t, h)
             rig.do_step(t, h)
     return out
-
-
-def temporary_copy(path: Path) -> Path:
-    """A copy of an FMU in a fresh folder (tests that must not share an unzip directory)."""
-    folder = Path(tempfile.mkdtemp(prefix="fmu_copy_"))
-    return Path(shutil.copy2(path, folder / Path(path).name))

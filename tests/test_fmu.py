@@ -177,6 +177,11 @@ def test_fmus_in_fmpy_reproduce_the_physics_library_exactly(built_fmus):
     assert fmu["z_body"].max() > 0.03  # the body followed the step
 
 
+def test_the_bare_loop_refuses_to_record_what_it_cannot_read_as_real(built_fmus):
+    with pytest.raises(ValueError, match=r"not \['spring_state'\]"):
+        run_sdof(built_fmus, actuator_step(), 0.01, record=("F", "spring_state"))
+
+
 def test_parameters_of_every_type_reach_the_model(built_fmus):
     with FmuInstance(built_fmus[STRUT]) as fmu:
         fmu.initialize(0.0, p_static=8.0e6, gas_model="ideal", damper_fitted=False, F_coulomb=0.0)

@@ -29,6 +29,8 @@ from pythonfmu.enums import Fmi2Causality, Fmi2Initial, Fmi2Status, Fmi2Variabil
 
 from .table import Variable
 
+INITIALISATION_FAILED = "initialisation failed"  # how the log marks a model that could not be built
+
 _PYTHONFMU_TYPE = {"Real": Real, "Integer": Integer, "Boolean": Boolean, "String": String}
 _CAST = {"Real": float, "Integer": int, "Boolean": bool, "String": str}
 
@@ -133,7 +135,7 @@ class TableDrivenSlave(Fmi2Slave):
             self.failure = None
         except Exception as exc:  # noqa: BLE001
             self.model = None
-            self.failure = f"initialisation failed: {exc}"
+            self.failure = f"{INITIALISATION_FAILED}: {exc}"
             self._error(self.failure + "; every doStep will be refused")
         self.initialised = True
 
