@@ -32,6 +32,8 @@ def run_sdof_libcosim(paths: dict[str, Path], road: Callable[[float], tuple[floa
     """The 30 mm step and friends in libcosim: returns time, z_road, z_body, x and ``record``.
 
     Samples are taken at the communication points t_k = k h, as in :func:`cosim.fmus.run_sdof`.
+    libcosim initialises the slaves in its first step, so at t = 0 the body is at its start
+    (rest at static equilibrium) and the recorded strut outputs are NaN.
     """
     from libcosimpy.CosimExecution import CosimExecution
     from libcosimpy.CosimLogging import CosimLogLevel, log_output_level
@@ -78,7 +80,7 @@ def run_sdof_libcosim(paths: dict[str, Path], road: Callable[[float], tuple[floa
             z_body, x = observer.last_real_values(rig, body_vrs)
             recorded = observer.last_real_values(strut, record_vrs)
         else:
-            z_body, x, recorded = 0.0, 0.0, [np.nan] * len(record)
+            z_body, x, recorded = 0.0, -z_road, [np.nan] * len(record)
         out["z_road"][k], out["z_body"][k], out["x"][k] = z_road, z_body, x
         for name, value in zip(record, recorded):
             out[name][k] = value
