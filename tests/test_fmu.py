@@ -254,6 +254,19 @@ def test_outputs_after_a_step_follow_the_input_hold_until_new_inputs_arrive(buil
         assert fmu.get("F") != F_held
 
 
+def test_the_readme_example_runs_in_fmpy_simulate_fmu(built_fmus):
+    import re
+
+    readme = (Path(__file__).resolve().parents[1] / "README.md").read_text()
+    example = next(block for block in re.findall(r"```python\n(.*?)```", readme, re.S) if "simulate_fmu" in block)
+    namespace = {}
+    exec(example.replace("build/fmu/HydroPneumaticStrut.fmu", str(built_fmus[STRUT])), namespace)
+    result = namespace["result"]
+    assert len(result) == 2001 and np.all(np.isfinite(result["F"]))
+    assert result["spring_state"][0] == 0 and result["spring_state"][-1] == 1  # commanded stiff at 1 s
+    assert np.ptp(result["F"]) > 5000.0  # 20 mm of stroke on the gas spring
+
+
 # -- FMU state -------------------------------------------------------------------------------
 def test_state_round_trip_covers_pending_valve_switches(built_fmus):
     spring = lambda k: 1 if k >= 200 else 0  # noqa: E731 - commanded at 0.2 s, lands ~0.085 s later
@@ -433,6 +446,67 @@ def test_a_percent_sign_in_a_message_cannot_upset_a_formatting_logger(built_fmus
     run = subprocess.run([sys.executable, str(script)], capture_output=True, text=True, timeout=120)
     assert run.returncode == 0, run.stderr
     assert "/no/such/%s%n%d.csv" in run.stdout
+
+
+FUZZ_SCRIPT = textwrap.dedent("""
+    import math, random, sys
+    from cosim.fmus import FmuError, FmuInstance
+    path, seed = sys.argv[1], int(sys.argv[2])
+    rng = random.Random(seed)
+    values = [0.0, 0.01, -0.05, 0.2, -0.2, 1e300, -1e300, float("nan"), float("inf"), 5.0, -3.0, 3e4]
+    fmu = FmuInstance(path, "fuzz")
+    variables = fmu.md.modelVariables
+    reals = [v.name for v in variables if v.type == "Real" and v.causality in ("input", "parameter")]
+    integers = [v.name for v in variables if v.type == "Integer" and v.causality in ("input", "parameter")]
+    strings = [v.name for v in variables if v.type == "String"]
+    outputs = [v.name for v in variables if v.causality == "output"]
+    fmu.initialize(0.0)
+    t, h, states, failures = 0.0, 1e-3, [], 0
+    for op in range(1500):
+        kind = rng.random()
+        try:
+            if kind < 0.35:
+                fmu.set(**{rng.choice(reals): rng.choice(values)})
+            elif kind < 0.45 and integers:
+                fmu.set(**{rng.choice(integers): rng.choice([0, 1, 2, -1])})
+            elif kind < 0.47 and strings:
+                fmu.set(**{rng.choice(strings): rng.choice(["bwr", "ideal", "nonsense", ""])})
+            elif kind < 0.75:
+                fmu.do_step(t, rng.choice([h, h, 2 * h, 0.0, -h, float("nan")]))
+                t += h
+            elif kind < 0.82:
+                states.append(fmu.get_state())
+            elif kind < 0.86 and states:
+                fmu.set_state(rng.choice(states))
+            elif kind < 0.88:
+                fmu.set_state(fmu.deserialize_state(fmu.serialize_state(fmu.get_state())))
+            elif kind < 0.90:
+                fmu.reset()
+                states = []
+                fmu.initialize(0.0, **({reals[-1]: float("nan")} if rng.random() < 0.3 else {}))
+        except FmuError:
+            failures += 1
+        for name in outputs:
+            value = fmu.get(name)
+            if not math.isfinite(value):
+                print(f"non-finite {name} = {value} after operation {op}")
+                sys.exit(3)
+    fmu.free()
+    print(f"ok: {failures} refused calls")
+""")
+
+
+@pytest.mark.parametrize("name, seed", [(STRUT, 1), (STRUT, 2), (RIG, 3)])
+def test_random_call_sequences_never_crash_the_host_nor_output_nan(built_fmus, tmp_path, name, seed):
+    """Random sets (NaN, inf, huge, out of range), steps (bad sizes), state restores and resets,
+    in a child process so that a crash shows as a failure: every output read stays finite."""
+    script = tmp_path / "fuzz.py"
+    script.write_text(FUZZ_SCRIPT)
+    run = subprocess.run([sys.executable, str(script), str(built_fmus[name]), str(seed)],
+                         capture_output=True, text=True, timeout=600)
+    assert run.returncode == 0, run.stdout[-2000:] + run.stderr[-2000:]
+    assert run.stdout.startswith("ok: ")
+    assert int(run.stdout.split()[1]) > 50  # the bad calls were refused, not ignored
 
 
 # -- a second master -------------------------------------------------------------------------
