@@ -5,7 +5,7 @@ The physics is :mod:`strut_physics`; the FMI plumbing is :mod:`strut_fmi`. Both 
 in the FMU's resources and imported under private names (see ``strut_fmi/private_import.py``).
 """
 
-import importlib.util
+import runpy
 from pathlib import Path
 
 from pythonfmu.default_experiment import DefaultExperiment
@@ -16,13 +16,9 @@ from pythonfmu.default_experiment import DefaultExperiment
 globals().setdefault("_NAMESPACE_REFERENCES_FOR_PYTHONFMU", []).append(globals())
 
 if "_fmi" not in globals():  # the first run only: later runs reuse the module's packages
-    _RESOURCES = Path(__file__).resolve().parent
-    _spec = importlib.util.spec_from_file_location(
-        "_HydroPneumaticStrut_private_import", _RESOURCES / "strut_fmi" / "private_import.py")
-    _loader = importlib.util.module_from_spec(_spec)
-    _spec.loader.exec_module(_loader)
-    _fmi = _loader.import_private(("strut_physics", "strut_fmi"), _RESOURCES, "HydroPneumaticStrut")["strut_fmi"]
-
+    _resources = Path(__file__).resolve().parent
+    _import_private = runpy.run_path(str(_resources / "strut_fmi" / "private_import.py"))["import_private"]
+    _fmi = _import_private(("strut_physics", "strut_fmi"), _resources, "HydroPneumaticStrut")["strut_fmi"]
     # pythonfmu's loader looks for the literal base name "Fmi2Slave": this is pythonfmu's
     # Fmi2Slave with the table-driven values, modes, state and errors both FMUs share.
     Fmi2Slave = _fmi.runtime.TableDrivenSlave

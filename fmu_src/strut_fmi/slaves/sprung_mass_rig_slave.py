@@ -6,7 +6,7 @@ SprungMassRig.F_strut. The embedded packages are imported under private names (s
 ``strut_fmi/private_import.py``).
 """
 
-import importlib.util
+import runpy
 from pathlib import Path
 
 from pythonfmu.default_experiment import DefaultExperiment
@@ -17,13 +17,9 @@ from pythonfmu.default_experiment import DefaultExperiment
 globals().setdefault("_NAMESPACE_REFERENCES_FOR_PYTHONFMU", []).append(globals())
 
 if "_fmi" not in globals():  # the first run only: later runs reuse the module's packages
-    _RESOURCES = Path(__file__).resolve().parent
-    _spec = importlib.util.spec_from_file_location(
-        "_SprungMassRig_private_import", _RESOURCES / "strut_fmi" / "private_import.py")
-    _loader = importlib.util.module_from_spec(_spec)
-    _spec.loader.exec_module(_loader)
-    _fmi = _loader.import_private(("strut_physics", "strut_fmi"), _RESOURCES, "SprungMassRig")["strut_fmi"]
-
+    _resources = Path(__file__).resolve().parent
+    _import_private = runpy.run_path(str(_resources / "strut_fmi" / "private_import.py"))["import_private"]
+    _fmi = _import_private(("strut_physics", "strut_fmi"), _resources, "SprungMassRig")["strut_fmi"]
     # pythonfmu's loader looks for the literal base name "Fmi2Slave": this is pythonfmu's
     # Fmi2Slave with the table-driven values, modes, state and errors both FMUs share.
     Fmi2Slave = _fmi.runtime.TableDrivenSlave
