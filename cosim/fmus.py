@@ -21,6 +21,7 @@ from fmpy.fmi2 import (FMU2Slave, fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFr
 from strut_fmi.runtime import INITIALISATION_FAILED
 
 from .build import DEFAULT_OUT, FMUS, build_all
+from .signals import Signal
 
 STRUT = "HydroPneumaticStrut"
 RIG = "SprungMassRig"
@@ -77,6 +78,10 @@ class FmuInstance:
         callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
         self.fmu = FMU2Slave(guid=self.md.guid, unzipDirectory=str(self.unzip_dir),
                              modelIdentifier=self.md.coSimulation.modelIdentifier, instanceName=self.name)
+        self._setters = {"Real": self.fmu.setReal, "Integer": self.fmu.setInteger,
+                         "Boolean": self.fmu.setBoolean, "String": self.fmu.setString}
+        self._getters = {"Real": self.fmu.getReal, "Integer": self.fmu.getInteger,
+                         "Boolean": self.fmu.getBoolean, "String": self.fmu.getString}
         try:
             # pythonfmu 0.7 drops every message, errors included, unless logging is on.
             self.fmu.instantiate(loggingOn=True, callbacks=callbacks)
@@ -103,17 +108,13 @@ class FmuInstance:
             kind = self.variables[name].type if name in self.variables else None
             if kind is None:
                 raise KeyError(f"{self.name} has no variable {name!r}")
-            setter = {"Real": self.fmu.setReal, "Integer": self.fmu.setInteger,
-                      "Boolean": self.fmu.setBoolean, "String": self.fmu.setString}[kind]
-            self._call(f"set{kind}({name})", setter, [self.vr(name)], [value])
+            self._call(f"set{kind}({name})", self._setters[kind], [self.vr(name)], [value])
 
     def get(self, name: str):
         kind = self.variables[name].type if name in self.variables else None
         if kind is None:
             raise KeyError(f"{self.name} has no variable {name!r}")
-        getter = {"Real": self.fmu.getReal, "Integer": self.fmu.getInteger,
-                  "Boolean": self.fmu.getBoolean, "String": self.fmu.getString}[kind]
-        value = self._call(f"get{kind}({name})", getter, [self.vr(name)])[0]
+        value = self._call(f"get{kind}({name})", self._getters[kind], [self.vr(name)])[0]
         return value.decode("utf-8") if isinstance(value, bytes) else value
 
     def initialize(self, start_time: float = 0.0, **values) -> None:
@@ -168,10 +169,7 @@ class FmuInstance:
         self.free()
 
 
-Road = Callable[[float], tuple[float, float, float]]
-
-
-def run_sdof(paths: dict[str, Path], road: Road, t_end: float, h: float = 1e-3,
+def run_sdof(paths: dict[str, Path], road: Signal, t_end: float, h: float = 1e-3,
              spring_cmd: Callable[[float], int] | int = 0, damper_cmd: Callable[[float], int] | int = 0,
              strut_parameters: dict | None = None, record: tuple[str, ...] = ("F",)) -> dict[str, np.ndarray]:
     """The strut FMU on the rig FMU, driven by ``road`` on the grid ``t_k = k h``: the bare loop.
@@ -181,15 +179,14 @@ def run_sdof(paths: dict[str, Path], road: Road, t_end: float, h: float = 1e-3,
     """
     n = int(round(t_end / h))
     spring = spring_cmd if callable(spring_cmd) else (lambda t, c=spring_cmd: c)
-    real_outputs = {v.name for v in read_model_description(str(paths[STRUT])).modelVariables
-                    if v.type == "Real" and v.causality == "output"}
-    if not set(record) <= real_outputs:
-        raise ValueError(f"run_sdof records Real strut outputs only, not {sorted(set(record) - real_outputs)}")
     damper = damper_cmd if callable(damper_cmd) else (lambda t, c=damper_cmd: c)
     names = ("z_road", "z_body", "a_body", "x", "v") + tuple(record)
     out = {name: np.empty(n + 1) for name in names}
     out["time"] = h * np.arange(n + 1)
     with FmuInstance(paths[STRUT]) as strut, FmuInstance(paths[RIG]) as rig:
+        real_outputs = {v.name for v in strut.variables.values() if v.type == "Real" and v.causality == "output"}
+        if not set(record) <= real_outputs:
+            raise ValueError(f"run_sdof records Real strut outputs only, not {sorted(set(record) - real_outputs)}")
         strut.initialize(0.0, **(strut_parameters or {}))
         rig.initialize(0.0)
         sf, rf = strut.fmu, rig.fmu

@@ -9,11 +9,11 @@ master: it shows the FMUs behave the same in a master that is not fmpy.
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Callable
 
 import numpy as np
 
 from .fmus import RIG, STRUT
+from .signals import Signal
 
 NS_PER_S = 1_000_000_000
 
@@ -26,7 +26,7 @@ def _variable_references(execution, slave: int) -> dict[str, int]:
     return {v.name.decode(): v.reference for v in execution.slave_variables(slave)}
 
 
-def run_sdof_libcosim(paths: dict[str, Path], road: Callable[[float], tuple[float, float, float]],
+def run_sdof_libcosim(paths: dict[str, Path], road: Signal,
                       t_end: float, h: float = 1e-3, spring_cmd: int = 0, damper_cmd: int = 0,
                       record: tuple[str, ...] = ("F",)) -> dict[str, np.ndarray]:
     """The 30 mm step and friends in libcosim: returns time, z_road, z_body, x and ``record``.

@@ -5,7 +5,7 @@ from __future__ import annotations
 import math
 from typing import Any
 
-from strut_physics.errors import InvalidInputError
+from strut_physics.errors import InvalidInputError, InvalidParameterError
 from strut_physics.rig import RigParameters, SprungMass
 
 from .runtime import ModelAdapter
@@ -25,7 +25,7 @@ class RigAdapter(ModelAdapter):
         self.rig = SprungMass(params)
         for name in ("z_body_start", "v_body_start"):
             if not math.isfinite(values[name]):
-                raise InvalidInputError(f"parameter {name} = {values[name]!r} is not finite")
+                raise InvalidParameterError(f"parameter {name} = {values[name]!r} is not finite")
         self.rig.reset(values["z_body_start"], values["v_body_start"])
         self.rig.t = start_time
 
@@ -52,4 +52,4 @@ class RigAdapter(ModelAdapter):
         return self.rig.get_state()
 
     def set_state(self, state: Any) -> None:
-        self.rig.set_state(tuple(state))
+        self.rig.set_state(state)

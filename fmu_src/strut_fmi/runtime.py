@@ -88,12 +88,10 @@ class TableDrivenSlave(Fmi2Slave):
         self._outputs_stale = True
         self._reported: str | None = None  # last output-evaluation problem logged
         self._fresh: set[str] = set()  # inputs set since the last step
-        self._lookup: list[tuple[str, Variable]] = []
-        self._index: dict[str, int] = {}
-        for vr, var in enumerate(self.variables):
+        self._lookup: list[tuple[str, Variable]] = []  # by value reference
+        for var in self.variables:
             self.values[var.name] = var.start
             self._lookup.append((var.name, var))
-            self._index[var.name] = vr
             self.register_variable(self._pythonfmu_variable(var))
         self._parameters = [v.name for v in self.variables if v.causality == "parameter"]
         self._rebuild_if_needed()
@@ -104,9 +102,11 @@ class TableDrivenSlave(Fmi2Slave):
         variability = getattr(Fmi2Variability, var.variability)
         initial = getattr(Fmi2Initial, var.initial) if var.initial else None
         name = var.name
+        # get_*/set_* below answer pythonfmu's calls from the table; the getter serves pythonfmu's
+        # own helpers. No setter: nothing calls one, and pythonfmu would not invent one (no
+        # attribute of this class bears a variable's name).
         return kind(name, causality=causality, variability=variability, initial=initial,
-                    description=var.description, getter=lambda: self._value(name),
-                    setter=lambda value: self._set(name, value))
+                    description=var.description, getter=lambda: self._value(name))
 
     # -- logging ---------------------------------------------------------------------------------
     # pythonfmu hands the message to the FMI logger as its printf format string, so a "%" in a
@@ -199,8 +199,7 @@ class TableDrivenSlave(Fmi2Slave):
             return self.values[name]
         return self._current_outputs().get(name, 0)
 
-    def _set(self, name: str, value: Any) -> None:
-        var = self.variables[self._index[name]]
+    def _set(self, name: str, var: Variable, value: Any) -> None:
         if var.causality == "output":
             self._error(f"{name} is an output and cannot be set; ignored")
             return
@@ -235,7 +234,7 @@ class TableDrivenSlave(Fmi2Slave):
                 name, var = self._lookup[vr]
                 if var.type != kind:
                     raise TypeError(f"value reference {vr} ({name}) is a {var.type}, not a {kind}")
-                self._set(name, value)
+                self._set(name, var, value)
         except Exception as exc:  # noqa: BLE001
             self._error(f"set{kind}: {exc}")
 

@@ -69,11 +69,9 @@ def _parameter_rows(cls, overrides: dict[str, object] | None = None) -> list[Var
         if start is MISSING or start is None:
             raise ValueError(f"{cls.__name__}.{f.name} needs a default or an override for the FMU")
         description = meta["description"]
-        if "choices" in meta:
-            rows.append(Variable(f.name, "String", "parameter", description, start=start))
-        elif isinstance(start, bool):
+        if isinstance(start, bool):
             rows.append(Variable(f.name, "Boolean", "parameter", description, start=start))
-        elif isinstance(start, str):
+        elif isinstance(start, str):  # gas_model (its choices are in the description), damper_table
             rows.append(Variable(f.name, "String", "parameter", description, start=start))
         elif isinstance(start, int):
             rows.append(Variable(f.name, "Integer", "parameter", description, start=start,
@@ -135,17 +133,6 @@ RIG_VARIABLES: tuple[Variable, ...] = (
     _real("z_body_start", "parameter", "m", "sprung-mass displacement at the start time", 0.0),
     _real("v_body_start", "parameter", "m/s", "sprung-mass velocity at the start time", 0.0),
 )
-
-
-def by_name(table: tuple[Variable, ...]) -> dict[str, Variable]:
-    return {var.name: var for var in table}
-
-
-def value_reference(table: tuple[Variable, ...], name: str) -> int:
-    for vr, var in enumerate(table):
-        if var.name == name:
-            return vr
-    raise KeyError(f"no variable {name!r}")
 
 
 def variables_markdown() -> str:
