@@ -109,13 +109,17 @@ class TableDrivenSlave(Fmi2Slave):
                     description=var.description, getter=lambda: self._value(name))
 
     # -- logging ---------------------------------------------------------------------------------
-    # pythonfmu hands the message to the FMI logger as its printf format string, so a "%" in a
-    # value (a file name, say) would make a formatting master read arguments that are not there.
+    def log(self, msg: str, status: Fmi2Status = Fmi2Status.ok, category: str | None = None, debug=None):
+        # pythonfmu hands the message to the FMI logger as its printf format string, so a "%" in a
+        # value (a file name, say) would make a formatting master read arguments that are not
+        # there: every message of the slave is escaped here, on its one way out.
+        super().log(msg.replace("%", "%%"), status, category)
+
     def _error(self, message: str) -> None:
-        self.log(f"{self.modelName} '{self.instance_name}': {message}".replace("%", "%%"), Fmi2Status.error)
+        self.log(f"{self.modelName} '{self.instance_name}': {message}", Fmi2Status.error)
 
     def _warning(self, message: str) -> None:
-        self.log(f"{self.modelName} '{self.instance_name}': {message}".replace("%", "%%"), Fmi2Status.warning)
+        self.log(f"{self.modelName} '{self.instance_name}': {message}", Fmi2Status.warning)
 
     # -- modes -----------------------------------------------------------------------------------
     def setup_experiment(self, start_time: float = 0.0, stop_time=None, tolerance=None):
