@@ -223,10 +223,11 @@ def run(args: argparse.Namespace) -> int:
     except BuildError as exc:
         print(f"strut-cosim build: {exc}", file=sys.stderr)
         return 1
-    checks = "fmpy validate" + (", fmutool -check" if fmutool_path() else "")
+    have_fmutool = fmutool_path() is not None
+    checks = "fmpy validate" + (", fmutool -check" if have_fmutool else "")
     for path in paths:
         print(f"built {path}  (sha256 {sha256(path)[:16]}; {checks}: no problems)")
-    if not fmutool_path():
+    if not have_fmutool:
         print("note: fmutool is not installed, so only fmpy validate ran (pip install fmu-manipulation-toolbox)")
     return 0
 
