@@ -1,22 +1,99 @@
-"""Input signals of the seed's test protocols (more arrive with the harness, issue 4)."""
+"""Input signals of the seed's test protocols (more arrive with the harness, issue 4).
+
+Conventions. x is the strut extension from its static length (+ = rebound), z_road the actuator
+displacement (+ = up); with the strut's top held still x = -z_road. A ``Signal`` is a callable
+``t -> (displacement, velocity, acceleration)`` in SI units, analytic where possible.
+
+Duration. Every generator that returns a Signal returns one with a ``duration`` attribute [s]:
+the time, counted from t = 0 (so it includes any start delay t0), at which the protocol's motion
+ends; from then on the signal holds its last displacement with zero velocity and acceleration
+(the servo step only approaches its end value; see ``actuator_step``). ``SampledSignal`` has the
+same attribute: the time of its last sample, which it holds beyond. ``workspace_test`` returns a
+table instead, with the duration in ``frame.attrs["duration"]`` and as its last time.
+``to_frame`` samples any Signal onto a time grid, by default up to its duration.
+"""
 
 from __future__ import annotations
 
 import math
-from typing import Callable
+import numbers
+from typing import TYPE_CHECKING, Callable
+
+if TYPE_CHECKING:
+    import pandas as pd
 
 Signal = Callable[[float], tuple[float, float, float]]  # t -> (displacement, velocity, acceleration)
 
+# ISO 8608 road classes: the geometric mean of each class's displacement PSD Gd(n0) [m^3] at
+# n0 = 0.1 cycles/m, waviness w = 2. Each class spans a factor of 2 either side of its mean.
+ISO8608_N0 = 0.1
+ISO8608_GD_N0 = {"A": 16e-6, "B": 64e-6, "C": 256e-6, "D": 1024e-6, "E": 4096e-6, "F": 16384e-6,
+                 "G": 65536e-6, "H": 262144e-6}
 
-def actuator_step(amplitude: float = 0.03, t0: float = 0.1, f_n: float = 6.0, zeta: float = 0.5) -> Signal:
+
+def _require(function: str, name: str, value, ok: bool, what: str) -> None:
+    if not ok:
+        raise ValueError(f"{function}: {name} = {value!r} must be {what}")
+
+
+def _positive(function: str, name: str, value: float) -> None:
+    _require(function, name, value, math.isfinite(value) and value > 0.0, "finite and > 0")
+
+
+def _finite(function: str, name: str, value: float) -> None:
+    _require(function, name, value, math.isfinite(value), "finite")
+
+
+class TimedSignal:
+    """A Signal with its length: ``signal(t) -> (displacement, velocity, acceleration)`` and
+    ``signal.duration`` [s], the time from t = 0 at which its motion ends (see the module doc)."""
+
+    __slots__ = ("_function", "duration")
+
+    def __init__(self, function: Signal, duration: float):
+        self._function = function
+        self.duration = float(duration)
+
+    def __call__(self, t: float) -> tuple[float, float, float]:
+        return self._function(t)
+
+
+def actuator_step(amplitude: float = 0.03, t0: float = 0.1, f_n: float = 6.0, zeta: float = 0.5,
+                  overshoot: bool = True, rise_time: float | None = None) -> TimedSignal:
     """Road displacement of a servo actuator answering a step command at t0.
 
-    A second-order response (natural frequency f_n [Hz], damping ratio zeta) that overshoots by
-    ``exp(-pi zeta / sqrt(1 - zeta^2))`` (16 % by default), as the seed's rig did on its 30 mm
-    step. Displacement, velocity and acceleration are analytic, so a stiff solver can follow it.
+    The seed stepped its rig actuator by 30 mm under the 3186 kg mass; the actuator's own
+    response overshot. By default (``overshoot=True``) this is a second-order response (natural
+    frequency f_n [Hz], damping ratio zeta) that overshoots by ``exp(-pi zeta / sqrt(1 - zeta^2))``
+    (16 % by default), as the seed's rig did. ``duration`` is then t0 plus the time after which
+    the response's envelope bounds it within 2 % of the amplitude,
+    ``ln(1 / (0.02 sqrt(1 - zeta^2))) / (zeta 2 pi f_n)`` (0.11 s by default); the response only
+    approaches the amplitude, it never holds it exactly.
+
+    ``overshoot=False`` gives a step without overshoot instead: a cosine ramp
+    ``amplitude (1 - cos(pi (t - t0) / rise_time)) / 2`` that reaches the amplitude at
+    ``t0 + rise_time`` (= ``duration``) and holds it. The default rise time 1 / (2 f_n) makes the
+    ramp half a period of a cosine at the servo's f_n: the same time scale, and a peak velocity,
+    ``amplitude pi / (2 rise_time)``, near the servo's (0.57 against 0.62 m/s by default); zeta
+    is not used then.
+    Velocity and acceleration jump at the ramp's ends (the servo's acceleration jumps at t0 too).
+
+    Displacement, velocity and acceleration are analytic, so a stiff solver can follow them.
     """
-    if not (0.0 < zeta < 1.0 and f_n > 0.0):
-        raise ValueError(f"actuator_step: zeta = {zeta!r} must lie in (0, 1) and f_n = {f_n!r} Hz be > 0")
+    if overshoot:
+        if not (0.0 < zeta < 1.0 and f_n > 0.0):
+            raise ValueError(f"actuator_step: zeta = {zeta!r} must lie in (0, 1) and f_n = {f_n!r} Hz be > 0")
+        if rise_time is not None:
+            raise ValueError(f"actuator_step: rise_time = {rise_time!r} s applies only to overshoot=False")
+    _finite("actuator_step", "amplitude", amplitude)
+    _finite("actuator_step", "t0", t0)
+    if not overshoot:
+        if rise_time is None:
+            _positive("actuator_step", "f_n", f_n)
+            rise_time = 0.5 / f_n
+        _positive("actuator_step", "rise_time", rise_time)
+        return _cosine_ramp(amplitude, t0, rise_time)
+
     w = 2.0 * math.pi * f_n
     wd = w * math.sqrt(1.0 - zeta * zeta)
     s = zeta * w
@@ -31,7 +108,197 @@ def actuator_step(amplitude: float = 0.03, t0: float = 0.1, f_n: float = 6.0, ze
                 amplitude * e * (w * w / wd) * sn,
                 amplitude * (w * w / wd) * e * (wd * c - s * sn))
 
-    return road
+    settle = math.log(1.0 / (0.02 * math.sqrt(1.0 - zeta * zeta))) / s
+    return TimedSignal(road, t0 + settle)
+
+
+def _cosine_ramp(amplitude: float, t0: float, rise_time: float) -> TimedSignal:
+    k = math.pi / rise_time
+    t1 = t0 + rise_time
+
+    def road(t: float) -> tuple[float, float, float]:
+        if t < t0:
+            return 0.0, 0.0, 0.0
+        if t >= t1:
+            return amplitude, 0.0, 0.0
+        phase = k * (t - t0)
+        return (0.5 * amplitude * (1.0 - math.cos(phase)), 0.5 * amplitude * k * math.sin(phase),
+                0.5 * amplitude * k * k * math.cos(phase))
+
+    return TimedSignal(road, t1)
+
+
+def sine_by_speed(speed: float, amplitude: float = 0.1, cycles: int = 2, t0: float = 0.0) -> TimedSignal:
+    """Strut displacement x of the seed's passive spring characterisation: a sine by its speed.
+
+    The seed moved the strut sinusoidally through about 100 mm amplitude and named each test by
+    its "excitation speed", which we read as the piston speed through the static position, the
+    sine's peak speed: ``speed = 2 pi f amplitude``, so ``f = speed / (2 pi amplitude)``
+    (1.6 mHz, a 628 s period, at the seed's 0.001 m/s and 100 mm).
+
+    The displacement returned is the strut's x, not the road: compression first,
+    ``x = -amplitude sin(2 pi f (t - t0))`` from t0 for ``cycles`` whole cycles (default 2: the
+    first starts from the static state, the second repeats the loop from the first's end), so
+    x passes the static position at -speed at t0 and at every full cycle. Before t0 and from
+    ``duration = t0 + cycles / f`` on it is 0 (the sine ends at x = 0, where its velocity jumps
+    from -speed to 0, as it jumps from 0 to -speed at t0). With the strut's top held still the
+    actuator's displacement is z_road = -x.
+    """
+    function = "sine_by_speed"
+    _positive(function, "speed", speed)
+    _positive(function, "amplitude", amplitude)
+    _require(function, "cycles", cycles, isinstance(cycles, (int, float)) and not isinstance(cycles, bool)
+             and math.isfinite(cycles) and cycles >= 1 and float(cycles).is_integer(), "a whole number >= 1")
+    _require(function, "t0", t0, math.isfinite(t0) and t0 >= 0.0, "finite and >= 0")
+    w = speed / amplitude  # rad/s
+    t1 = t0 + int(cycles) * 2.0 * math.pi / w
+
+    def x(t: float) -> tuple[float, float, float]:
+        if t < t0 or t >= t1:
+            return 0.0, 0.0, 0.0
+        phase = w * (t - t0)
+        sn = math.sin(phase)
+        return -amplitude * sn, -speed * math.cos(phase), speed * w * sn
+
+    return TimedSignal(x, t1)
+
+
+def sine_sweep(amplitude: float = 0.015, f0: float = 0.1, f1: float = 15.0, duration: float = 78.0) -> TimedSignal:
+    """Road displacement of the seed's sine sweep: a linear chirp of constant amplitude.
+
+    The seed swept the rig actuator at 15 mm amplitude from 0.1 Hz to 15 Hz in 78 s under the
+    3186 kg mass. We read it as the linear chirp
+    ``z_road = amplitude sin(2 pi (f0 t + (f1 - f0) t^2 / (2 duration)))`` for 0 <= t <= duration,
+    whose instantaneous frequency ``f0 + (f1 - f0) t / duration`` rises linearly from f0 to f1.
+    Velocity and acceleration are the analytic derivatives. Before t = 0 the road is 0; after
+    ``duration`` it holds the sweep's last displacement at rest (no jump in displacement; the
+    velocity drops to 0 there, as it jumps from 0 to ``2 pi f0 amplitude`` at t = 0). f1 < f0
+    sweeps down.
+    """
+    function = "sine_sweep"
+    _finite(function, "amplitude", amplitude)
+    _positive(function, "f0", f0)
+    _positive(function, "f1", f1)
+    _positive(function, "duration", duration)
+    rate = (f1 - f0) / duration  # Hz/s
+    two_pi = 2.0 * math.pi
+
+    def chirp(tau: float) -> tuple[float, float, float]:
+        phase = two_pi * (f0 * tau + 0.5 * rate * tau * tau)
+        omega = two_pi * (f0 + rate * tau)
+        sn, c = math.sin(phase), math.cos(phase)
+        return amplitude * sn, amplitude * omega * c, amplitude * (two_pi * rate * c - omega * omega * sn)
+
+    z_end = chirp(duration)[0]
+
+    def road(t: float) -> tuple[float, float, float]:
+        if t < 0.0:
+            return 0.0, 0.0, 0.0
+        if t > duration:
+            return z_end, 0.0, 0.0
+        return chirp(t)
+
+    return TimedSignal(road, duration)
+
+
+def workspace_test(speed: float, stroke: float = 0.1, segments: int = 4, rest: float = 5.0,
+                   dt: float = 0.01) -> pd.DataFrame:
+    """The seed's workspace test (section 5.2.2) as a table of strut motion and valve commands.
+
+    The seed: "the strut is first extended (positive displacement) and then compressed on the
+    high characteristics for a quarter of the stroke. The spring valve is opened and the strut
+    remains static for a few seconds. After the waiting period, the valve is again closed and
+    another quarter compression stroke is performed. This process is continued, until a maximum
+    stroke of approximately 100 mm is reached. The strut is extended in the same way as it was
+    compressed, until a rebound displacement of 100 mm is reached. The strut is then returned to
+    the static position." 200 mm peak to peak, at excitation speeds 0.001, 0.01 and 0.1 m/s.
+
+    Our reading. From x = 0 the strut is compressed in ``segments`` ramps of stroke/segments to
+    x = -stroke, extended in 2 segments ramps to x = +stroke and returned in ``segments`` ramps
+    to 0: 4 segments ramps, each at the constant speed ``speed`` with the spring valve closed
+    (spring_cmd = 1, the stiff "high characteristics"), each followed by ``rest`` seconds at
+    rest with the valve open (spring_cmd = 0), the last one included. damper_cmd = 0 throughout.
+    "First extended (positive displacement)" is ambiguous; we take it as the strut standing at
+    its extended static length, not as a motion: the test starts with compression and makes no
+    extension before it. The return to static position is done in quarter strokes with rests,
+    like the rest of the test. The duration is ``4 stroke / speed + 4 segments rest`` (480 s at
+    0.001 m/s with the defaults).
+
+    Returns a pandas DataFrame on the grid t_k = k dt, k = 0..duration/dt, with columns time, x
+    [m], v [m/s], spring_cmd, damper_cmd (ints), and ``attrs["duration"]``. dt must divide both
+    the ramp time stroke / (segments speed) and ``rest`` (the default 0.01 s does, for the seed's
+    speeds), so every ramp starts and ends on a sample: there the valve switches. The velocity
+    is held over each sample interval [t_k, t_k+1): v_k is the ramp's speed on the ramp's first
+    sample and 0 on its end sample, so spring_cmd is 1 exactly where v != 0, and
+    x_k+1 = x_k + v_k dt holds exactly (up to rounding).
+    """
+    import numpy as np
+    import pandas as pd
+
+    function = "workspace_test"
+    _positive(function, "speed", speed)
+    _positive(function, "stroke", stroke)
+    _require(function, "segments", segments, isinstance(segments, numbers.Integral) and not isinstance(segments, bool)
+             and segments >= 1, "an integer >= 1")
+    segments = int(segments)
+    _require(function, "rest", rest, math.isfinite(rest) and rest >= 0.0, "finite and >= 0")
+    _positive(function, "dt", dt)
+    t_ramp = stroke / (segments * speed)
+    n_ramp, n_rest = round(t_ramp / dt), round(rest / dt)
+    if n_ramp < 1 or abs(n_ramp * dt - t_ramp) > 1e-9 * t_ramp:
+        raise ValueError(f"{function}: dt = {dt!r} s must divide the ramp time stroke / (segments speed) "
+                         f"= {t_ramp!r} s")
+    if abs(n_rest * dt - rest) > 1e-9 * max(rest, dt):
+        raise ValueError(f"{function}: dt = {dt!r} s must divide rest = {rest!r} s")
+
+    directions = [-1] * segments + [1] * (2 * segments) + [-1] * segments
+    fraction = np.arange(n_ramp) / n_ramp
+    x_parts, v_parts, cmd_parts = [], [], []
+    level = 0  # position in units of stroke / segments
+    for d in directions:
+        x_parts += [stroke * (level + d * fraction) / segments, np.full(n_rest, stroke * (level + d) / segments)]
+        v_parts += [np.full(n_ramp, d * speed), np.zeros(n_rest)]
+        cmd_parts += [np.ones(n_ramp, dtype=np.int64), np.zeros(n_rest, dtype=np.int64)]
+        level += d
+    x = np.concatenate(x_parts + [np.zeros(1)])
+    n = len(x)
+    frame = pd.DataFrame({"time": np.arange(n) * dt, "x": x, "v": np.concatenate(v_parts + [np.zeros(1)]),
+                          "spring_cmd": np.concatenate(cmd_parts + [np.zeros(1, dtype=np.int64)]),
+                          "damper_cmd": np.zeros(n, dtype=np.int64)})
+    frame.attrs["duration"] = (n - 1) * dt
+    return frame
+
+
+def to_frame(signal: Signal, duration: float | None = None, dt: float = 1.0e-3, column: str = "z_road",
+             acceleration: bool = False) -> pd.DataFrame:
+    """Sample a Signal on the grid t_k = k dt, k = 0..floor(duration / dt), into a DataFrame.
+
+    ``duration`` defaults to the signal's own ``duration`` attribute. Columns: time, ``column``
+    (the displacement) and its velocity, named by the displacement's: "z_<name>" -> "v_<name>"
+    (so "z_road" -> "v_road"), "x" -> "v"; with ``acceleration=True`` also "a_<name>" or "a".
+    """
+    import numpy as np
+    import pandas as pd
+
+    function = "to_frame"
+    if duration is None:
+        duration = getattr(signal, "duration", None)
+        if duration is None:
+            raise ValueError(f"{function}: duration = None, and the signal {signal!r} has no duration attribute")
+    _require(function, "duration", duration, math.isfinite(duration) and duration >= 0.0, "finite and >= 0")
+    _positive(function, "dt", dt)
+    if column == "x":
+        v_name, a_name = "v", "a"
+    elif isinstance(column, str) and column.startswith("z_") and len(column) > 2:
+        v_name, a_name = "v_" + column[2:], "a_" + column[2:]
+    else:
+        raise ValueError(f"{function}: column = {column!r} must be 'x' or 'z_<name>' such as 'z_road'")
+    t = np.arange(int(math.floor(duration / dt + 1e-9)) + 1) * dt
+    values = np.array([signal(float(tk)) for tk in t], dtype=float).reshape(len(t), 3)
+    data = {"time": t, column: values[:, 0], v_name: values[:, 1]}
+    if acceleration:
+        data[a_name] = values[:, 2]
+    return pd.DataFrame(data)
 
 
 class SampledSignal:
@@ -69,30 +336,70 @@ class SampledSignal:
                 self._a[i] + f * (self._a[i + 1] - self._a[i]))
 
 
-def random_road(speed_kmh: float = 25.0, length: float = 100.0, C: float = 2.0e-5, w: float = 2.0,
-                n_max: float = 2.0, dt: float = 1.0e-3, seed: int = 0) -> SampledSignal:
+def iso8608_coefficient(road_class: str, w: float = 2.0) -> float:
+    """The coefficient C of ``S(n) = C n^-w`` [m^3 for w = 2] for an ISO 8608 road class.
+
+    ISO 8608 writes the displacement PSD as ``Gd(n) = Gd(n0) (n / n0)^-w``, n0 = 0.1 cycles/m,
+    w = 2, and classes roads A (very good) to H (very poor) by Gd(n0); we take each class's
+    geometric mean (``ISO8608_GD_N0``: A 16e-6 m^3, then a factor of 4 per class up to
+    H 262144e-6 m^3; the class limits lie a factor of 2 either side). So C = Gd(n0) n0^w, e.g.
+    class D: 1024e-6 * 0.01 = 1.024e-5. The seed's Belgian paving, C = 2e-5, is
+    Gd(n0) = 2e-5 / 0.1^2 = 2000e-6 m^3: at the top of class D, 2.3 % below the D/E class
+    boundary 2048e-6 m^3 (C = 2.048e-5), i.e. practically on it. Case is ignored ("d" is "D").
+    """
+    key = road_class.strip().upper() if isinstance(road_class, str) else road_class
+    if key not in ISO8608_GD_N0:
+        raise ValueError(f"iso8608_coefficient: road_class = {road_class!r} is not an ISO 8608 class; "
+                         f"valid: {', '.join(ISO8608_GD_N0)}")
+    _finite("iso8608_coefficient", "w", w)
+    return ISO8608_GD_N0[key] * ISO8608_N0**w
+
+
+def random_road(speed_kmh: float = 25.0, length: float = 100.0, C: float | None = None, w: float = 2.0,
+                n_max: float = 2.0, dt: float = 1.0e-3, seed: int = 0, road_class: str | None = None,
+                n_min: float | None = None) -> SampledSignal:
     """A random road of spatial PSD ``S(n) = C n^-w`` [m^3], n in cycles/m, driven at a speed.
 
-    Defaults: the seed's Belgian paving (C = 2e-5, w = 2, 100 m) at 25 km/h. The profile is a sum
-    of cosines at n_k = k / length up to ``n_max`` with amplitudes ``sqrt(2 S(n_k) / length)``
-    and phases drawn from ``numpy.random.default_rng(seed)``: periodic over the track, with the
-    PSD exact at every line. n_max = 2 cycles/m (wavelengths down to 0.5 m, 14 Hz at 25 km/h)
-    stands in for the rig actuator's bandwidth.
+    Defaults: the seed's Belgian paving (C = 2e-5, w = 2, 100 m) at 25 km/h. Instead of C an
+    ISO 8608 ``road_class`` ("A".."H", see ``iso8608_coefficient``) may be given, not both; the
+    Belgian paving's C = 2e-5 is Gd(n0) = 2000e-6 m^3, at the D/E class boundary (2048e-6 m^3,
+    2.3 % above; the paving is in class D at its top). The profile is a
+    sum of cosines at n_k = k / length from ``n_min`` (default and lowest: the track's lowest
+    line 1 / length) up to ``n_max`` with amplitudes ``sqrt(2 S(n_k) / length)`` and phases
+    drawn from ``numpy.random.default_rng(seed)``: periodic over the track, with the one-sided
+    PSD exact at every line and nothing outside [n_min, n_max]. n_max = 2 cycles/m (wavelengths
+    down to 0.5 m, 14 Hz at 25 km/h) stands in for the rig actuator's bandwidth. The profile is
+    one in space: at another speed the same seed gives the same road, traversed faster.
     """
     import numpy as np
 
+    if C is not None and road_class is not None:
+        raise ValueError(f"random_road: give C = {C!r} or road_class = {road_class!r}, not both")
+    if road_class is not None:
+        C = iso8608_coefficient(road_class, w)
+    elif C is None:
+        C = 2.0e-5
     for name, value in (("speed_kmh", speed_kmh), ("length", length), ("C", C), ("n_max", n_max), ("dt", dt)):
         if not (math.isfinite(value) and value > 0.0):
             raise ValueError(f"random_road: {name} = {value!r} must be finite and > 0")
+    _finite("random_road", "w", w)
     speed = speed_kmh / 3.6
     duration = length / speed
-    n_lines = int(math.floor(n_max * length))
-    if n_lines < 1:
+    k_max = int(math.floor(n_max * length))
+    if k_max < 1:
         raise ValueError(f"random_road: n_max = {n_max!r} cycles/m is below the track's lowest line 1/{length} m")
-    k = np.arange(1, n_lines + 1)
+    k_min = 1
+    if n_min is not None:
+        if not (math.isfinite(n_min) and n_min * length >= 1.0 - 1e-9):
+            raise ValueError(f"random_road: n_min = {n_min!r} cycles/m must be at least the track's lowest line "
+                             f"1/{length} m (make the track longer)")
+        k_min = int(math.ceil(n_min * length - 1e-9))
+        if k_min > k_max:
+            raise ValueError(f"random_road: n_min = {n_min!r} cycles/m leaves no line up to n_max = {n_max!r}")
+    k = np.arange(k_min, k_max + 1)
     n = k / length
     amplitude = np.sqrt(2.0 * C * n ** (-w) / length)
-    phase = np.random.default_rng(seed).uniform(0.0, 2.0 * np.pi, n_lines)
+    phase = np.random.default_rng(seed).uniform(0.0, 2.0 * np.pi, len(k))
     t = np.arange(int(math.floor(duration / dt)) + 1) * dt
     omega = 2.0 * np.pi * n * speed  # rad/s of each line at this speed
     arg = np.outer(t, omega) + phase
