@@ -1,0 +1,283 @@
+"""Trace files: one CSV (or Parquet) per run, with a JSON or TOML sidecar of the same stem.
+
+The contract is in ``INTERFACE.md``: the first column is ``time`` [s]; the other columns are
+named as the FMU variables (``z_road``, ``x``, ``spring_cmd``, ``F``, ``a_body``, ``p1`` ...)
+and are SI unless the sidecar's ``units`` table says otherwise, in which case they are
+converted on loading. A file that breaks the contract is refused with a :class:`TraceError`
+naming the file, the column and the first bad row (as a line number of the CSV: the header is
+line 1), so a user can open the file at the right place.
+
+Sidecar keys (all optional)::
+
+    {"format": "strut-trace 1",
+     "provenance": {"kind": "measured" | "generated" | "simulated", ...free text...},
+     "units": {"z_road": "mm", "p1": "bar"},
+     "rig": {"mode": "sdof" | "rig", ...},          # the test set-up
+     "parameters": {"T_ambient": 293.15, ...},      # strut FMU parameters of the run
+     "tolerances": {...},                           # validation criteria (``strut-cosim validate``)
+     "description": "...", "run": {...}}            # written by the harness
+
+Unknown keys are refused (a typo such as ``"unit"`` would otherwise lose the conversion).
+"""
+
+from __future__ import annotations
+
+import csv
+import hashlib
+import json
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from strut_fmi.table import RIG_VARIABLES, STRUT_VARIABLES
+
+FORMAT = "strut-trace 1"
+SIDECAR_KEYS = ("format", "provenance", "units", "rig", "parameters", "tolerances", "description", "run")
+PROVENANCE_KINDS = ("measured", "generated", "simulated", "unknown")
+COMMAND_COLUMNS = ("spring_cmd", "damper_cmd", "spring_state", "damper_state")
+
+
+def _known_columns() -> dict[str, str]:
+    """Column name -> SI unit: the FMUs' inputs and outputs, and the rig's other channels."""
+    known = {"time": "s"}
+    for var in (*STRUT_VARIABLES, *RIG_VARIABLES):
+        if var.causality in ("input", "output"):
+            known.setdefault(var.name, var.unit)
+    # Channels of the seed's rig (Table 4-2) that are no FMU variable.
+    known.update(F_actuator="N", a_body_raw="m/s2")
+    return known
+
+
+KNOWN_COLUMNS: dict[str, str] = _known_columns()
+
+# Non-SI unit -> (SI unit, factor, offset): value_SI = factor * value + offset.
+_UNITS: dict[str, tuple[str, float, float]] = {
+    "s": ("s", 1.0, 0.0), "ms": ("s", 1e-3, 0.0),
+    "m": ("m", 1.0, 0.0), "mm": ("m", 1e-3, 0.0), "cm": ("m", 1e-2, 0.0),
+    "m/s": ("m/s", 1.0, 0.0), "mm/s": ("m/s", 1e-3, 0.0),
+    "m/s2": ("m/s2", 1.0, 0.0), "m/s^2": ("m/s2", 1.0, 0.0), "mm/s2": ("m/s2", 1e-3, 0.0),
+    "g": ("m/s2", 9.80665, 0.0),  # standard gravity, as accelerometers are calibrated
+    "N": ("N", 1.0, 0.0), "kN": ("N", 1e3, 0.0),
+    "Pa": ("Pa", 1.0, 0.0), "kPa": ("Pa", 1e3, 0.0), "MPa": ("Pa", 1e6, 0.0), "bar": ("Pa", 1e5, 0.0),
+    "K": ("K", 1.0, 0.0), "degC": ("K", 1.0, 273.15),
+    "m3": ("m3", 1.0, 0.0), "l": ("m3", 1e-3, 0.0), "cm3": ("m3", 1e-6, 0.0),
+    "m3/s": ("m3/s", 1.0, 0.0), "l/s": ("m3/s", 1e-3, 0.0), "l/min": ("m3/s", 1e-3 / 60.0, 0.0),
+}
+
+
+class TraceError(ValueError):
+    """A trace file or its sidecar breaks the contract."""
+
+    def __init__(self, path: Path | str, message: str, column: str | None = None, line: int | None = None):
+        self.path, self.column, self.line = Path(path), column, line
+        where = "".join((f", column {column!r}" if column else "", f", line {line}" if line else ""))
+        super().__init__(f"{path}{where}: {message}")
+
+
+@dataclass
+class Trace:
+    """A loaded trace: the data in SI, its sidecar, and the checksum of the file."""
+
+    path: Path | None
+    frame: Any  # pandas.DataFrame, time first
+    sidecar: dict = field(default_factory=dict)
+    sha256: str = ""
+
+    @property
+    def columns(self) -> list[str]:
+        return list(self.frame.columns)
+
+    @property
+    def provenance(self) -> str:
+        return self.sidecar.get("provenance", {}).get("kind", "unknown")
+
+    def has(self, name: str) -> bool:
+        return name in self.frame.columns
+
+
+def sha256_of(path: Path) -> str:
+    digest = hashlib.sha256()
+    with open(path, "rb") as f:
+        for block in iter(lambda: f.read(1 << 20), b""):
+            digest.update(block)
+    return digest.hexdigest()
+
+
+def sidecar_path(path: Path) -> Path | None:
+    """The sidecar next to a trace file (``.json`` first, then ``.toml``), or None."""
+    for suffix in (".json", ".toml"):
+        candidate = Path(path).with_suffix(suffix)
+        if candidate.exists():
+            return candidate
+    return None
+
+
+def read_sidecar(path: Path) -> dict:
+    path = Path(path)
+    try:
+        if path.suffix == ".toml":
+            import tomllib  # noqa: PLC0415
+
+            with open(path, "rb") as f:
+                data = tomllib.load(f)
+        else:
+            with open(path, encoding="utf-8") as f:
+                data = json.load(f)
+    except (OSError, ValueError) as exc:  # JSONDecodeError and TOMLDecodeError are ValueErrors
+        raise TraceError(path, f"unreadable sidecar: {exc}") from exc
+    if not isinstance(data, dict):
+        raise TraceError(path, f"the sidecar must be a table of keys, not {type(data).__name__}")
+    unknown = sorted(set(data) - set(SIDECAR_KEYS))
+    if unknown:
+        raise TraceError(path, f"unknown sidecar key(s) {unknown}; known: {list(SIDECAR_KEYS)}")
+    if "format" in data and data["format"] != FORMAT:
+        raise TraceError(path, f"format {data['format']!r} is not {FORMAT!r}")
+    kind = data.get("provenance", {}).get("kind", "unknown")
+    if kind not in PROVENANCE_KINDS:
+        raise TraceError(path, f"provenance kind {kind!r} is not one of {list(PROVENANCE_KINDS)}")
+    units = data.get("units", {})
+    if not isinstance(units, dict):
+        raise TraceError(path, "'units' must map column names to unit strings")
+    return data
+
+
+def load_trace(path: Path | str, required: tuple[str, ...] = ("time",)) -> Trace:
+    """Read and check a trace file and its sidecar; columns come back in SI.
+
+    ``required`` names columns the caller needs (``time`` always); ``z_road`` for an SDOF run,
+    ``x`` for a rig run. Raises :class:`TraceError` on the first problem found.
+    """
+    import numpy as np  # noqa: PLC0415
+    import pandas as pd  # noqa: PLC0415
+
+    path = Path(path)
+    if not path.exists():
+        raise TraceError(path, "no such file")
+    side = sidecar_path(path)
+    sidecar = read_sidecar(side) if side else {}
+    try:
+        if path.suffix == ".parquet":
+            frame = pd.read_parquet(path)
+        else:
+            frame = pd.read_csv(path, dtype=str, keep_default_na=False, skipinitialspace=True)
+    except Exception as exc:  # pandas raises many types (ParserError, EmptyDataError, ArrowInvalid ...)
+        raise TraceError(path, f"unreadable table: {exc}") from exc
+    columns = [str(c).strip() for c in frame.columns]
+    if path.suffix != ".parquet":  # pandas renames a repeated header ("x", "x.1"): read it as written
+        with open(path, encoding="utf-8", errors="replace") as f:
+            header = [c.strip() for c in next(csv.reader(f), [])]
+        if len(header) == len(columns):
+            columns = header
+    frame.columns = columns
+    if not columns or columns[0] != "time":
+        raise TraceError(path, f"the first column must be 'time' [s], not {columns[0] if columns else None!r}",
+                         column=columns[0] if columns else None, line=1)
+    duplicated = sorted({c for c in columns if columns.count(c) > 1})
+    if duplicated:
+        raise TraceError(path, "column named twice", column=duplicated[0], line=1)
+    for name in columns:
+        if name not in KNOWN_COLUMNS:
+            raise TraceError(path, f"unknown column; known columns: {', '.join(KNOWN_COLUMNS)}", column=name,
+                             line=1)
+    for name in required:
+        if name not in columns:
+            raise TraceError(path, f"missing column {name!r} (columns are {columns})", column=name, line=1)
+    if len(frame) < 2:
+        raise TraceError(path, f"needs at least two rows, has {len(frame)}")
+    units = sidecar.get("units", {})
+    for name in units:
+        if name not in columns:
+            raise TraceError(side, f"'units' names a column the trace does not have (columns are {columns})",
+                             column=name)
+
+    data = {}
+    for name in columns:
+        values = frame[name]
+        if not pd.api.types.is_numeric_dtype(values):  # CSV cells come as text
+            text = values.astype(str).str.strip()
+            numeric = pd.to_numeric(text, errors="coerce").to_numpy(dtype=float)
+            bad = np.flatnonzero(~np.isfinite(numeric))
+            if len(bad):
+                cell = text.iloc[bad[0]]
+                what = "an empty cell" if cell == "" else f"{cell!r}, not a finite number"
+                raise TraceError(path, f"{what}", column=name, line=int(bad[0]) + 2)
+        else:
+            numeric = values.to_numpy(dtype=float)
+            bad = np.flatnonzero(~np.isfinite(numeric))
+            if len(bad):
+                raise TraceError(path, f"{numeric[bad[0]]!r}, not a finite number", column=name, line=int(bad[0]) + 2)
+        data[name] = _to_si(path if side is None else side, name, numeric, units.get(name))
+
+    time = data["time"]
+    steps = np.diff(time)
+    bad = np.flatnonzero(steps <= 0.0)
+    if len(bad):
+        i = int(bad[0]) + 1
+        raise TraceError(path, f"time must increase: {time[i]!r} s follows {time[i - 1]!r} s", column="time",
+                         line=i + 2)
+    for name in COMMAND_COLUMNS:
+        if name in data:
+            bad = np.flatnonzero((data[name] != 0.0) & (data[name] != 1.0))
+            if len(bad):
+                raise TraceError(path, f"a valve signal is 0 or 1, not {data[name][bad[0]]!r}", column=name,
+                                 line=int(bad[0]) + 2)
+            data[name] = data[name].astype(int)
+    result = pd.DataFrame(data, columns=columns)
+    return Trace(path, result, sidecar, sha256_of(path))
+
+
+def _to_si(where: Path, name: str, values, unit: str | None):
+    if unit is None:
+        return values
+    si = KNOWN_COLUMNS[name]
+    if name in COMMAND_COLUMNS:
+        raise TraceError(where, f"valve signals have no unit, not {unit!r}", column=name)
+    if unit not in _UNITS:
+        raise TraceError(where, f"unknown unit {unit!r}; known: {', '.join(_UNITS)}", column=name)
+    target, factor, offset = _UNITS[unit]
+    if target != si:
+        raise TraceError(where, f"unit {unit!r} is a {target} unit, but {name} is in {si}", column=name)
+    return values * factor + offset
+
+
+def write_trace(path: Path | str, frame, sidecar: dict) -> Path:
+    """Write ``frame`` (SI, time first) as CSV or Parquet by suffix, and its JSON sidecar.
+
+    The sidecar records the data file's SHA-256, so a reader can tell a file from its copy.
+    """
+    path = Path(path)
+    if list(frame.columns[:1]) != ["time"]:
+        raise ValueError(f"write_trace: the first column must be 'time', not {list(frame.columns[:1])}")
+    unknown = [c for c in frame.columns if c not in KNOWN_COLUMNS]
+    if unknown:
+        raise ValueError(f"write_trace: columns {unknown} are not trace columns (INTERFACE.md)")
+    path.parent.mkdir(parents=True, exist_ok=True)
+    if path.suffix == ".parquet":
+        frame.to_parquet(path, index=False)
+    elif path.suffix == ".csv":
+        frame.to_csv(path, index=False, float_format="%.10g")
+    else:
+        raise ValueError(f"write_trace: {path} must end in .csv or .parquet")
+    data = {"format": FORMAT, **sidecar}
+    data.setdefault("provenance", {"kind": "unknown"})
+    data["provenance"] = {**data["provenance"], "file": path.name, "sha256": sha256_of(path)}
+    with open(path.with_suffix(".json"), "w", encoding="utf-8") as f:
+        json.dump(_json_safe(data), f, indent=2)
+        f.write("\n")
+    return path
+
+
+def _json_safe(value):
+    """NaN and infinities are not JSON: write them as null."""
+    if isinstance(value, float) and not math.isfinite(value):
+        return None
+    if isinstance(value, dict):
+        return {str(k): _json_safe(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_json_safe(v) for v in value]
+    if isinstance(value, Path):
+        return str(value)
+    if hasattr(value, "item"):  # numpy scalars
+        return _json_safe(value.item())
+    return value
