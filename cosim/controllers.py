@@ -1,0 +1,319 @@
+"""Valve control laws, run by the master in the loop at every communication point.
+
+A controller sees only what the seed's rig measured (Table 4-2) or a vehicle could: body
+acceleration ``a_body`` (accelerometer), strut displacement ``x`` (linear potentiometer), the
+two accumulator pressures ``p1``, ``p2``, and the valve commands it gave. Velocities are not
+measured; :class:`Estimator` derives them:
+
+- body velocity by band-limited integration of ``a_body``: a leaky integrator
+  ``dv/dt = a - w_c v`` (a first-order high-pass at ``f_body`` = 0.2 Hz after the integrator),
+  which rejects accelerometer offset and drift. Phase error at the 1-1.5 Hz body resonance:
+  about +8 to +11 degrees.
+- strut rate by differentiating ``x`` with a first-order low-pass at ``f_strut`` = 20 Hz
+  (about 4 degrees of lag at 1.5 Hz), which keeps the potentiometer's noise out.
+
+Conventions (``MODEL.md`` section 2 and 6): ``x = z_body - z_road`` is the extension, ``v_rel``
+its rate; the body moves up with positive ``v_body``. "hard" damper = ``damper_cmd`` 1 (bypass
+closed); "stiff" spring = ``spring_cmd`` 1 (accumulator 2 isolated).
+
+Writing your own: subclass :class:`Controller`, set ``needs`` to the measured signals you use,
+and return a :class:`Command` from ``update``; ``None`` in a field leaves that valve to the
+trace or the passive setting. Example::
+
+    class StiffWhenLow(Controller):
+        name = "stiff when compressed"
+        needs = frozenset({"x"})
+
+        def update(self, m):
+            return Command(spring_cmd=1 if m.x < -0.02 else 0)
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+MEASURED = frozenset({"a_body", "x", "p1", "p2"})
+
+
+@dataclass(frozen=True)
+class Measurement:
+    """What a controller sees at time ``t``; estimated signals end in ``_est``."""
+
+    t: float
+    a_body: float      # m/s2, body acceleration (NaN on the characterisation rig)
+    x: float           # m, strut extension
+    p1: float          # Pa, accumulator 1 (always connected)
+    p2: float          # Pa, accumulator 2 (behind the spring valve)
+    v_body_est: float  # m/s, band-limited integral of a_body
+    v_rel_est: float   # m/s, filtered derivative of x
+    spring_cmd: int    # the commands in force before this update
+    damper_cmd: int
+
+
+@dataclass(frozen=True)
+class Command:
+    spring_cmd: int | None = None
+    damper_cmd: int | None = None
+
+
+class Estimator:
+    """Body and strut velocity from the measured signals, discretised exactly for a step h."""
+
+    def __init__(self, h: float, f_body: float = 0.2, f_strut: float = 20.0):
+        for name, value in (("h", h), ("f_body", f_body), ("f_strut", f_strut)):
+            if not (math.isfinite(value) and value > 0.0):
+                raise ValueError(f"Estimator: {name} = {value!r} must be finite and > 0")
+        self.h = h
+        self.f_body, self.f_strut = f_body, f_strut
+        # Exact discretisation of the two first-order filters over one step.
+        self._decay_body = math.exp(-2.0 * math.pi * f_body * h)
+        self._gain_body = (1.0 - self._decay_body) / (2.0 * math.pi * f_body)
+        self._decay_strut = math.exp(-2.0 * math.pi * f_strut * h)
+        self.reset()
+
+    def reset(self) -> None:
+        self.v_body = 0.0
+        self.v_rel = 0.0
+        self._x_prev: float | None = None
+        self._a_prev: float | None = None
+
+    def update(self, a_body: float, x: float) -> tuple[float, float]:
+        if math.isfinite(a_body):
+            # Trapezoidal in a: the integral over the last step is centred, so no half-step lag.
+            a_mean = a_body if self._a_prev is None else 0.5 * (a_body + self._a_prev)
+            self.v_body = self._decay_body * self.v_body + self._gain_body * a_mean
+            self._a_prev = a_body
+        if self._x_prev is not None:
+            raw = (x - self._x_prev) / self.h
+            self.v_rel = self._decay_strut * self.v_rel + (1.0 - self._decay_strut) * raw
+        self._x_prev = x
+        return self.v_body, self.v_rel
+
+
+class Controller:
+    """Base class: a law that maps a :class:`Measurement` to a :class:`Command`."""
+
+    name = "controller"
+    needs: frozenset[str] = frozenset()
+
+    def reset(self, t0: float, h: float) -> None:
+        """Called once before the run; the base has no memory."""
+
+    def update(self, m: Measurement) -> Command:
+        raise NotImplementedError
+
+    def describe(self) -> dict:
+        """Name and settings, for the results sidecar."""
+        settings = {k: v for k, v in vars(self).items() if not k.startswith("_") and isinstance(v, (int, float, str))}
+        return {"name": self.name, "class": type(self).__name__, **settings}
+
+
+class Passive(Controller):
+    """Fixed valve states: the seed's passive configurations."""
+
+    def __init__(self, spring_cmd: int = 0, damper_cmd: int = 0):
+        for label, value in (("spring_cmd", spring_cmd), ("damper_cmd", damper_cmd)):
+            if value not in (0, 1):
+                raise ValueError(f"Passive: {label} = {value!r} must be 0 or 1")
+        self.spring_cmd, self.damper_cmd = spring_cmd, damper_cmd
+        self.name = f"passive spring {'on' if spring_cmd else 'off'}, damper {'on' if damper_cmd else 'off'}"
+
+    def update(self, m: Measurement) -> Command:
+        return Command(self.spring_cmd, self.damper_cmd)
+
+
+class SwitchingLaw(Controller):
+    """On-off switching on the sign of a product ``s(m)``, with a dead band and a dwell time.
+
+    The valve goes to 1 when ``s > dead_band``, to 0 when ``s < -dead_band``, and stays put in
+    between; after a switch it is held for at least ``min_dwell`` seconds. Both keep the law from
+    chattering faster than the valves respond (40-170 ms, MODEL.md section 2). ``valve`` is
+    ``"damper"`` or ``"spring"``.
+    """
+
+    valve = "damper"
+
+    def __init__(self, dead_band: float = 0.0, min_dwell: float = 0.05):
+        for label, value in (("dead_band", dead_band), ("min_dwell", min_dwell)):
+            if not (math.isfinite(value) and value >= 0.0):
+                raise ValueError(f"{type(self).__name__}: {label} = {value!r} must be finite and >= 0")
+        self.dead_band, self.min_dwell = dead_band, min_dwell
+        self._state = 0
+        self._t_switch = -math.inf
+
+    def reset(self, t0: float, h: float) -> None:
+        self._state = 0
+        self._t_switch = -math.inf
+
+    def product(self, m: Measurement) -> float:
+        raise NotImplementedError
+
+    def decide(self, m: Measurement) -> int:
+        s = self.product(m)
+        want = 1 if s > self.dead_band else 0 if s < -self.dead_band else self._state
+        if want != self._state and m.t - self._t_switch >= self.min_dwell - 1e-12:
+            self._state, self._t_switch = want, m.t
+        return self._state
+
+    def update(self, m: Measurement) -> Command:
+        state = self.decide(m)
+        return Command(damper_cmd=state) if self.valve == "damper" else Command(spring_cmd=state)
+
+
+class Karnopp(SwitchingLaw):
+    """On-off skyhook (Karnopp; Barak 1989): damper hard when ``v_body * v_rel > 0``.
+
+    A hard damper pushes the body with ``-c v_rel``; that opposes the body's absolute velocity
+    (what a damper to the sky would do) exactly when ``v_body`` and ``v_rel`` have the same
+    sign. Uses the estimated body velocity and strut rate. Product in m2/s2.
+    """
+
+    name = "Karnopp skyhook (damper)"
+    needs = frozenset({"a_body", "x"})
+
+    def product(self, m: Measurement) -> float:
+        return m.v_body_est * m.v_rel_est
+
+
+class HoelscherHuang(SwitchingLaw):
+    """Acceleration feedback (Hoelscher & Huang, after Nell & Steyn 1994; the same switching as
+    Savaresi's acceleration-driven damper): damper hard when ``a_body * v_rel > 0``, so that the
+    damper force ``-c v_rel`` opposes the body acceleration. Product in m2/s3.
+    """
+
+    name = "Hoelscher & Huang (damper)"
+    needs = frozenset({"a_body", "x"})
+
+    def product(self, m: Measurement) -> float:
+        return m.a_body * m.v_rel_est
+
+
+class RakhejaSankar(SwitchingLaw):
+    """Rakheja & Sankar (1985): damper hard when ``x * v_rel < 0``, i.e. when the spring force
+    (``-k x``) and the damper force (``-c v_rel``) oppose each other, so that the net force on
+    the body falls; soft when they add. Uses only the strut displacement. Product ``-x v_rel``
+    in m2/s, so that "hard" is again a positive product.
+    """
+
+    name = "Rakheja & Sankar (damper)"
+    needs = frozenset({"x"})
+
+    def product(self, m: Measurement) -> float:
+        return -m.x * m.v_rel_est
+
+
+class SpringSkyhook(SwitchingLaw):
+    """The skyhook law applied to the spring valve: stiff when ``x * v_body > 0``.
+
+    The stiff spring adds ``-dk x`` to the force on the body; that opposes the body velocity
+    when ``x`` and ``v_body`` share a sign. The seed's configuration 9 ("spring Karnopp") read
+    this way (MODEL.md section 6). Product in m2/s.
+    """
+
+    valve = "spring"
+    name = "Karnopp skyhook (spring)"
+    needs = frozenset({"a_body", "x"})
+
+    def product(self, m: Measurement) -> float:
+        return m.x * m.v_body_est
+
+
+class SpringAcceleration(SwitchingLaw):
+    """Acceleration feedback on the spring valve: stiff when ``x * a_body > 0``, so that the
+    stiff increment ``-dk x`` opposes the body acceleration. Product in m2/s2.
+    """
+
+    valve = "spring"
+    name = "acceleration feedback (spring)"
+    needs = frozenset({"a_body", "x"})
+
+    def product(self, m: Measurement) -> float:
+        return m.x * m.a_body
+
+
+class Combined(Controller):
+    """One law on the spring valve and one on the damper valve (Table 5-1, configuration 9)."""
+
+    def __init__(self, spring: Controller, damper: Controller):
+        self.spring, self.damper = spring, damper
+        self.name = f"{spring.name} + {damper.name}"
+        self.needs = spring.needs | damper.needs
+
+    def reset(self, t0: float, h: float) -> None:
+        self.spring.reset(t0, h)
+        self.damper.reset(t0, h)
+
+    def update(self, m: Measurement) -> Command:
+        return Command(self.spring.update(m).spring_cmd, self.damper.update(m).damper_cmd)
+
+    def describe(self) -> dict:
+        return {"name": self.name, "class": "Combined", "spring": self.spring.describe(),
+                "damper": self.damper.describe()}
+
+
+class RideHeight(Controller):
+    """The seed's pump-free ride-height adjustment (section 4.6.4), on the spring valve.
+
+    Closing the spring valve traps accumulator 2's oil. To raise the body, the valve is opened
+    only while accumulator 2 is at the higher pressure, ``p2 - p1 > dead_band``, so oil flows
+    from it into the strut circuit, and closed again when the difference falls to zero or
+    reverses; to lower it, the valve is opened only while ``p1 - p2 > dead_band``. The dead band
+    (the seed's remedy for a valve that oscillates on fast pressure changes) also sets how large
+    a pressure pulse is worth a switch. The ride height is the strut displacement low-passed at
+    ``f_height`` (0.1 Hz); once it is within ``tolerance`` of ``target`` the valve stays closed
+    (spring stiff), which holds the height. The seed gives no values: the defaults are ours.
+    """
+
+    name = "ride height"
+    needs = frozenset({"x", "p1", "p2"})
+
+    def __init__(self, target: float = 0.025, tolerance: float = 0.002, dead_band: float = 2.0e5,
+                 f_height: float = 0.1):
+        for label, value in (("tolerance", tolerance), ("dead_band", dead_band), ("f_height", f_height)):
+            if not (math.isfinite(value) and value >= 0.0):
+                raise ValueError(f"RideHeight: {label} = {value!r} must be finite and >= 0")
+        if not math.isfinite(target):
+            raise ValueError(f"RideHeight: target = {target!r} m must be finite")
+        if f_height <= 0.0:
+            raise ValueError(f"RideHeight: f_height = {f_height!r} Hz must be > 0")
+        self.target, self.tolerance, self.dead_band, self.f_height = target, tolerance, dead_band, f_height
+        self.reset(0.0, 1e-3)
+
+    def reset(self, t0: float, h: float) -> None:
+        self._decay = math.exp(-2.0 * math.pi * self.f_height * h)
+        self.height: float | None = None
+        self._open = False
+
+    def update(self, m: Measurement) -> Command:
+        self.height = m.x if self.height is None else self._decay * self.height + (1.0 - self._decay) * m.x
+        error = self.target - self.height
+        dp = m.p2 - m.p1  # > 0: accumulator 2 would push oil into the circuit
+        if abs(error) <= self.tolerance:
+            self._open = False
+        elif error > 0.0:  # too low: let oil out of accumulator 2 only
+            self._open = dp > self.dead_band if not self._open else dp > 0.0
+        else:  # too high: let oil into accumulator 2 only
+            self._open = -dp > self.dead_band if not self._open else -dp > 0.0
+        return Command(spring_cmd=0 if self._open else 1)
+
+
+# Names for the command line and trace sidecars.
+DAMPER_LAWS = {"karnopp": Karnopp, "hoelscher-huang": HoelscherHuang, "rakheja-sankar": RakhejaSankar}
+SPRING_LAWS = {"karnopp": SpringSkyhook, "acceleration": SpringAcceleration, "ride-height": RideHeight}
+
+
+def make_controller(spring: str = "off", damper: str = "off") -> Controller:
+    """A controller from the command line's words: off, on, or a law's name for each valve."""
+    passive = {"off": 0, "on": 1}
+    spring_known = [*passive, *SPRING_LAWS]
+    damper_known = [*passive, *DAMPER_LAWS]
+    if spring not in spring_known:
+        raise ValueError(f"spring = {spring!r} is not one of {spring_known}")
+    if damper not in damper_known:
+        raise ValueError(f"damper = {damper!r} is not one of {damper_known}")
+    if spring in passive and damper in passive:
+        return Passive(passive[spring], passive[damper])
+    spring_law = Passive(spring_cmd=passive[spring]) if spring in passive else SPRING_LAWS[spring]()
+    damper_law = Passive(damper_cmd=passive[damper]) if damper in passive else DAMPER_LAWS[damper]()
+    return Combined(spring_law, damper_law)

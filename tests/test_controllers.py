@@ -1,0 +1,124 @@
+"""Control laws switch where their docstrings say, on synthetic signals; the estimator tracks."""
+
+import math
+
+import numpy as np
+import pytest
+
+from cosim.controllers import (Combined, Command, Estimator, HoelscherHuang, Karnopp, Measurement, Passive,
+                               RakhejaSankar, RideHeight, SpringAcceleration, SpringSkyhook, make_controller)
+
+
+def m(t=0.0, a_body=0.0, x=0.0, p1=9.4e6, p2=9.4e6, v_body=0.0, v_rel=0.0):
+    return Measurement(t, a_body, x, p1, p2, v_body, v_rel, 0, 0)
+
+
+@pytest.mark.parametrize("law, hard, soft", [
+    (Karnopp, dict(v_body=0.1, v_rel=0.2), dict(v_body=0.1, v_rel=-0.2)),
+    (Karnopp, dict(v_body=-0.1, v_rel=-0.2), dict(v_body=-0.1, v_rel=0.2)),
+    (HoelscherHuang, dict(a_body=1.0, v_rel=0.2), dict(a_body=-1.0, v_rel=0.2)),
+    (HoelscherHuang, dict(a_body=-1.0, v_rel=-0.2), dict(a_body=1.0, v_rel=-0.2)),
+    (RakhejaSankar, dict(x=0.01, v_rel=-0.2), dict(x=0.01, v_rel=0.2)),
+    (RakhejaSankar, dict(x=-0.01, v_rel=0.2), dict(x=-0.01, v_rel=-0.2)),
+])
+def test_damper_laws_switch_on_the_sign_of_their_product(law, hard, soft):
+    controller = law(min_dwell=0.0)
+    assert controller.update(m(t=0.0, **hard)) == Command(damper_cmd=1)
+    assert controller.update(m(t=0.001, **soft)) == Command(damper_cmd=0)
+    assert controller.update(m(t=0.002, **hard)) == Command(damper_cmd=1)
+
+
+@pytest.mark.parametrize("law, stiff, soft", [
+    (SpringSkyhook, dict(x=0.01, v_body=0.1), dict(x=0.01, v_body=-0.1)),
+    (SpringAcceleration, dict(x=-0.01, a_body=-1.0), dict(x=-0.01, a_body=1.0)),
+])
+def test_spring_laws_command_the_spring_valve_only(law, stiff, soft):
+    controller = law(min_dwell=0.0)
+    assert controller.update(m(t=0.0, **stiff)) == Command(spring_cmd=1)
+    assert controller.update(m(t=0.1, **soft)) == Command(spring_cmd=0)
+
+
+def test_dead_band_holds_the_last_state():
+    law = Karnopp(dead_band=0.01, min_dwell=0.0)
+    assert law.update(m(t=0.0, v_body=0.2, v_rel=0.2)).damper_cmd == 1  # product 0.04
+    assert law.update(m(t=0.1, v_body=0.2, v_rel=-0.04)).damper_cmd == 1  # -0.008: inside the band
+    assert law.update(m(t=0.2, v_body=0.2, v_rel=-0.06)).damper_cmd == 0  # -0.012: out of it
+
+
+def test_minimum_dwell_delays_a_second_switch():
+    law = HoelscherHuang(min_dwell=0.05)
+    hard, soft = dict(a_body=1.0, v_rel=1.0), dict(a_body=-1.0, v_rel=1.0)
+    assert law.update(m(t=1.000, **hard)).damper_cmd == 1
+    assert law.update(m(t=1.030, **soft)).damper_cmd == 1  # 30 ms after the switch: held
+    assert law.update(m(t=1.049, **soft)).damper_cmd == 1
+    assert law.update(m(t=1.050, **soft)).damper_cmd == 0  # dwell over
+    law.reset(0.0, 1e-3)
+    assert law.update(m(t=0.0, **soft)).damper_cmd == 0
+
+
+def test_combined_and_passive_commands():
+    both = Combined(SpringSkyhook(min_dwell=0.0), Karnopp(min_dwell=0.0))
+    assert both.update(m(x=0.01, v_body=0.1, v_rel=0.2)) == Command(1, 1)
+    assert both.update(m(t=1.0, x=-0.01, v_body=0.1, v_rel=-0.2)) == Command(0, 0)
+    assert Passive(1, 0).update(m()) == Command(1, 0)
+    assert make_controller("karnopp", "karnopp").needs == {"a_body", "x"}
+    assert isinstance(make_controller("on", "off"), Passive)
+    with pytest.raises(ValueError, match="damper = 'skyhook' is not one of"):
+        make_controller("off", "skyhook")
+    with pytest.raises(ValueError, match="min_dwell = -1"):
+        Karnopp(min_dwell=-1)
+
+
+def test_ride_height_opens_only_on_the_pressure_that_moves_oil_the_right_way():
+    law = RideHeight(target=0.025, tolerance=0.002, dead_band=2e5, f_height=0.1)
+    law.reset(0.0, 1e-3)
+    low = dict(x=0.0)
+    assert law.update(m(t=0.0, p1=9.0e6, p2=9.1e6, **low)).spring_cmd == 1  # dp = 1 bar < dead band: closed
+    assert law.update(m(t=0.001, p1=9.0e6, p2=9.3e6, **low)).spring_cmd == 0  # 3 bar from acc 2: open
+    assert law.update(m(t=0.002, p1=9.0e6, p2=9.1e6, **low)).spring_cmd == 0  # still flowing out: stays open
+    assert law.update(m(t=0.003, p1=9.1e6, p2=9.0e6, **low)).spring_cmd == 1  # reversed: closed
+    assert law.update(m(t=0.004, p1=9.5e6, p2=9.0e6, **low)).spring_cmd == 1  # would fill acc 2: never
+    lower = RideHeight(target=-0.025)
+    lower.reset(0.0, 1e-3)
+    assert lower.update(m(x=0.0, p1=9.5e6, p2=9.0e6)).spring_cmd == 0  # too high: fill acc 2
+    assert lower.update(m(t=0.001, x=0.0, p1=9.0e6, p2=9.5e6)).spring_cmd == 1
+
+
+def test_ride_height_holds_closed_at_the_target():
+    law = RideHeight(target=0.025, tolerance=0.002)
+    law.reset(0.0, 1e-3)
+    for k in range(20000):  # 20 s at the target: the low-passed height settles there
+        command = law.update(m(t=k * 1e-3, x=0.025, p1=9.0e6, p2=9.5e6))
+    assert law.height == pytest.approx(0.025)
+    assert command.spring_cmd == 1
+
+
+@pytest.mark.parametrize("f", [1.0, 1.5, 4.0])
+def test_body_velocity_estimate_is_the_integral_high_passed_at_f_body(f):
+    h, f_body, A = 1e-3, 0.2, 0.02
+    est = Estimator(h, f_body=f_body)
+    w, wc = 2 * math.pi * f, 2 * math.pi * f_body
+    t = np.arange(int(30 / h)) * h  # 30 s: the 0.8 s filter transient has gone
+    a = -A * w**2 * np.sin(w * t)
+    v_est = np.array([est.update(ai, 0.0)[0] for ai in a])
+    # Expected: v = A w cos(w t) through s / (s + wc): gain w / |jw + wc|, phase lead atan(wc / w).
+    gain, lead = w / math.hypot(w, wc), math.atan2(wc, w)
+    expected = gain * A * w * np.cos(w * t + lead)
+    tail = t > 20
+    np.testing.assert_allclose(v_est[tail], expected[tail], atol=0.01 * A * w)
+
+
+def test_strut_rate_estimate_lags_by_the_low_pass_only():
+    h, f, A = 1e-3, 1.5, 0.03
+    est = Estimator(h, f_strut=20.0)
+    w, wc = 2 * math.pi * f, 2 * math.pi * 20.0
+    t = np.arange(5000) * h
+    v_est = np.array([est.update(0.0, A * math.sin(w * ti))[1] for ti in t])
+    gain, lag = wc / math.hypot(w, wc), math.atan2(w, wc) + w * h / 2  # + half a step of the backward difference
+    expected = gain * A * w * np.cos(w * t - lag)
+    np.testing.assert_allclose(v_est[2000:], expected[2000:], atol=0.01 * A * w)
+
+
+def test_estimator_refuses_bad_settings():
+    with pytest.raises(ValueError, match="f_body = 0.0"):
+        Estimator(1e-3, f_body=0.0)
