@@ -1,0 +1,88 @@
+"""The seed's test programme by name: what ``strut-cosim run --protocol NAME`` drives.
+
+Each protocol gives the mode (``sdof``: strut on the 3186 kg rig, driven by the road;
+``rig``: strut alone, driven by its displacement, as on the characterisation rig), the motion,
+any valve signals it brings (the workspace test switches the spring valve), and its length.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Callable
+
+from .master import CommandSchedule, Motion, SampledMotion, SignalMotion
+from . import signals
+
+STEP_SETTLE = 6.0  # s simulated after a step: five cycles of the soft spring's ~1 Hz
+
+
+@dataclass
+class Protocol:
+    name: str
+    mode: str  # "sdof" or "rig"
+    description: str
+    motion: Motion
+    t_end: float
+    commands: dict[str, CommandSchedule] = field(default_factory=dict)
+    step_time: float | None = None  # for step responses: when the step starts
+
+
+def _step(amplitude_mm: int) -> Callable[[], Protocol]:
+    def make() -> Protocol:
+        road = signals.actuator_step(amplitude_mm * 1e-3)
+        description = f"{amplitude_mm} mm actuator step (servo overshoot), seed section 4.6.1"
+        return Protocol(f"step-{amplitude_mm}", "sdof", description, SignalMotion(road, description),
+                        0.1 + STEP_SETTLE, step_time=0.1)
+    return make
+
+
+def _belgian(speed_kmh: int) -> Callable[[], Protocol]:
+    def make() -> Protocol:
+        road = signals.random_road(speed_kmh=float(speed_kmh))
+        description = (f"Belgian paving at {speed_kmh} km/h: 100 m, S(n) = 2e-5 n^-2 (our reading of the seed), "
+                       "seed 0")
+        return Protocol(f"belgian-{speed_kmh}", "sdof", description, SignalMotion(road, description), road.duration)
+    return make
+
+
+def _sweep() -> Protocol:
+    road = signals.sine_sweep()
+    description = "sine sweep, 15 mm, 0.1-15 Hz linear over 78 s (seed D.3)"
+    return Protocol("sweep", "sdof", description, SignalMotion(road, description), road.duration)
+
+
+def _sine(speed: float) -> Callable[[], Protocol]:
+    def make() -> Protocol:
+        x = signals.sine_by_speed(speed, amplitude=0.095, cycles=1)
+        description = (f"passive spring characteristic: 95 mm sine at {speed} m/s through static "
+                       "(seed 4.3; 95 mm keeps clear of the 100 mm end stops)")
+        return Protocol(f"sine-{speed}", "rig", description, SignalMotion(x, description), x.duration)
+    return make
+
+
+def _workspace(speed: float) -> Callable[[], Protocol]:
+    def make() -> Protocol:
+        dt = 0.01 if speed < 0.1 else 0.001
+        frame = signals.workspace_test(speed, dt=dt)
+        time = frame["time"].to_numpy()
+        description = f"workspace test at {speed} m/s: 200 mm peak to peak in quarter strokes (seed 5.2.2)"
+        # x is piecewise linear on its samples, so the secant rate is exact: no rate column needed.
+        motion = SampledMotion(time, frame["x"].to_numpy(), source=description)
+        commands = {name: CommandSchedule.from_samples(time, frame[name], 0.0) for name in ("spring_cmd", "damper_cmd")}
+        return Protocol(f"workspace-{speed}", "rig", description, motion, float(time[-1]), commands)
+    return make
+
+
+PROTOCOLS: dict[str, Callable[[], Protocol]] = {
+    "step-30": _step(30), "step-43": _step(43), "step-60": _step(60),
+    "belgian-25": _belgian(25), "belgian-20": _belgian(20),
+    "sweep": _sweep,
+    "sine-0.01": _sine(0.01),
+    "workspace-0.001": _workspace(0.001), "workspace-0.01": _workspace(0.01), "workspace-0.1": _workspace(0.1),
+}
+
+
+def protocol(name: str) -> Protocol:
+    if name not in PROTOCOLS:
+        raise ValueError(f"protocol {name!r} is not one of {list(PROTOCOLS)}")
+    return PROTOCOLS[name]()

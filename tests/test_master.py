@@ -1,0 +1,186 @@
+"""The harness's master: exact grid, input interpolation, event timing, controllers, failures."""
+
+import math
+
+import numpy as np
+import pytest
+
+from cosim.controllers import Controller, Command, Karnopp, make_controller
+from cosim.fmus import RIG, STRUT, run_sdof
+from cosim.master import CommandSchedule, SampledMotion, SignalMotion, drive_from_trace, simulate
+from cosim.signals import actuator_step
+from cosim.traces import load_trace
+
+STRUT_OUT = ("F", "F_gas", "F_damper", "p1", "p2", "T1", "V1", "Q1")
+
+
+def test_master_reproduces_the_bare_fmpy_loop_exactly(built_fmus):
+    """Plumbing check: same FMUs, same coupling; the harness must add nothing to the numbers."""
+    road = actuator_step(0.03)
+    bare = run_sdof(built_fmus, road, 2.0, 1e-3, 0, 1, strut_parameters={"damper_cmd_start": 1}, record=STRUT_OUT)
+    result = simulate(built_fmus[STRUT], SignalMotion(road), 2.0, 1e-3, rig_fmu=built_fmus[RIG],
+                      controller=make_controller("off", "on"))
+    assert result.ok
+    for name in ("z_body", "a_body", "x", "v") + STRUT_OUT:
+        scale = np.max(np.abs(bare[name]))  # round-off level, relative to each signal's size
+        np.testing.assert_allclose(result.frame[name], bare[name], rtol=1e-10, atol=1e-10 * scale, err_msg=name)
+
+
+@pytest.mark.parametrize("t0, h, t_end", [(0.0, 1e-3, 0.5), (0.3, 1e-3, 0.8), (0.0, 0.7e-3, 0.35)])
+def test_time_grid_is_exact_and_results_are_stamped_with_it(built_fmus, t0, h, t_end):
+    motion = SampledMotion([0.0, 10.0], [0.0, 0.0])
+    result = simulate(built_fmus[STRUT], motion, t_end, h, t0=t0)
+    n = int(math.floor((t_end - t0) / h + 1e-9))
+    expected = t0 + h * np.arange(n + 1)
+    assert result.frame["time"].to_numpy().tolist() == expected.tolist()  # bit for bit, not t += h
+
+
+def test_rig_mode_interpolates_a_coarse_trace_and_holds_the_secant_rate(built_fmus):
+    time = np.array([0.0, 0.01, 0.02, 0.03, 0.2])
+    x = np.array([0.0, -0.002, -0.001, -0.004, -0.004])
+    result = simulate(built_fmus[STRUT], SampledMotion(time, x), 0.1, 1e-3)
+    grid = result.frame["time"].to_numpy()
+    np.testing.assert_allclose(result.frame["x"], np.interp(grid, time, x), atol=1e-15)
+    secant = np.diff(np.interp(grid, time, x)) / 1e-3
+    np.testing.assert_allclose(result.frame["v"].to_numpy()[:-1], secant, rtol=1e-9, atol=1e-12)
+
+
+def _damper_delay_at_rest():
+    from strut_physics.parameters import StrutParameters
+
+    p = StrutParameters()
+    t_response = min(max(p.damper_t_response_fast + p.damper_t_response_curvature * 0.5**2, p.damper_t_response_min),
+                     p.damper_t_response_max)
+    return p.valve_delay_fraction * t_response
+
+
+@pytest.mark.parametrize("t_switch", [0.2503, 0.2500, 0.2507])
+def test_valve_commands_switch_at_their_own_time_between_grid_points(built_fmus, t_switch):
+    """At rest the damper valve follows its command after a fixed delay (72.5 ms by default):
+    the state must change at the first grid point after t_switch + delay, not after the next
+    grid point's + delay, as a master that only switches on the grid would give."""
+    motion = SampledMotion([0.0, 1.0], [0.0, 0.0])
+    schedule = {"damper_cmd": CommandSchedule(0, (t_switch,), (1,))}
+    result = simulate(built_fmus[STRUT], motion, 0.5, 1e-3, commands=schedule)
+    frame = result.frame
+    first_hard = frame["time"][frame["damper_state"] == 1].iloc[0]
+    due = t_switch + _damper_delay_at_rest()
+    assert first_hard == pytest.approx(math.ceil(due / 1e-3 - 1e-6) * 1e-3, abs=1e-12)
+    commanded = frame["time"][frame["damper_cmd"] == 1].iloc[0]
+    assert commanded == pytest.approx(math.ceil(t_switch / 1e-3 - 1e-6) * 1e-3, abs=1e-12)
+    assert result.metadata["split_steps"] == (0 if t_switch == 0.25 else 1)
+
+
+def test_trace_commands_drive_the_valves_and_start_them_in_their_first_state(built_fmus, tmp_path):
+    path = tmp_path / "rig.csv"
+    path.write_text("time,x,spring_cmd,damper_cmd\n0,0,1,0\n0.1,-0.01,1,0\n0.2,-0.01,0,0\n0.4,-0.01,0,0\n")
+    drive = drive_from_trace(load_trace(path), "rig")
+    result = simulate(built_fmus[STRUT], drive.motion, drive.t_end, 1e-3, commands=drive.commands)
+    frame = result.frame.set_index("time")
+    assert frame.loc[0.0, "spring_state"] == 1  # stiff from the start: no delay at t0
+    assert frame["spring_cmd"].loc[0.199] == 1 and frame["spring_cmd"].loc[0.2] == 0
+    assert frame.loc[0.399, "spring_state"] == 0  # opened after its delay
+    assert result.metadata["strut_parameters"]["spring_cmd_start"] == 1
+
+
+def test_rig_mode_with_actuator_displacement_compresses_the_strut(built_fmus, tmp_path):
+    path = tmp_path / "actuator.csv"
+    path.write_text("time,z_road\n0,0\n0.2,0.02\n")
+    drive = drive_from_trace(load_trace(path), "rig")
+    result = simulate(built_fmus[STRUT], drive.motion, 0.2, 1e-3)
+    assert result.frame["x"].iloc[-1] == pytest.approx(-0.02)
+    assert result.frame["F"].iloc[-1] > result.frame["F"].iloc[0]  # compression raises the force
+
+
+def test_a_failure_mid_run_keeps_the_rows_before_it_and_reports_the_fmus_message(built_fmus, tmp_path):
+    motion = SampledMotion([0.0, 1.0], [0.0, -0.5])  # 0.5 m of compression: far past the 0.1 m stop
+    result = simulate(built_fmus[STRUT], motion, 1.0, 1e-3)
+    assert not result.ok
+    failure = result.failure
+    assert failure["instance"] == "strut" and failure["call"] == "doStep" and failure["status"] == "discard"
+    assert "stroke" in failure["message"] or "stop" in failure["message"]
+    frame = result.frame
+    assert 0.1 < frame["time"].iloc[-1] < 1.0
+    assert frame["time"].iloc[-1] == pytest.approx(failure["time"])
+    assert np.isfinite(frame.drop(columns=["time"]).to_numpy()).all()
+    written = result.write(tmp_path / "partial.csv")
+    assert load_trace(written).frame["time"].iloc[-1] == pytest.approx(failure["time"])
+
+
+def test_invalid_parameter_fails_at_initialisation_without_a_crash(built_fmus):
+    result = simulate(built_fmus[STRUT], SampledMotion([0.0, 1.0], [0.0, 0.0]), 0.1, 1e-3,
+                      strut_parameters={"p_static": -1.0})
+    assert not result.ok
+    assert result.failure["call"] == "exitInitializationMode"
+    assert "p_static" in result.failure["message"]
+    assert len(result.frame) == 0
+
+
+def test_karnopp_in_the_loop_switches_the_damper_and_records_its_commands(built_fmus):
+    road = actuator_step(0.03)
+    result = simulate(built_fmus[STRUT], SignalMotion(road), 3.0, 1e-3, rig_fmu=built_fmus[RIG],
+                      controller=make_controller("off", "karnopp"))
+    frame = result.frame
+    switches = int(frame["damper_cmd"].diff().abs().sum())
+    assert switches >= 4
+    assert frame["damper_state"].diff().abs().sum() >= switches - 1  # the valve follows, delayed
+    assert result.metadata["controller"]["name"].endswith("Karnopp skyhook (damper)")
+
+
+def test_a_user_controller_sees_only_measured_signals(built_fmus):
+    seen = []
+
+    class Recorder(Controller):
+        name = "recorder"
+        needs = frozenset({"x", "p1"})
+
+        def update(self, m):
+            seen.append(m)
+            return Command(spring_cmd=1 if m.x < -0.01 else 0)
+
+    road = actuator_step(0.03)
+    result = simulate(built_fmus[STRUT], SignalMotion(road), 1.0, 1e-3, rig_fmu=built_fmus[RIG], controller=Recorder())
+    assert len(seen) == len(result.frame)
+    assert [m.t for m in seen] == result.frame["time"].tolist()
+    np.testing.assert_allclose([m.p1 for m in seen], result.frame["p1"])
+    assert result.frame["spring_cmd"].max() == 1
+
+    class NeedsSpeed(Controller):
+        needs = frozenset({"v_body"})
+
+    with pytest.raises(ValueError, match="which no rig measures"):
+        simulate(built_fmus[STRUT], SignalMotion(road), 1.0, 1e-3, rig_fmu=built_fmus[RIG], controller=NeedsSpeed())
+    with pytest.raises(ValueError, match="not measured in this mode"):
+        simulate(built_fmus[STRUT], SignalMotion(road), 1.0, 1e-3, controller=Karnopp())
+
+
+@pytest.mark.parametrize("kwargs, words", [
+    (dict(t_end=0.0), "must be after t0"),
+    (dict(h=0.0), "must be > 0"),
+    (dict(h=float("nan")), "h = nan"),
+    (dict(t_end=1e-4), "shorter than one step"),
+])
+def test_bad_run_settings_are_refused(built_fmus, kwargs, words):
+    settings = dict(t_end=1.0, h=1e-3) | kwargs
+    with pytest.raises(ValueError, match=words):
+        simulate(built_fmus[STRUT], SampledMotion([0.0, 1.0], [0.0, 0.0]), settings["t_end"], settings["h"])
+
+
+def test_results_sidecar_records_inputs_parameters_and_fmu_checksums(built_fmus, tmp_path):
+    import json
+
+    from cosim.traces import sha256_of
+
+    road = actuator_step(0.03)
+    result = simulate(built_fmus[STRUT], SignalMotion(road, "30 mm step"), 0.2, 1e-3, rig_fmu=built_fmus[RIG],
+                      strut_parameters={"T_ambient": 300.0})
+    path = result.write(tmp_path / "step.parquet")
+    side = json.loads(path.with_suffix(".json").read_text())
+    assert side["provenance"]["kind"] == "simulated"
+    run = side["run"]
+    assert run["fmus"]["strut"]["sha256"] == sha256_of(built_fmus[STRUT])
+    assert run["fmus"]["rig"]["guid"]
+    assert run["strut_parameters"]["T_ambient"] == 300.0
+    assert run["motion"] == {"kind": "signal", "description": "30 mm step"}
+    assert run["harness"]["fmpy"] != "not installed"
+    assert load_trace(path).frame.shape == result.frame.shape
