@@ -1,6 +1,6 @@
 """``strut-cosim``: the command line. Each subcommand calls one library function.
 
-Only what works is exposed: ``run`` and ``validate`` arrive with the harness (issues 4-5).
+Only what works is exposed: ``validate`` arrives with the reference data (issue 5).
 """
 
 from __future__ import annotations
@@ -26,6 +26,39 @@ def _demo(args: argparse.Namespace) -> int:
     return 0
 
 
+def _parameter(text: str) -> tuple[str, object]:
+    """NAME=VALUE on the command line; the value is a number if it reads as one."""
+    name, sep, value = text.partition("=")
+    if not sep or not name:
+        raise argparse.ArgumentTypeError(f"--param {text!r}: expected NAME=VALUE, e.g. T_ambient=300")
+    for kind in (int, float):
+        try:
+            return name.strip(), kind(value)
+        except ValueError:
+            pass
+    return name.strip(), value
+
+
+def _run(args: argparse.Namespace) -> int:
+    from .runner import format_summary, run_case  # noqa: PLC0415 - pandas and fmpy load only when running
+
+    outcome = run_case(trace=args.trace, protocol=args.protocol, mode=args.mode, spring=args.spring,
+                       damper=args.damper, h=args.step, t_end=args.t_end, parameters=dict(args.param),
+                       out=Path(args.out), name=args.name, fmt=args.format, plot=not args.no_plot,
+                       progress=not args.quiet and sys.stderr.isatty(), fmu_dir=Path(args.fmu_dir))
+    result = outcome.result
+    meta = result.metadata
+    print(f"{meta['mode']} run, {meta['description']}: {len(result.frame)} points at h = {meta['h']:g} s")
+    print(format_summary(outcome))
+    print("wrote " + ", ".join(str(p) for p in outcome.files))
+    if not result.ok:
+        f = result.failure
+        print(f"strut-cosim run: error: {f['instance']} failed in {f['call']} at t = {f['time']:.6g} s: "
+              f"{f['message']} (results up to that time are written)", file=sys.stderr)
+        return 1
+    return 0
+
+
 def _build(args: argparse.Namespace) -> int:
     from . import build  # noqa: PLC0415 - pythonfmu and fmpy load only when building
 
@@ -40,6 +73,33 @@ def build_parser() -> argparse.ArgumentParser:
     build = sub.add_parser("build", help="build the HydroPneumaticStrut and SprungMassRig FMUs into build/fmu/")
     build.add_argument("--out", type=Path, default=Path("build") / "fmu", help="FMU folder (default: build/fmu/)")
     build.set_defaults(func=_build)
+    run = sub.add_parser("run", help="one co-simulation from a trace file or a named protocol",
+                         description="Drive the strut FMU from a trace file (rig mode: strut displacement x; "
+                         "SDOF mode: actuator displacement z_road under the rig FMU) or a protocol of the seed's "
+                         "test programme, with recorded valve signals, a passive setting or a control law.")
+    source = run.add_mutually_exclusive_group(required=True)
+    source.add_argument("trace", nargs="?", type=Path, help="trace file (CSV or Parquet, with its sidecar)")
+    from .protocols import PROTOCOLS  # noqa: PLC0415 - light: no pandas or fmpy
+    from .controllers import DAMPER_LAWS, SPRING_LAWS  # noqa: PLC0415
+
+    source.add_argument("--protocol", choices=list(PROTOCOLS), help="a protocol of the seed's test programme")
+    run.add_argument("--mode", choices=["sdof", "rig"], help="default: from the sidecar, else sdof if the trace "
+                     "has z_road, else rig")
+    run.add_argument("--spring", choices=["off", "on", *SPRING_LAWS],
+                     help="spring valve: off (soft), on (stiff) or a law; default: the trace's spring_cmd, else off")
+    run.add_argument("--damper", choices=["off", "on", *DAMPER_LAWS],
+                     help="damper valve: off (soft), on (hard) or a law; default: the trace's damper_cmd, else off")
+    run.add_argument("--step", type=float, default=1e-3, help="communication step [s] (default 0.001)")
+    run.add_argument("--t-end", type=float, help="simulated time [s] (default: the whole trace or protocol)")
+    run.add_argument("--param", type=_parameter, action="append", default=[], metavar="NAME=VALUE",
+                     help="strut FMU parameter, repeatable (e.g. --param gas_model=polytropic)")
+    run.add_argument("--out", default="out", help="results folder (default: out/)")
+    run.add_argument("--name", help="file stem of the results (default: the protocol or the trace's stem + _sim)")
+    run.add_argument("--format", choices=["csv", "parquet"], default="csv", help="results file format")
+    run.add_argument("--fmu-dir", default=str(Path("build") / "fmu"), help="FMU folder; built there if missing")
+    run.add_argument("--no-plot", action="store_true", help="skip the figure")
+    run.add_argument("--quiet", action="store_true", help="no progress bar")
+    run.set_defaults(func=_run)
     demo = sub.add_parser("demo", help="the seed's 30 mm step on the SDOF rig in its four passive states")
     demo.add_argument("--out", default="out", help="results folder (default: out/)")
     demo.add_argument("--no-plot", action="store_true", help="skip the figure")
@@ -54,7 +114,7 @@ def main(argv: list[str] | None = None) -> int:
     except Exception as exc:  # report, never a traceback for a user error
         from strut_physics import StrutModelError  # noqa: PLC0415
 
-        if isinstance(exc, (StrutModelError, OSError)):
+        if isinstance(exc, (StrutModelError, OSError, ValueError)):
             print(f"strut-cosim {args.command}: error: {exc}", file=sys.stderr)
             return 1
         raise

@@ -32,7 +32,7 @@ def test_demo_writes_results_and_reproduces_the_seeds_qualitative_step_results(t
 def test_console_script_help_lists_only_working_subcommands():
     result = subprocess.run([sys.executable, "-m", "cosim.cli", "--help"], capture_output=True, text=True)
     assert result.returncode == 0
-    assert "demo" in result.stdout and "build" in result.stdout
+    assert "demo" in result.stdout and "build" in result.stdout and "run" in result.stdout
 
 
 def test_build_subcommand_and_build_script_write_both_fmus(tmp_path, capsys):
@@ -64,3 +64,103 @@ def test_actuator_step_overshoots_and_settles():
     assert road(t)[2] == pytest.approx((road(t + h)[1] - road(t - h)[1]) / (2 * h), rel=1e-5)
     with pytest.raises(ValueError, match="zeta"):
         actuator_step(zeta=1.5)
+
+
+# -- strut-cosim run ------------------------------------------------------------------------------
+def _fmu_dir(built_fmus):
+    return str(next(iter(built_fmus.values())).parent)
+
+
+def test_run_rig_mode_from_a_trace_compares_with_its_measured_force(built_fmus, tmp_path, capsys):
+    """A characterisation-rig trace: strut displacement and valve signals in, measured force to compare."""
+    import json
+
+    import numpy as np
+    import pandas as pd
+
+    from cosim.master import SampledMotion, simulate
+
+    t = np.arange(0, 4.001, 0.005)
+    x = -0.03 * np.sin(2 * np.pi * 0.5 * t)
+    spring = (t >= 2.0).astype(int)
+    reference = simulate(built_fmus["HydroPneumaticStrut"], SampledMotion(t, x), 4.0, 1e-3)
+    F = np.interp(t, reference.frame["time"], reference.frame["F"])
+    trace = tmp_path / "rig_trace.csv"
+    # "measured" force: the spring-off simulation with a 5 % gain, in kN as a load cell might log it
+    pd.DataFrame({"time": t, "x": x * 1e3, "spring_cmd": spring, "damper_cmd": 0, "F": 1.05 * F / 1e3}).to_csv(
+        trace, index=False)
+    trace.with_suffix(".json").write_text(json.dumps({"provenance": {"kind": "measured"},
+                                                      "units": {"x": "mm", "F": "kN"}, "rig": {"mode": "rig"}}))
+    out = tmp_path / "out"
+    code = main(["run", str(trace), "--out", str(out), "--fmu-dir", _fmu_dir(built_fmus), "--quiet"])
+    printed = capsys.readouterr().out
+    assert code == 0
+    assert "rig run" in printed and "measured vs simulated" in printed
+    for name in ("rig_trace_sim.csv", "rig_trace_sim.json", "rig_trace_sim.png", "rig_trace_sim_loop.png"):
+        assert (out / name).stat().st_size > 200
+    result = pd.read_csv(out / "rig_trace_sim.csv")
+    np.testing.assert_allclose(result["x"], np.interp(result["time"], t, x), atol=1e-12)
+    assert result.loc[result["time"] >= 2.5, "spring_state"].eq(1).all()  # the trace's valve signal was applied
+    assert result.loc[result["time"] < 2.0, "spring_state"].eq(0).all()
+    # until the valve closes the run is the reference: the 5 % gain shows as an RMS ratio of 1/1.05
+    from cosim.runner import compare_with
+    from cosim.traces import load_trace
+
+    early = load_trace(trace).frame.query("time < 2.0")
+    comparison = compare_with(early, type("R", (), {"frame": result})(), "rig")["F"]
+    assert comparison.rms_ratio == pytest.approx(1 / 1.05, rel=1e-4)
+    assert comparison.correlation == pytest.approx(1.0, abs=1e-9)
+
+
+def test_run_sdof_mode_from_a_trace_with_a_controller_writes_parquet(built_fmus, tmp_path, capsys):
+    import json
+
+    import pandas as pd
+
+    from cosim.signals import to_frame
+
+    frame = to_frame(actuator_step(0.03), duration=2.0, dt=1e-3, column="z_road")
+    trace = tmp_path / "step.csv"
+    frame.to_csv(trace, index=False)
+    out = tmp_path / "out"
+    code = main(["run", str(trace), "--damper", "karnopp", "--format", "parquet", "--out", str(out),
+                 "--fmu-dir", _fmu_dir(built_fmus), "--quiet"])
+    assert code == 0
+    assert "sdof run" in capsys.readouterr().out
+    result = pd.read_parquet(out / "step_sim.parquet")
+    assert len(result) == 2001 and result["damper_cmd"].diff().abs().sum() >= 2
+    side = json.loads((out / "step_sim.json").read_text())
+    assert side["run"]["controller"]["damper"]["class"] == "Karnopp"
+    assert side["run"]["motion"]["rate"] == "recorded"  # the trace's v_road was used
+
+
+def test_run_a_protocol_by_name(built_fmus, tmp_path, capsys):
+    code = main(["run", "--protocol", "step-30", "--spring", "on", "--t-end", "2", "--out", str(tmp_path),
+                 "--fmu-dir", _fmu_dir(built_fmus), "--quiet", "--no-plot"])
+    assert code == 0
+    printed = capsys.readouterr().out
+    assert "natural_frequency_Hz" in printed
+    assert not (tmp_path / "step-30.png").exists()
+
+
+def test_run_past_the_stroke_exits_1_and_keeps_the_results_up_to_the_failure(built_fmus, tmp_path, capsys):
+    import pandas as pd
+
+    trace = tmp_path / "too_far.csv"
+    trace.write_text("time,x\n0,0\n1,-0.3\n")
+    code = main(["run", str(trace), "--out", str(tmp_path), "--fmu-dir", _fmu_dir(built_fmus), "--quiet"])
+    captured = capsys.readouterr()
+    assert code == 1
+    assert "past the stroke" in captured.err and "results up to that time are written" in captured.err
+    result = pd.read_csv(tmp_path / "too_far_sim.csv")
+    assert 0.3 < result["time"].iloc[-1] < 0.6  # stopped near x = -0.13 m, not at the end of the trace
+
+
+def test_run_refuses_a_malformed_trace_naming_file_column_and_line(built_fmus, tmp_path, capsys):
+    trace = tmp_path / "holes.csv"
+    trace.write_text("time,z_road\n0,0\n0.001,0.001\n0.002,\n")
+    code = main(["run", str(trace), "--out", str(tmp_path), "--fmu-dir", _fmu_dir(built_fmus), "--quiet"])
+    assert code == 1
+    err = capsys.readouterr().err
+    assert "holes.csv, column 'z_road', line 4: an empty cell" in err
+    assert not (tmp_path / "holes_sim.csv").exists()

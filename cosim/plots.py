@@ -1,0 +1,138 @@
+"""Figures (matplotlib, PNG) of the kinds the seed shows in Figures 4-12 to 4-16 and 5-9 to 5-12:
+time-history overlays, force-displacement loops, transmissibility with coherence, and summary
+bars across configurations. SI in the data; engineering units (mm, kN, bar) only on the axes.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+# Column -> (axis label, factor from SI).
+DISPLAY = {
+    "z_road": ("actuator displacement [mm]", 1e3), "z_body": ("body displacement [mm]", 1e3),
+    "x": ("strut extension [mm]", 1e3), "v": ("strut rate [m/s]", 1.0), "v_body": ("body velocity [m/s]", 1.0),
+    "a_body": ("body acceleration [m/s²]", 1.0), "F": ("strut force [kN]", 1e-3),
+    "F_gas": ("gas force [kN]", 1e-3), "F_damper": ("damper force [kN]", 1e-3),
+    "p1": ("pressure, accumulator 1 [bar]", 1e-5), "p2": ("pressure, accumulator 2 [bar]", 1e-5),
+    "T1": ("gas temperature 1 [K]", 1.0), "T2": ("gas temperature 2 [K]", 1.0),
+    "spring_state": ("spring valve (1 = stiff)", 1.0), "damper_state": ("damper valve (1 = hard)", 1.0),
+    "spring_cmd": ("spring command", 1.0), "damper_cmd": ("damper command", 1.0),
+}
+
+
+def _pyplot():
+    import matplotlib  # noqa: PLC0415
+
+    matplotlib.use("Agg")  # files only: no screen on CI machines
+    import matplotlib.pyplot as plt  # noqa: PLC0415
+
+    return plt
+
+
+def _label(column: str) -> tuple[str, float]:
+    return DISPLAY.get(column, (column, 1.0))
+
+
+def time_history(frames: dict, path: Path | str, columns=("z_road", "x", "a_body", "F"), measured=None,
+                 title: str = "", window: tuple[float, float] | None = None) -> Path:
+    """One panel per column, one line per run (``frames``: label -> DataFrame with ``time``).
+
+    ``measured`` (a DataFrame) is drawn in black underneath, as in the seed's correlation plots.
+    """
+    plt = _pyplot()
+    columns = [c for c in columns if any(c in f for f in frames.values()) or (measured is not None and c in measured)]
+    if not columns:
+        raise ValueError(f"time_history: none of the columns {columns} is in the results")
+    fig, axes = plt.subplots(len(columns), 1, sharex=True, figsize=(9, 1.9 * len(columns) + 0.8), squeeze=False)
+    for ax, column in zip(axes[:, 0], columns):
+        label, factor = _label(column)
+        if measured is not None and column in measured:
+            ax.plot(measured["time"], measured[column] * factor, color="black", lw=1.4, label="measured")
+        for name, frame in frames.items():
+            if column in frame:
+                ax.plot(frame["time"], frame[column] * factor, lw=0.9, label=name)
+        ax.set_ylabel(label, fontsize=8)
+        ax.grid(True, alpha=0.3)
+    axes[-1, 0].set_xlabel("time [s]")
+    if window is not None:
+        axes[-1, 0].set_xlim(*window)
+    axes[0, 0].legend(fontsize=7, loc="best")
+    if title:
+        fig.suptitle(title, fontsize=10)
+    return _save(fig, path)
+
+
+def force_displacement(frames: dict, path: Path | str, x: str = "x", force: str = "F", measured=None,
+                       title: str = "") -> Path:
+    """Force against displacement: the loop whose area is the energy dissipated per cycle."""
+    plt = _pyplot()
+    fig, ax = plt.subplots(figsize=(6.5, 5))
+    xl, xf = _label(x)
+    fl, ff = _label(force)
+    if measured is not None:
+        ax.plot(measured[x] * xf, measured[force] * ff, color="black", lw=1.4, label="measured")
+    for name, frame in frames.items():
+        ax.plot(frame[x] * xf, frame[force] * ff, lw=0.9, label=name)
+    ax.set_xlabel(xl)
+    ax.set_ylabel(fl)
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize=7)
+    if title:
+        ax.set_title(title, fontsize=10)
+    return _save(fig, path)
+
+
+def transmissibility(results: dict, path: Path | str, f_range: tuple[float, float] = (0.1, 15.0),
+                     title: str = "") -> Path:
+    """|H1| (log) above, coherence below; ``results``: label -> object with ``frequency_Hz``,
+    ``magnitude`` and ``coherence`` arrays (:func:`cosim.metrics.transmissibility`)."""
+    plt = _pyplot()
+    fig, (top, bottom) = plt.subplots(2, 1, sharex=True, figsize=(8, 6), gridspec_kw={"height_ratios": [3, 1]})
+    for name, result in results.items():
+        keep = (result.frequency_Hz >= f_range[0]) & (result.frequency_Hz <= f_range[1])
+        top.semilogy(result.frequency_Hz[keep], result.magnitude[keep], lw=1.0, label=name)
+        bottom.plot(result.frequency_Hz[keep], result.coherence[keep], lw=0.8)
+    top.set_ylabel("transmissibility |H1| [-]")
+    top.grid(True, which="both", alpha=0.3)
+    top.legend(fontsize=7)
+    bottom.set_ylabel("coherence [-]")
+    bottom.set_ylim(0.0, 1.05)
+    bottom.set_xlabel("frequency [Hz]")
+    bottom.grid(True, alpha=0.3)
+    if title:
+        fig.suptitle(title, fontsize=10)
+    return _save(fig, path)
+
+
+def summary_bars(values: dict[str, float], path: Path | str, ylabel: str, reference: dict[str, float] | None = None,
+                 title: str = "") -> Path:
+    """One bar per configuration; ``reference`` (e.g. the seed's numbers) as hatched bars beside."""
+    plt = _pyplot()
+    labels = list(values)
+    fig, ax = plt.subplots(figsize=(max(6.0, 0.9 * len(labels) + 2), 4.5))
+    positions = range(len(labels))
+    width = 0.4 if reference else 0.7
+    ax.bar([p - (width / 2 if reference else 0) for p in positions], [values[k] for k in labels], width,
+           label="simulated")
+    if reference:
+        ref = [reference.get(k, float("nan")) for k in labels]
+        ax.bar([p + width / 2 for p in positions], ref, width, hatch="//", fill=False, label="seed")
+        ax.legend(fontsize=8)
+    ax.set_xticks(list(positions))
+    ax.set_xticklabels(labels, rotation=30, ha="right", fontsize=8)
+    ax.set_ylabel(ylabel)
+    ax.grid(True, axis="y", alpha=0.3)
+    if title:
+        ax.set_title(title, fontsize=10)
+    return _save(fig, path)
+
+
+def _save(fig, path: Path | str) -> Path:
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    import matplotlib.pyplot as plt  # noqa: PLC0415
+
+    plt.close(fig)
+    return path

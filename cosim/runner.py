@@ -1,0 +1,160 @@
+"""One co-simulation as ``strut-cosim run`` does it: inputs from a trace file or a named protocol,
+valves from the trace, a passive setting or a control law; results, summary and figures written.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from . import metrics
+from .build import DEFAULT_OUT
+from .controllers import Passive, make_controller
+from .fmus import RIG, STRUT, ensure_built
+from .master import CommandSchedule, RunResult, drive_from_trace, simulate
+from .protocols import protocol as named_protocol
+from .traces import load_trace
+
+# Channels a trace may carry as measurements to compare with the simulation, by mode.
+COMPARED = {"sdof": ("x", "z_body", "a_body", "F", "p1", "p2", "T1", "T2"),
+            "rig": ("F", "p1", "p2", "T1", "T2", "Q1", "Q2")}
+
+
+@dataclass
+class RunOutcome:
+    result: RunResult
+    files: list[Path] = field(default_factory=list)
+    summary: dict[str, float] = field(default_factory=dict)
+    comparisons: dict[str, metrics.Comparison] = field(default_factory=dict)
+
+
+def run_case(trace: Path | None = None, protocol: str | None = None, mode: str | None = None,
+             spring: str | None = None, damper: str | None = None, h: float = 1e-3, t_end: float | None = None,
+             parameters: dict | None = None, out: Path = Path("out"), name: str | None = None, fmt: str = "csv",
+             plot: bool = True, progress: bool = True, fmu_dir: Path = DEFAULT_OUT) -> RunOutcome:
+    """Run one case and write ``<out>/<name>.<fmt>`` with its sidecar (and ``<name>.png``).
+
+    Valves: ``spring``/``damper`` ("off", "on" or a law's name) override the trace's
+    ``spring_cmd``/``damper_cmd`` columns; a valve with neither stays "off".
+    """
+    if (trace is None) == (protocol is None):
+        raise ValueError("give either a trace file or a protocol name, not both or neither")
+    if fmt not in ("csv", "parquet"):
+        raise ValueError(f"format = {fmt!r} must be 'csv' or 'parquet'")
+    measured = None
+    step_time = None
+    parameters = dict(parameters or {})
+    if trace is not None:
+        loaded = load_trace(trace)
+        mode = mode or (loaded.sidecar.get("rig", {}).get("mode") or ("sdof" if loaded.has("z_road") else "rig"))
+        drive = drive_from_trace(loaded, mode)
+        motion, commands, t0 = drive.motion, dict(drive.commands), drive.t0
+        t_stop = drive.t_end
+        parameters = {**loaded.sidecar.get("parameters", {}), **parameters}
+        measured = loaded.frame
+        description = f"trace {Path(trace).name} ({loaded.provenance})"
+        name = name or Path(trace).stem + "_sim"
+    else:
+        case = named_protocol(protocol)
+        if mode is not None and mode != case.mode:
+            raise ValueError(f"protocol {protocol!r} runs in {case.mode} mode, not {mode!r}")
+        mode, motion, commands, t0, t_stop = case.mode, case.motion, dict(case.commands), 0.0, case.t_end
+        description, step_time = case.description, case.step_time
+        name = name or protocol
+    if mode not in ("sdof", "rig"):
+        raise ValueError(f"mode = {mode!r} must be 'sdof' or 'rig'")
+    if t_end is not None:
+        t_stop = min(t_stop, t0 + t_end) if trace is not None else t0 + t_end
+
+    controller = None
+    if spring is not None or damper is not None:
+        controller = make_controller(spring or "off", damper or "off")
+        if isinstance(controller, Passive):  # a fixed setting replaces only the valves it names
+            if spring is not None:
+                commands["spring_cmd"] = CommandSchedule.constant(controller.spring_cmd)
+            if damper is not None:
+                commands["damper_cmd"] = CommandSchedule.constant(controller.damper_cmd)
+            controller = None
+    paths = ensure_built(fmu_dir)
+    result = simulate(paths[STRUT], motion, t_stop, h, t0=t0, rig_fmu=paths[RIG] if mode == "sdof" else None,
+                      commands=commands, controller=controller, strut_parameters=parameters, progress=progress,
+                      description=description)
+    outcome = RunOutcome(result)
+    out = Path(out)
+    outcome.files.append(result.write(out / f"{name}.{fmt}"))
+    if len(result.frame) > 2:
+        outcome.summary = summarise(result, step_time)
+        if measured is not None:
+            outcome.comparisons = compare_with(measured, result, mode)
+        if plot:
+            outcome.files.extend(_figures(result, measured, out / name, mode, description))
+    return outcome
+
+
+def summarise(result: RunResult, step_time: float | None = None) -> dict[str, float]:
+    """The numbers an engineer looks at first, in SI."""
+    frame = result.frame
+    fs = 1.0 / result.metadata["h"]
+    summary = {"simulated_s": float(frame["time"].iloc[-1] - frame["time"].iloc[0]),
+               "peak_F_N": metrics.peak(frame["F"]), "peak_abs_x_m": metrics.peak(frame["x"]),
+               "rms_x_m": metrics.rms(frame["x"] - frame["x"].mean())}
+    if result.metadata["mode"] == "sdof":
+        a = frame["a_body"].to_numpy()
+        summary.update(rms_a_body=metrics.rms(a), peak_a_body=metrics.peak(a))
+        if len(a) * (1.0 / fs) >= 1.0 and fs >= 250.0:
+            summary.update(wk_rms_a_body=metrics.weighted_rms(a, fs), vdv_a_body=metrics.vdv(a, fs))
+        if step_time is not None:
+            try:
+                step = metrics.step_response_frequency(frame["time"].to_numpy(), frame["z_body"].to_numpy(),
+                                                       step_time)
+            except ValueError:  # the run stopped before (or without) a step in z_body
+                step = None
+            if step is not None:
+                summary.update(natural_frequency_Hz=step.natural_frequency_Hz, damping_ratio=step.damping_ratio,
+                               overshoot=step.overshoot)
+    summary["speed_sim_s_per_s"] = result.metadata["speed_sim_s_per_s"]
+    return summary
+
+
+def compare_with(measured, result: RunResult, mode: str) -> dict[str, metrics.Comparison]:
+    """Measured-versus-simulated statistics on the trace's own samples, where both exist."""
+    sim = result.frame
+    t = measured["time"].to_numpy()
+    inside = (t >= sim["time"].iloc[0]) & (t <= sim["time"].iloc[-1])
+    comparisons = {}
+    for column in COMPARED[mode]:
+        if column in measured and column in sim and inside.sum() >= 2:
+            simulated = np.interp(t[inside], sim["time"], sim[column])
+            observed = measured[column].to_numpy()[inside]
+            if metrics.rms(observed) > 0.0:
+                comparisons[column] = metrics.compare(observed, simulated)
+    return comparisons
+
+
+def _figures(result: RunResult, measured, stem: Path, mode: str, title: str) -> list[Path]:
+    """Time histories; in rig mode also the force-displacement loop (the seed's Figures 5-1, 5-4)."""
+    from . import plots  # noqa: PLC0415
+
+    columns = (("z_road", "x", "a_body", "F", "damper_state", "spring_state") if mode == "sdof"
+               else ("x", "F", "p1", "p2", "spring_state"))
+    figure = stem.with_name(stem.name + ".png")
+    files = [plots.time_history({"simulated": result.frame}, figure, columns, measured=measured, title=title)]
+    if mode == "rig":
+        loop_measured = measured if measured is not None and {"x", "F"} <= set(measured.columns) else None
+        files.append(plots.force_displacement({"simulated": result.frame}, stem.with_name(stem.name + "_loop.png"),
+                                              measured=loop_measured, title=title))
+    return files
+
+
+def format_summary(outcome: RunOutcome) -> str:
+    lines = []
+    for key, value in outcome.summary.items():
+        lines.append(f"  {key:24s} {value:12.5g}" if math.isfinite(value) else f"  {key:24s} {'-':>12s}")
+    if outcome.comparisons:
+        lines.append(f"  {'measured vs simulated':24s} {'rms ratio':>10s} {'nrmse':>8s} {'corr':>7s} {'peak err':>9s}")
+        for column, c in outcome.comparisons.items():
+            lines.append(f"  {column:24s} {c.rms_ratio:10.3f} {c.nrmse:8.3f} {c.correlation:7.3f} {c.peak_error:9.3f}")
+    return "\n".join(lines)
