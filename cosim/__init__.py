@@ -1,5 +1,6 @@
-"""Co-simulation harness of the hydro-pneumatic strut.
+"""Co-simulation harness of the hydro-pneumatic strut FMUs, on fmpy.
 
-Until the FMUs exist (issue 3) it holds the command line and a preview demo that runs the
-physics library directly; the fmpy-based harness (issue 4) will take its place.
+``master`` steps the FMUs (``simulate``), ``traces`` reads and writes trace files, ``controllers``
+holds the valve control laws, ``signals`` and ``protocols`` the seed's inputs, ``metrics`` and
+``plots`` the evaluation, ``runner`` and ``cli`` the command line. See docs/harness.md.
 """

@@ -39,24 +39,49 @@ def _parameter(text: str) -> tuple[str, object]:
     return name.strip(), value
 
 
-def _run(args: argparse.Namespace) -> int:
-    from .runner import format_summary, run_case  # noqa: PLC0415 - pandas and fmpy load only when running
+def _choices(text: str, known: list[str], option: str) -> list[str]:
+    """A comma-separated list of valve settings, e.g. ``off,on,karnopp``."""
+    values = [v.strip() for v in text.split(",") if v.strip()]
+    unknown = [v for v in values if v not in known]
+    if unknown or not values:
+        raise argparse.ArgumentTypeError(f"{option} {text!r}: {unknown or 'nothing'} not in {known}")
+    return values
 
-    outcome = run_case(trace=args.trace, protocol=args.protocol, mode=args.mode, spring=args.spring,
-                       damper=args.damper, h=args.step, t_end=args.t_end, parameters=dict(args.param),
-                       out=Path(args.out), name=args.name, fmt=args.format, plot=not args.no_plot,
-                       progress=not args.quiet and sys.stderr.isatty(), fmu_dir=Path(args.fmu_dir))
-    result = outcome.result
-    meta = result.metadata
-    print(f"{meta['mode']} run, {meta['description']}: {len(result.frame)} points at h = {meta['h']:g} s")
-    print(format_summary(outcome))
-    print("wrote " + ", ".join(str(p) for p in outcome.files))
-    if not result.ok:
-        f = result.failure
-        print(f"strut-cosim run: error: {f['instance']} failed in {f['call']} at t = {f['time']:.6g} s: "
-              f"{f['message']} (results up to that time are written)", file=sys.stderr)
-        return 1
-    return 0
+
+def _run(args: argparse.Namespace) -> int:
+    import itertools  # noqa: PLC0415
+
+    from .runner import format_summary, run_case, run_configurations  # noqa: PLC0415 - pandas, fmpy load here
+
+    settings = dict(mode=args.mode, h=args.step, t_end=args.t_end, parameters=dict(args.param), fmt=args.format,
+                    progress=not args.quiet and sys.stderr.isatty(), fmu_dir=Path(args.fmu_dir))
+    springs, dampers = args.spring or [None], args.damper or [None]
+    if len(springs) * len(dampers) > 1:
+        pairs = [(s or "off", d or "off") for s, d in itertools.product(springs, dampers)]
+        outcomes = run_configurations(pairs, trace=args.trace, protocol=args.protocol, name=args.name,
+                                      out=Path(args.out), plot=not args.no_plot, **settings)
+    else:
+        outcome = run_case(trace=args.trace, protocol=args.protocol, spring=springs[0], damper=dampers[0],
+                           out=Path(args.out), name=args.name, plot=not args.no_plot, **settings)
+        label = "" if springs[0] is None and dampers[0] is None else f"spring {springs[0] or 'off'}, " \
+            f"damper {dampers[0] or 'off'}"
+        outcomes = {label: outcome}
+    failed = 0
+    written: list[Path] = []
+    for label, outcome in outcomes.items():
+        result = outcome.result
+        meta = result.metadata
+        print(f"{meta['mode']} run, {meta['description']}{': ' + label if label else ''}: {len(result.frame)} points "
+              f"at h = {meta['h']:g} s")
+        print(format_summary(outcome))
+        written += [p for p in outcome.files if p not in written]
+        if not result.ok:
+            failed += 1
+            f = result.failure
+            print(f"strut-cosim run: error: {label + ': ' if label else ''}{f['instance']} failed in {f['call']} at "
+                  f"t = {f['time']:.6g} s: {f['message']} (results up to that time are written)", file=sys.stderr)
+    print("wrote " + ", ".join(str(p) for p in written))
+    return 1 if failed else 0
 
 
 def _build(args: argparse.Namespace) -> int:
@@ -85,10 +110,13 @@ def build_parser() -> argparse.ArgumentParser:
     source.add_argument("--protocol", choices=list(PROTOCOLS), help="a protocol of the seed's test programme")
     run.add_argument("--mode", choices=["sdof", "rig"], help="default: from the sidecar, else sdof if the trace "
                      "has z_road, else rig")
-    run.add_argument("--spring", choices=["off", "on", *SPRING_LAWS],
-                     help="spring valve: off (soft), on (stiff) or a law; default: the trace's spring_cmd, else off")
-    run.add_argument("--damper", choices=["off", "on", *DAMPER_LAWS],
-                     help="damper valve: off (soft), on (hard) or a law; default: the trace's damper_cmd, else off")
+    spring_known, damper_known = ["off", "on", *SPRING_LAWS], ["off", "on", *DAMPER_LAWS]
+    run.add_argument("--spring", type=lambda text: _choices(text, spring_known, "--spring"),
+                     help=f"spring valve: {', '.join(spring_known)}; a comma-separated list runs each and compares "
+                     "them; default: the trace's spring_cmd, else off")
+    run.add_argument("--damper", type=lambda text: _choices(text, damper_known, "--damper"),
+                     help=f"damper valve: {', '.join(damper_known)}; a list as for --spring; default: the trace's "
+                     "damper_cmd, else off")
     run.add_argument("--step", type=float, default=1e-3, help="communication step [s] (default 0.001)")
     run.add_argument("--t-end", type=float, help="simulated time [s] (default: the whole trace or protocol)")
     run.add_argument("--param", type=_parameter, action="append", default=[], metavar="NAME=VALUE",

@@ -83,16 +83,23 @@ def force_displacement(frames: dict, path: Path | str, x: str = "x", force: str 
 
 
 def transmissibility(results: dict, path: Path | str, f_range: tuple[float, float] = (0.1, 15.0),
-                     title: str = "") -> Path:
+                     title: str = "", min_coherence: float = 0.5) -> Path:
     """|H1| (log) above, coherence below; ``results``: label -> object with ``frequency_Hz``,
-    ``magnitude`` and ``coherence`` arrays (:func:`cosim.metrics.transmissibility`)."""
+    ``magnitude`` and ``coherence`` arrays (:func:`cosim.metrics.transmissibility`).
+
+    |H1| is drawn only where the coherence reaches ``min_coherence``: elsewhere the estimate
+    says more about the input's lack of power (a sweep's first seconds) than about the system.
+    """
+    import numpy as np  # noqa: PLC0415
+
     plt = _pyplot()
     fig, (top, bottom) = plt.subplots(2, 1, sharex=True, figsize=(8, 6), gridspec_kw={"height_ratios": [3, 1]})
     for name, result in results.items():
         keep = (result.frequency_Hz >= f_range[0]) & (result.frequency_Hz <= f_range[1])
-        top.semilogy(result.frequency_Hz[keep], result.magnitude[keep], lw=1.0, label=name)
+        shown = np.where(result.coherence >= min_coherence, result.magnitude, np.nan)
+        top.semilogy(result.frequency_Hz[keep], shown[keep], lw=1.0, label=name)
         bottom.plot(result.frequency_Hz[keep], result.coherence[keep], lw=0.8)
-    top.set_ylabel("transmissibility |H1| [-]")
+    top.set_ylabel(f"transmissibility |H1| [-]\n(where coherence ≥ {min_coherence:g})")
     top.grid(True, which="both", alpha=0.3)
     top.legend(fontsize=7)
     bottom.set_ylabel("coherence [-]")

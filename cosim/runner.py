@@ -18,6 +18,8 @@ from .master import CommandSchedule, RunResult, drive_from_trace, simulate
 from .protocols import protocol as named_protocol
 from .traces import load_trace
 
+SPECTRUM_MIN_S = 20.0  # s: shorter SDOF runs get no transmissibility figure (too few Welch averages)
+
 # Channels a trace may carry as measurements to compare with the simulation, by mode.
 COMPARED = {"sdof": ("x", "z_body", "a_body", "F", "p1", "p2", "T1", "T2"),
             "rig": ("F", "p1", "p2", "T1", "T2", "Q1", "Q2")}
@@ -142,11 +144,61 @@ def _figures(result: RunResult, measured, stem: Path, mode: str, title: str) -> 
                else ("x", "F", "p1", "p2", "spring_state"))
     figure = stem.with_name(stem.name + ".png")
     files = [plots.time_history({"simulated": result.frame}, figure, columns, measured=measured, title=title)]
+    if mode == "sdof" and _long_enough_for_spectra(result):
+        files.append(plots.transmissibility({"simulated": _transmissibility(result)},
+                                            stem.with_name(stem.name + "_transmissibility.png"), title=title))
     if mode == "rig":
         loop_measured = measured if measured is not None and {"x", "F"} <= set(measured.columns) else None
         files.append(plots.force_displacement({"simulated": result.frame}, stem.with_name(stem.name + "_loop.png"),
                                               measured=loop_measured, title=title))
     return files
+
+
+def _long_enough_for_spectra(result: RunResult) -> bool:
+    frame = result.frame
+    return len(frame) > 1 and frame["time"].iloc[-1] - frame["time"].iloc[0] >= SPECTRUM_MIN_S
+
+
+def _transmissibility(result: RunResult) -> metrics.Transmissibility:
+    """Body displacement per actuator displacement (the seed's Figure 4-15, D-32)."""
+    frame = result.frame
+    return metrics.transmissibility(1.0 / result.metadata["h"], frame["z_road"].to_numpy(), frame["z_body"].to_numpy())
+
+
+def run_configurations(configurations: list[tuple[str, str]], trace: Path | None = None, protocol: str | None = None,
+                       name: str | None = None, out: Path = Path("out"), plot: bool = True,
+                       **settings) -> dict[str, RunOutcome]:
+    """The same input under several valve configurations (``(spring, damper)`` pairs, as for
+    :func:`run_case`), each written as ``<name>_spring-<s>_damper-<d>``; with ``plot``, one figure
+    overlaying them, one of summary bars (RMS body acceleration, or peak force on the rig) and,
+    for SDOF runs of 20 s or more, their transmissibilities.
+    """
+    base = name or (protocol if protocol is not None else Path(trace).stem + "_sim")
+    outcomes: dict[str, RunOutcome] = {}
+    for spring, damper in configurations:
+        label = f"spring {spring}, damper {damper}"
+        outcomes[label] = run_case(trace=trace, protocol=protocol, spring=spring, damper=damper, out=out,
+                                   name=f"{base}_spring-{spring}_damper-{damper}", plot=False, **settings)
+    finished = {label: o for label, o in outcomes.items() if len(o.result.frame) > 2}
+    if plot and finished:
+        from . import plots  # noqa: PLC0415
+
+        out = Path(out)
+        first = next(iter(finished.values())).result
+        sdof = first.metadata["mode"] == "sdof"
+        columns = ("z_road", "x", "a_body", "F") if sdof else ("x", "F", "p1", "p2")
+        frames = {label: o.result.frame for label, o in finished.items()}
+        files = [plots.time_history(frames, out / f"{base}_overlay.png", columns, title=first.metadata["description"])]
+        key, ylabel = ("rms_a_body", "RMS body acceleration [m/s²]") if sdof else ("peak_F_N", "peak strut force [N]")
+        files.append(plots.summary_bars({label: o.summary.get(key, float("nan")) for label, o in finished.items()},
+                                        out / f"{base}_summary.png", ylabel, title=first.metadata["description"]))
+        if sdof and all(_long_enough_for_spectra(o.result) for o in finished.values()):
+            files.append(plots.transmissibility({label: _transmissibility(o.result) for label, o in finished.items()},
+                                                out / f"{base}_transmissibility.png",
+                                                title=first.metadata["description"]))
+        for o in finished.values():
+            o.files.extend(files)
+    return outcomes
 
 
 def format_summary(outcome: RunOutcome) -> str:

@@ -45,7 +45,7 @@ def _known_columns() -> dict[str, str]:
         if var.causality in ("input", "output"):
             known.setdefault(var.name, var.unit)
     # Channels of the seed's rig (Table 4-2) that are no FMU variable.
-    known.update(F_actuator="N", a_body_raw="m/s2")
+    known.update(F_actuator="N")  # the actuator's load cell
     return known
 
 

@@ -164,3 +164,25 @@ def test_run_refuses_a_malformed_trace_naming_file_column_and_line(built_fmus, t
     err = capsys.readouterr().err
     assert "holes.csv, column 'z_road', line 4: an empty cell" in err
     assert not (tmp_path / "holes_sim.csv").exists()
+
+
+def test_run_several_configurations_compares_them_in_one_figure(built_fmus, tmp_path, capsys):
+    import pandas as pd
+
+    code = main(["run", "--protocol", "step-30", "--damper", "off,on", "--t-end", "2.5", "--out", str(tmp_path),
+                 "--fmu-dir", _fmu_dir(built_fmus), "--quiet"])
+    assert code == 0
+    printed = capsys.readouterr().out
+    assert "spring off, damper off" in printed and "spring off, damper on" in printed
+    for name in ("step-30_overlay.png", "step-30_summary.png"):
+        assert (tmp_path / name).stat().st_size > 5000
+    soft = pd.read_csv(tmp_path / "step-30_spring-off_damper-off.csv")
+    hard = pd.read_csv(tmp_path / "step-30_spring-off_damper-on.csv")
+    assert soft["damper_state"].eq(0).all() and hard["damper_state"].eq(1).all()
+    assert hard["z_body"].max() < soft["z_body"].max()  # the hard damper checks the overshoot
+
+
+def test_run_refuses_an_unknown_valve_setting(capsys):
+    with pytest.raises(SystemExit):
+        main(["run", "--protocol", "step-30", "--damper", "off,skyhook"])
+    assert "['skyhook'] not in" in capsys.readouterr().err

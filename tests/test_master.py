@@ -184,3 +184,21 @@ def test_results_sidecar_records_inputs_parameters_and_fmu_checksums(built_fmus,
     assert run["motion"] == {"kind": "signal", "description": "30 mm step"}
     assert run["harness"]["fmpy"] != "not installed"
     assert load_trace(path).frame.shape == result.frame.shape
+
+
+def test_the_user_controller_example_in_docs_harness_runs(built_fmus, tmp_path, monkeypatch):
+    import re
+    from pathlib import Path
+
+    page = (Path(__file__).resolve().parents[1] / "docs" / "harness.md").read_text()
+    example = next(block for block in re.findall(r"```python\n(.*?)```", page, re.S) if "class " in block)
+    example = (example.replace("build/fmu/HydroPneumaticStrut.fmu", str(built_fmus[STRUT]))
+               .replace("build/fmu/SprungMassRig.fmu", str(built_fmus[RIG])))
+    monkeypatch.chdir(tmp_path)
+    namespace = {}
+    exec(example, namespace)
+    result = namespace["result"]
+    assert result.ok and len(result.frame) == 14401
+    frame = result.frame
+    np.testing.assert_array_equal(frame["spring_cmd"], (frame["x"] < -0.02).astype(int))  # decided on the row's x
+    assert (tmp_path / "out" / "mine.csv").exists()
