@@ -303,17 +303,34 @@ DAMPER_LAWS = {"karnopp": Karnopp, "hoelscher-huang": HoelscherHuang, "rakheja-s
 SPRING_LAWS = {"karnopp": SpringSkyhook, "acceleration": SpringAcceleration, "ride-height": RideHeight}
 
 
-def make_controller(spring: str = "off", damper: str = "off") -> Controller:
-    """A controller from the command line's words: off, on, or a law's name for each valve."""
+def make_controller(spring: str | None = "off", damper: str | None = "off") -> Controller | None:
+    """A controller from the command line's words for each valve: "off", "on", a law's name, or
+    None to leave that valve alone (to a trace's recorded signal). None for both gives None."""
     passive = {"off": 0, "on": 1}
     spring_known = [*passive, *SPRING_LAWS]
     damper_known = [*passive, *DAMPER_LAWS]
-    if spring not in spring_known:
+    if spring is not None and spring not in spring_known:
         raise ValueError(f"spring = {spring!r} is not one of {spring_known}")
-    if damper not in damper_known:
+    if damper is not None and damper not in damper_known:
         raise ValueError(f"damper = {damper!r} is not one of {damper_known}")
     if spring in passive and damper in passive:
         return Passive(passive[spring], passive[damper])
-    spring_law = Passive(spring_cmd=passive[spring]) if spring in passive else SPRING_LAWS[spring]()
-    damper_law = Passive(damper_cmd=passive[damper]) if damper in passive else DAMPER_LAWS[damper]()
-    return Combined(spring_law, damper_law)
+    spring_part = None if spring is None else (
+        _Fixed(spring_cmd=passive[spring]) if spring in passive else SPRING_LAWS[spring]())
+    damper_part = None if damper is None else (
+        _Fixed(damper_cmd=passive[damper]) if damper in passive else DAMPER_LAWS[damper]())
+    if spring_part is None or damper_part is None:
+        return spring_part or damper_part
+    return Combined(spring_part, damper_part)
+
+
+class _Fixed(Controller):
+    """One valve held in one state; the other left alone."""
+
+    def __init__(self, spring_cmd: int | None = None, damper_cmd: int | None = None):
+        self.command = Command(spring_cmd, damper_cmd)
+        valve, state = ("spring", spring_cmd) if spring_cmd is not None else ("damper", damper_cmd)
+        self.name = f"{valve} {'on' if state else 'off'}"
+
+    def update(self, m: Measurement) -> Command:
+        return self.command

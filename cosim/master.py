@@ -277,10 +277,14 @@ def simulate(strut_fmu: Path, motion: Motion, t_end: float, h: float = 1e-3, t0:
     if controller is not None:
         controller.reset(t0, h)
 
-    strut = FmuInstance(strut_fmu, "strut")
-    rig = FmuInstance(rig_fmu, "rig") if sdof else None
+    strut = rig = None
     bar = _Progress(n, progress, description or ("SDOF" if sdof else "rig"))
     try:
+        strut = FmuInstance(strut_fmu, "strut")
+        rig = FmuInstance(rig_fmu, "rig") if sdof else None
+        _check_parameters(strut, parameters)
+        if rig is not None:
+            _check_parameters(rig, rig_parameters or {})
         try:
             # On the rig the body starts at rest at z = 0, so the strut starts at x = -z_road(t0).
             sign = -1.0 if sdof else 1.0
@@ -380,9 +384,8 @@ def simulate(strut_fmu: Path, motion: Motion, t_end: float, h: float = 1e-3, t0:
         pass
     finally:
         bar.close()
-        provenance = {"strut": fmu_provenance(strut)}
-        if rig is not None:
-            provenance["rig"] = fmu_provenance(rig)
+        provenance = {role: fmu_provenance(instance) for role, instance in (("strut", strut), ("rig", rig))
+                      if instance is not None}
         for instance in (strut, rig):
             if instance is not None:
                 try:
@@ -396,12 +399,21 @@ def simulate(strut_fmu: Path, motion: Motion, t_end: float, h: float = 1e-3, t0:
     simulated = float(frame["time"].iloc[-1] - t0) if len(frame) else 0.0
     meta = {"mode": "sdof" if sdof else "rig", "t0": t0, "t_end": float(times[-1]), "h": h, "steps": n,
             "split_steps": sum(len(e) for e in inside.values()),
-            "motion": motion.describe(), "commands": {k: vars(s) for k, s in schedules.items()},
+            "motion": motion.describe(),
+            "commands": {name: {"initial": c.initial, "switches": len(c.times)} for name, c in schedules.items()},
             "controller": controller.describe() if controller is not None else None,
             "strut_parameters": parameters, "rig_parameters": dict(rig_parameters or {}),
             "fmus": provenance, "harness": _harness_version(), "description": description,
             "wall_time_s": wall, "speed_sim_s_per_s": simulated / wall if wall > 0 else math.nan}
     return RunResult(frame, meta, failure)
+
+
+def _check_parameters(instance: FmuInstance, values: dict) -> None:
+    known = [name for name, var in instance.variables.items() if var.causality == "parameter"]
+    unknown = sorted(set(values) - set(known))
+    if unknown:
+        raise ValueError(f"{instance.md.coSimulation.modelIdentifier} has no parameter(s) {unknown}; "
+                         f"its parameters are {known}")
 
 
 class _Stop(Exception):

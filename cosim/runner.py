@@ -12,12 +12,13 @@ import numpy as np
 
 from . import metrics
 from .build import DEFAULT_OUT
-from .controllers import Passive, make_controller
+from .controllers import make_controller
 from .fmus import RIG, STRUT, ensure_built
 from .master import CommandSchedule, RunResult, drive_from_trace, simulate
 from .protocols import protocol as named_protocol
 from .traces import load_trace
 
+PASSIVE = {"off": 0, "on": 1}
 SPECTRUM_MIN_S = 20.0  # s: shorter SDOF runs get no transmissibility figure (too few Welch averages)
 
 # Channels a trace may carry as measurements to compare with the simulation, by mode.
@@ -71,15 +72,13 @@ def run_case(trace: Path | None = None, protocol: str | None = None, mode: str |
     if t_end is not None:
         t_stop = min(t_stop, t0 + t_end) if trace is not None else t0 + t_end
 
-    controller = None
-    if spring is not None or damper is not None:
-        controller = make_controller(spring or "off", damper or "off")
-        if isinstance(controller, Passive):  # a fixed setting replaces only the valves it names
-            if spring is not None:
-                commands["spring_cmd"] = CommandSchedule.constant(controller.spring_cmd)
-            if damper is not None:
-                commands["damper_cmd"] = CommandSchedule.constant(controller.damper_cmd)
-            controller = None
+    # A fixed setting replaces the trace's signal for its valve; a law takes its valve over in the
+    # loop; a valve given neither keeps the trace's signal (or stays off).
+    for valve, setting in (("spring_cmd", spring), ("damper_cmd", damper)):
+        if setting in PASSIVE:
+            commands[valve] = CommandSchedule.constant(PASSIVE[setting])
+    controller = make_controller(spring if spring not in PASSIVE else None,
+                                 damper if damper not in PASSIVE else None)
     paths = ensure_built(fmu_dir)
     result = simulate(paths[STRUT], motion, t_stop, h, t0=t0, rig_fmu=paths[RIG] if mode == "sdof" else None,
                       commands=commands, controller=controller, strut_parameters=parameters, progress=progress,

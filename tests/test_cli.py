@@ -120,6 +120,7 @@ def test_run_sdof_mode_from_a_trace_with_a_controller_writes_parquet(built_fmus,
     from cosim.signals import to_frame
 
     frame = to_frame(actuator_step(0.03), duration=2.0, dt=1e-3, column="z_road")
+    frame["spring_cmd"] = (frame["time"] >= 1.0).astype(int)  # recorded: stiff from 1 s
     trace = tmp_path / "step.csv"
     frame.to_csv(trace, index=False)
     out = tmp_path / "out"
@@ -129,8 +130,11 @@ def test_run_sdof_mode_from_a_trace_with_a_controller_writes_parquet(built_fmus,
     assert "sdof run" in capsys.readouterr().out
     result = pd.read_parquet(out / "step_sim.parquet")
     assert len(result) == 2001 and result["damper_cmd"].diff().abs().sum() >= 2
+    # the law has the damper; the spring keeps the trace's recorded signal
+    assert result["spring_cmd"].tolist() == frame["spring_cmd"].tolist()
+    assert result.loc[result["time"] >= 1.3, "spring_state"].eq(1).all()
     side = json.loads((out / "step_sim.json").read_text())
-    assert side["run"]["controller"]["damper"]["class"] == "Karnopp"
+    assert side["run"]["controller"]["class"] == "Karnopp"
     assert side["run"]["motion"]["rate"] == "recorded"  # the trace's v_road was used
 
 

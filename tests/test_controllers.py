@@ -63,6 +63,9 @@ def test_combined_and_passive_commands():
     assert Passive(1, 0).update(m()) == Command(1, 0)
     assert make_controller("karnopp", "karnopp").needs == {"a_body", "x"}
     assert isinstance(make_controller("on", "off"), Passive)
+    assert isinstance(make_controller(None, "rakheja-sankar"), RakhejaSankar)  # the spring left alone
+    assert make_controller(None, None) is None
+    assert make_controller("on", "karnopp").update(m(v_body=0.1, v_rel=0.2)) == Command(1, 1)
     with pytest.raises(ValueError, match="damper = 'skyhook' is not one of"):
         make_controller("off", "skyhook")
     with pytest.raises(ValueError, match="min_dwell = -1"):

@@ -202,3 +202,12 @@ def test_the_user_controller_example_in_docs_harness_runs(built_fmus, tmp_path, 
     frame = result.frame
     np.testing.assert_array_equal(frame["spring_cmd"], (frame["x"] < -0.02).astype(int))  # decided on the row's x
     assert (tmp_path / "out" / "mine.csv").exists()
+
+
+def test_an_unknown_parameter_is_refused_by_name_before_the_run(built_fmus):
+    with pytest.raises(ValueError, match=r"HydroPneumaticStrut has no parameter\(s\) \['T_ambiant'\]"):
+        simulate(built_fmus[STRUT], SampledMotion([0.0, 1.0], [0.0, 0.0]), 0.1, 1e-3,
+                 strut_parameters={"T_ambiant": 300.0})
+    with pytest.raises(ValueError, match=r"SprungMassRig has no parameter\(s\) \['mass'\]"):
+        simulate(built_fmus[STRUT], SignalMotion(actuator_step()), 0.1, 1e-3, rig_fmu=built_fmus[RIG],
+                 rig_parameters={"mass": 3000.0})
