@@ -83,6 +83,8 @@ def run_case(trace: Path | None = None, protocol: str | None = None, mode: str |
     result = simulate(paths[STRUT], motion, t_stop, h, t0=t0, rig_fmu=paths[RIG] if mode == "sdof" else None,
                       commands=commands, controller=controller, strut_parameters=parameters, progress=progress,
                       description=description)
+    if trace is not None:
+        result.metadata["input_trace"] = {"file": str(trace), "sha256": loaded.sha256, "provenance": loaded.provenance}
     outcome = RunOutcome(result)
     out = Path(out)
     outcome.files.append(result.write(out / f"{name}.{fmt}"))
@@ -116,6 +118,11 @@ def summarise(result: RunResult, step_time: float | None = None) -> dict[str, fl
             if step is not None:
                 summary.update(natural_frequency_Hz=step.natural_frequency_Hz, damping_ratio=step.damping_ratio,
                                overshoot=step.overshoot)
+    else:
+        try:  # the loop's area, per cycle of x (whole cycles only make sense here)
+            summary["energy_per_cycle_J"] = metrics.energy_per_cycle(frame["x"].to_numpy(), frame["F"].to_numpy())
+        except ValueError:  # no full cycle in the record
+            pass
     summary["speed_sim_s_per_s"] = result.metadata["speed_sim_s_per_s"]
     return summary
 

@@ -109,6 +109,9 @@ def test_run_rig_mode_from_a_trace_compares_with_its_measured_force(built_fmus, 
     early = load_trace(trace).frame.query("time < 2.0")
     comparison = compare_with(early, type("R", (), {"frame": result})(), "rig")["F"]
     assert comparison.rms_ratio == pytest.approx(1 / 1.05, rel=1e-4)
+    side = json.loads((out / "rig_trace_sim.json").read_text())
+    assert side["run"]["input_trace"]["sha256"] == load_trace(trace).sha256
+    assert "energy_per_cycle_J" in printed  # two cycles of x: the loop's area is reported
     assert comparison.correlation == pytest.approx(1.0, abs=1e-9)
 
 

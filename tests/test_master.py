@@ -211,3 +211,10 @@ def test_an_unknown_parameter_is_refused_by_name_before_the_run(built_fmus):
     with pytest.raises(ValueError, match=r"SprungMassRig has no parameter\(s\) \['mass'\]"):
         simulate(built_fmus[STRUT], SignalMotion(actuator_step()), 0.1, 1e-3, rig_fmu=built_fmus[RIG],
                  rig_parameters={"mass": 3000.0})
+
+
+def test_progress_bar_is_drawn_on_request(built_fmus, capsys):
+    simulate(built_fmus[STRUT], SampledMotion([0.0, 1.0], [0.0, 0.0]), 1.0, 1e-3, progress=True, description="bar")
+    assert "bar" in capsys.readouterr().err
+    simulate(built_fmus[STRUT], SampledMotion([0.0, 1.0], [0.0, 0.0]), 1.0, 1e-3, progress=False)
+    assert capsys.readouterr().err == ""
