@@ -160,7 +160,7 @@ def load_trace(path: Path | str, required: tuple[str, ...] = ("time",)) -> Trace
         if path.suffix == ".parquet":
             frame = pd.read_parquet(path)
         else:
-            frame = pd.read_csv(path, dtype=str, keep_default_na=False, skipinitialspace=True)
+            frame = pd.read_csv(path, skipinitialspace=True)  # fast numeric parse; text only to explain a bad cell
     except Exception as exc:  # pandas raises many types (ParserError, EmptyDataError, ArrowInvalid ...)
         raise TraceError(path, f"unreadable table: {exc}") from exc
     columns = [str(c).strip() for c in frame.columns]
@@ -192,21 +192,11 @@ def load_trace(path: Path | str, required: tuple[str, ...] = ("time",)) -> Trace
                              column=name)
 
     data = {}
-    for name in columns:
-        values = frame[name]
-        if not pd.api.types.is_numeric_dtype(values):  # CSV cells come as text
-            text = values.astype(str).str.strip()
-            numeric = pd.to_numeric(text, errors="coerce").to_numpy(dtype=float)
-            bad = np.flatnonzero(~np.isfinite(numeric))
-            if len(bad):
-                cell = text.iloc[bad[0]]
-                what = "an empty cell" if cell == "" else f"{cell!r}, not a finite number"
-                raise TraceError(path, f"{what}", column=name, line=int(bad[0]) + 2)
-        else:
-            numeric = values.to_numpy(dtype=float)
-            bad = np.flatnonzero(~np.isfinite(numeric))
-            if len(bad):
-                raise TraceError(path, f"{numeric[bad[0]]!r}, not a finite number", column=name, line=int(bad[0]) + 2)
+    for index, name in enumerate(columns):
+        values = frame.iloc[:, index]
+        numeric = values.to_numpy(dtype=float) if pd.api.types.is_numeric_dtype(values) else None
+        if numeric is None or not np.isfinite(numeric).all():
+            _raise_first_bad_cell(path, frame, index, name)
         data[name] = _to_si(path if side is None else side, name, numeric, units.get(name))
 
     time = data["time"]
@@ -225,6 +215,24 @@ def load_trace(path: Path | str, required: tuple[str, ...] = ("time",)) -> Trace
             data[name] = data[name].astype(int)
     result = pd.DataFrame(data, columns=columns)
     return Trace(path, result, sidecar, sha256_of(path))
+
+
+def _raise_first_bad_cell(path: Path, frame, index: int, name: str) -> None:
+    """Name the first cell of a column that is empty, not a number, or not finite."""
+    import numpy as np  # noqa: PLC0415
+    import pandas as pd  # noqa: PLC0415
+
+    if path.suffix == ".parquet":
+        text = frame.iloc[:, index].astype(str)
+    else:  # read the column again as written, to quote the cell
+        text = pd.read_csv(path, usecols=[index], dtype=str, keep_default_na=False, skipinitialspace=True).iloc[:, 0]
+    text = text.astype(str).str.strip()
+    numeric = pd.to_numeric(text, errors="coerce").to_numpy(dtype=float)
+    bad = np.flatnonzero(~np.isfinite(numeric))
+    row = int(bad[0]) if len(bad) else 0
+    cell = text.iloc[row]
+    what = "an empty cell" if cell == "" else f"{cell!r}, not a finite number"
+    raise TraceError(path, what, column=name, line=row + 2)
 
 
 def _to_si(where: Path, name: str, values, unit: str | None):
