@@ -28,6 +28,7 @@ from pathlib import Path
 from typing import Callable
 
 import numpy as np
+from fmpy.fmi1 import FMICallException
 
 from .controllers import MEASURED, Command, Controller, Estimator, Measurement, Passive
 from .fmus import FmuError, FmuInstance
@@ -372,6 +373,11 @@ def simulate(strut_fmu: Path, motion: Motion, t_end: float, h: float = 1e-3, t0:
                 advance(ta, times[k + 1] - ta)
             except FmuError as exc:
                 failure = _failure(exc, t)
+                break
+            except FMICallException as exc:  # a raw get/set refused (the FMUs never do this, but a host must cope)
+                failure = {"time": float(t), "instance": "strut or rig", "call": "get/set", "status":
+                           FmuError.STATUS[exc.status] if 0 <= exc.status < 6 else None, "message": str(exc),
+                           "messages": (strut.messages + (rig.messages if rig is not None else []))[-10:]}
                 break
             except KeyboardInterrupt:
                 failure = {"time": float(t), "instance": "harness", "call": "run", "status": None,

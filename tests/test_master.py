@@ -218,3 +218,24 @@ def test_progress_bar_is_drawn_on_request(built_fmus, capsys):
     assert "bar" in capsys.readouterr().err
     simulate(built_fmus[STRUT], SampledMotion([0.0, 1.0], [0.0, 0.0]), 1.0, 1e-3, progress=False)
     assert capsys.readouterr().err == ""
+
+
+def test_a_refused_get_mid_run_is_reported_not_raised(built_fmus, monkeypatch):
+    """No FMU here refuses a get, but a host must cope if one does: rows kept, failure reported."""
+    from fmpy.fmi1 import FMICallException
+    from fmpy.fmi2 import FMU2Slave
+
+    real_get = FMU2Slave.getReal
+    calls = {"n": 0}
+
+    def flaky(self, vr):
+        calls["n"] += 1
+        if calls["n"] == 300:
+            raise FMICallException("fmi2GetReal", 3)
+        return real_get(self, vr)
+
+    monkeypatch.setattr(FMU2Slave, "getReal", flaky)
+    result = simulate(built_fmus[STRUT], SampledMotion([0.0, 1.0], [0.0, -0.01]), 1.0, 1e-3)
+    assert not result.ok
+    assert result.failure["call"] == "get/set" and result.failure["status"] == "error"
+    assert 0 < len(result.frame) < 1001
