@@ -41,7 +41,8 @@ def run_case(trace: Path | None = None, protocol: str | None = None, mode: str |
     """Run one case and write ``<out>/<name>.<fmt>`` with its sidecar (and ``<name>.png``).
 
     Valves: ``spring``/``damper`` ("off", "on" or a law's name) override the trace's
-    ``spring_cmd``/``damper_cmd`` columns; a valve with neither stays "off".
+    ``spring_cmd``/``damper_cmd`` columns; a valve given neither keeps the trace's signal, or
+    stays "off" if the trace has none.
     """
     if (trace is None) == (protocol is None):
         raise ValueError("give either a trace file or a protocol name, not both or neither")
