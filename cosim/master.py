@@ -25,8 +25,6 @@ import time as wallclock
 from dataclasses import dataclass, field
 from importlib import metadata
 from pathlib import Path
-from typing import Callable
-
 import numpy as np
 from fmpy.fmi1 import FMICallException
 
@@ -119,6 +117,17 @@ class CommandSchedule:
     def constant(cls, value: int) -> "CommandSchedule":
         return cls(int(value))
 
+    def from_start(self, t0: float) -> "CommandSchedule":
+        """The same schedule with every switch at or before t0 folded into its initial state."""
+        initial, times, values = self.initial, [], []
+        for t, value in zip(self.times, self.values):
+            if t <= t0:
+                initial = value
+            else:
+                times.append(t)
+                values.append(value)
+        return CommandSchedule(int(initial), tuple(times), tuple(values))
+
     @classmethod
     def from_samples(cls, time, values, t0: float) -> "CommandSchedule":
         """Zero-order hold of sampled commands: a change at sample i switches at ``time[i]``."""
@@ -188,7 +197,7 @@ def _events(schedules: dict[str, CommandSchedule], t0: float, h: float, n: int):
         for t, value in zip(schedule.times, schedule.values):
             u = (t - t0) / h
             k = int(math.floor(u + _EVENT_TOLERANCE))
-            if k > n or t <= t0:
+            if k > n:  # after the run (switches up to t0 are in the initial state)
                 continue
             if abs(u - round(u)) <= _EVENT_TOLERANCE:
                 at_point.setdefault(int(round(u)), []).append((name, value))
@@ -234,8 +243,11 @@ def _check_controller(controller: Controller | None, available: frozenset[str]) 
 
 
 def _commands_setup(schedules: dict[str, CommandSchedule] | None, controller: Controller | None,
-                    strut_parameters: dict) -> tuple[dict[str, CommandSchedule], Controller | None, dict]:
-    schedules = dict(schedules or {})
+                    strut_parameters: dict, t0: float) -> tuple[dict[str, CommandSchedule], Controller | None, dict]:
+    unknown = sorted(set(schedules or {}) - set(VALVES))
+    if unknown:
+        raise ValueError(f"commands for {unknown}: the valves are {list(VALVES)}")
+    schedules = {name: schedule.from_start(t0) for name, schedule in (schedules or {}).items()}
     if isinstance(controller, Passive):  # fixed states are schedules, not a law in the loop
         schedules = {"spring_cmd": CommandSchedule.constant(controller.spring_cmd),
                      "damper_cmd": CommandSchedule.constant(controller.damper_cmd)}
@@ -251,8 +263,7 @@ def _commands_setup(schedules: dict[str, CommandSchedule] | None, controller: Co
 def simulate(strut_fmu: Path, motion: Motion, t_end: float, h: float = 1e-3, t0: float = 0.0,
              rig_fmu: Path | None = None, commands: dict[str, CommandSchedule] | None = None,
              controller: Controller | None = None, strut_parameters: dict | None = None,
-             rig_parameters: dict | None = None, progress: bool = False, description: str = "",
-             on_step: Callable[[int], None] | None = None) -> RunResult:
+             rig_parameters: dict | None = None, progress: bool = False, description: str = "") -> RunResult:
     """One co-simulation on the grid ``t0 + k h`` up to ``t_end``.
 
     With ``rig_fmu`` (SDOF mode) ``motion`` is the road (actuator) displacement under the rig;
@@ -265,7 +276,7 @@ def simulate(strut_fmu: Path, motion: Motion, t_end: float, h: float = 1e-3, t0:
     n = len(times) - 1
     sdof = rig_fmu is not None
     _check_controller(controller, frozenset({"a_body", "x", "p1", "p2"} if sdof else {"x", "p1", "p2"}))
-    schedules, controller, parameters = _commands_setup(commands, controller, dict(strut_parameters or {}))
+    schedules, controller, parameters = _commands_setup(commands, controller, dict(strut_parameters or {}), t0)
     at_point, inside = _events(schedules, t0, h, n)
     d_grid, v_grid = motion.on_grid(times)
 
@@ -384,8 +395,6 @@ def simulate(strut_fmu: Path, motion: Motion, t_end: float, h: float = 1e-3, t0:
                            "message": "interrupted by the user", "messages": []}
                 break
             bar.update(k)
-            if on_step is not None:
-                on_step(k)
     except _Stop:
         pass
     finally:

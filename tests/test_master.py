@@ -239,3 +239,14 @@ def test_a_refused_get_mid_run_is_reported_not_raised(built_fmus, monkeypatch):
     assert not result.ok
     assert result.failure["call"] == "get/set" and result.failure["status"] == "error"
     assert 0 < len(result.frame) < 1001
+
+
+def test_a_switch_at_or_before_the_start_sets_the_initial_state(built_fmus):
+    motion = SampledMotion([0.0, 1.0], [0.0, 0.0])
+    result = simulate(built_fmus[STRUT], motion, 0.2, 1e-3, t0=0.1,
+                      commands={"spring_cmd": CommandSchedule(0, (0.0, 0.1, 0.15), (0, 1, 0))})
+    cmd, state = result.frame["spring_cmd"], result.frame["spring_state"]
+    assert state.iloc[0] == 1  # switched at t0: stiff from the start, no delay
+    assert cmd.iloc[49] == 1 and cmd.iloc[50] == 0  # rows 49 and 50: t = 0.149 s and 0.150 s
+    with pytest.raises(ValueError, match=r"commands for \['spring'\]"):
+        simulate(built_fmus[STRUT], motion, 0.2, 1e-3, commands={"spring": CommandSchedule(1)})
