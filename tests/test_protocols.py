@@ -1,0 +1,35 @@
+"""Every named protocol builds and runs through the FMUs in its mode."""
+
+import numpy as np
+import pytest
+
+from cosim.fmus import RIG, STRUT
+from cosim.master import simulate
+from cosim.protocols import PROTOCOLS, protocol
+
+
+@pytest.mark.parametrize("name", list(PROTOCOLS))
+def test_protocol_runs_its_first_second(built_fmus, name):
+    case = protocol(name)
+    assert case.name == name and case.mode in ("sdof", "rig") and case.t_end > 1.0
+    rig = built_fmus[RIG] if case.mode == "sdof" else None
+    result = simulate(built_fmus[STRUT], case.motion, 1.0, 1e-3, rig_fmu=rig, commands=case.commands)
+    assert result.ok, result.failure
+    assert np.isfinite(result.frame.drop(columns=["time"]).to_numpy()).all()
+
+
+@pytest.mark.parametrize("name, length", [("step-30", 6.1), ("belgian-25", 14.4), ("belgian-20", 18.0),
+                                          ("sweep", 78.0), ("workspace-0.1", 84.0), ("workspace-0.001", 480.0)])
+def test_protocol_lengths_follow_the_seed(name, length):
+    assert protocol(name).t_end == pytest.approx(length, rel=1e-6)
+
+
+def test_workspace_protocol_closes_the_spring_valve_while_moving():
+    case = protocol("workspace-0.01")
+    spring = case.commands["spring_cmd"]
+    assert spring.initial == 1 and len(spring.times) == 2 * 16 - 1  # 16 ramps, each closed, 16 rests open
+
+
+def test_unknown_protocol_is_named():
+    with pytest.raises(ValueError, match="protocol 'step-99' is not one of"):
+        protocol("step-99")
