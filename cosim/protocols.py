@@ -2,18 +2,30 @@
 
 Each protocol gives the mode (``sdof``: strut on the 3186 kg rig, driven by the road;
 ``rig``: strut alone, driven by its displacement, as on the characterisation rig), the motion,
-any valve signals it brings (the workspace test switches the spring valve), and its length.
+any valve signals it brings (the workspace test switches the spring valve), its length, and the
+strut parameters of its rig: the characterisation rig's charge for the rig-mode tests (the seed
+ran them on ``hidropsim.m``'s 6.33 MPa, 0.33 l + 0.70 l, without a damper), the defaults
+(the SDOF rig) otherwise. ``--param`` overrides them.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import asdict, dataclass, field
 from typing import Callable
 
-from .master import CommandSchedule, Motion, SampledMotion, SignalMotion
+from strut_physics.parameters import StrutParameters, characterisation_rig
+
 from . import signals
+from .master import CommandSchedule, Motion, SampledMotion, SignalMotion
 
 STEP_SETTLE = 6.0  # s simulated after a step: five cycles of the soft spring's ~1 Hz
+
+
+def _characterisation_parameters() -> dict:
+    """The strut parameters where the characterisation rig (hidropsim.m) differs from the default
+    SDOF rig: 6.33 MPa, 0.33 l + 0.70 l, no damper."""
+    rig, default = asdict(characterisation_rig()), asdict(StrutParameters())
+    return {name: value for name, value in rig.items() if value != default[name]}
 
 
 @dataclass
@@ -25,6 +37,7 @@ class Protocol:
     t_end: float
     commands: dict[str, CommandSchedule] = field(default_factory=dict)
     step_time: float | None = None  # for step responses: when the step starts
+    parameters: dict = field(default_factory=dict)  # strut parameters of the protocol's rig
 
 
 def _step(amplitude_mm: int) -> Callable[[], Protocol]:
@@ -54,9 +67,10 @@ def _sweep() -> Protocol:
 def _sine(speed: float) -> Callable[[], Protocol]:
     def make() -> Protocol:
         x = signals.sine_by_speed(speed, amplitude=0.095, cycles=1)
-        description = (f"passive spring characteristic: 95 mm sine at {speed} m/s through static "
-                       "(seed 4.3; 95 mm keeps clear of the 100 mm end stops)")
-        return Protocol(f"sine-{speed}", "rig", description, SignalMotion(x, description), x.duration)
+        description = (f"passive spring characteristic: 95 mm sine at {speed} m/s through static, "
+                       "characterisation rig (seed 4.3; 95 mm keeps clear of the 100 mm end stops)")
+        return Protocol(f"sine-{speed}", "rig", description, SignalMotion(x, description), x.duration,
+                        parameters=_characterisation_parameters())
     return make
 
 
@@ -65,11 +79,13 @@ def _workspace(speed: float) -> Callable[[], Protocol]:
         dt = 0.01 if speed < 0.1 else 0.001
         frame = signals.workspace_test(speed, dt=dt)
         time = frame["time"].to_numpy()
-        description = f"workspace test at {speed} m/s: 200 mm peak to peak in quarter strokes (seed 5.2.2)"
+        description = (f"workspace test at {speed} m/s: 200 mm peak to peak in quarter strokes, characterisation "
+                       "rig (seed 5.2.2)")
         # x is piecewise linear on its samples, so the secant rate is exact: no rate column needed.
         motion = SampledMotion(time, frame["x"].to_numpy(), source=description)
         commands = {name: CommandSchedule.from_samples(time, frame[name], 0.0) for name in ("spring_cmd", "damper_cmd")}
-        return Protocol(f"workspace-{speed}", "rig", description, motion, float(time[-1]), commands)
+        return Protocol(f"workspace-{speed}", "rig", description, motion, float(time[-1]), commands,
+                        parameters=_characterisation_parameters())
     return make
 
 

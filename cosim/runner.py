@@ -67,6 +67,7 @@ def run_case(trace: Path | None = None, protocol: str | None = None, mode: str |
             raise ValueError(f"protocol {protocol!r} runs in {case.mode} mode, not {mode!r}")
         mode, motion, commands, t0, t_stop = case.mode, case.motion, dict(case.commands), 0.0, case.t_end
         description, step_time = case.description, case.step_time
+        parameters = {**case.parameters, **parameters}
         name = name or protocol
     if mode not in ("sdof", "rig"):
         raise ValueError(f"mode = {mode!r} must be 'sdof' or 'rig'")

@@ -13,7 +13,8 @@ def test_protocol_runs_its_first_second(built_fmus, name):
     case = protocol(name)
     assert case.name == name and case.mode in ("sdof", "rig") and case.t_end > 1.0
     rig = built_fmus[RIG] if case.mode == "sdof" else None
-    result = simulate(built_fmus[STRUT], case.motion, 1.0, 1e-3, rig_fmu=rig, commands=case.commands)
+    result = simulate(built_fmus[STRUT], case.motion, 1.0, 1e-3, rig_fmu=rig, commands=case.commands,
+                      strut_parameters=case.parameters)
     assert result.ok, result.failure
     assert np.isfinite(result.frame.drop(columns=["time"]).to_numpy()).all()
 
@@ -33,3 +34,10 @@ def test_workspace_protocol_closes_the_spring_valve_while_moving():
 def test_unknown_protocol_is_named():
     with pytest.raises(ValueError, match="protocol 'step-99' is not one of"):
         protocol("step-99")
+
+
+def test_rig_mode_protocols_use_the_characterisation_rig():
+    for name in ("sine-0.01", "workspace-0.01"):
+        assert protocol(name).parameters == {"p_static": 6.33e6, "V1_static": 0.33e-3, "V2_static": 0.70e-3,
+                                             "damper_fitted": False}
+    assert protocol("step-30").parameters == {}
