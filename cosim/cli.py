@@ -27,10 +27,12 @@ def _demo(args: argparse.Namespace) -> int:
 
 
 def _parameter(text: str) -> tuple[str, object]:
-    """NAME=VALUE on the command line; the value is a number if it reads as one."""
+    """NAME=VALUE on the command line: an integer, a number, true/false, or else a string."""
     name, sep, value = text.partition("=")
     if not sep or not name:
         raise argparse.ArgumentTypeError(f"--param {text!r}: expected NAME=VALUE, e.g. T_ambient=300")
+    if value.strip().lower() in ("true", "false"):
+        return name.strip(), value.strip().lower() == "true"
     for kind in (int, float):
         try:
             return name.strip(), kind(value)

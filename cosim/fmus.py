@@ -108,7 +108,7 @@ class FmuInstance:
             kind = self.variables[name].type if name in self.variables else None
             if kind is None:
                 raise KeyError(f"{self.name} has no variable {name!r}")
-            self._call(f"set{kind}({name})", self._setters[kind], [self.vr(name)], [value])
+            self._call(f"set{kind}({name})", self._setters[kind], [self.vr(name)], [_as_fmi(kind, name, value)])
 
     def get(self, name: str):
         kind = self.variables[name].type if name in self.variables else None
@@ -167,6 +167,17 @@ class FmuInstance:
 
     def __exit__(self, *exc):
         self.free()
+
+
+def _as_fmi(kind: str, name: str, value):
+    """A Python value as the FMI type of its variable; a value of another kind is refused by name."""
+    ok = {"Real": isinstance(value, (int, float)) and not isinstance(value, bool),
+          "Integer": isinstance(value, int) and not isinstance(value, bool),
+          "Boolean": isinstance(value, bool) or value in (0, 1),
+          "String": isinstance(value, str)}[kind]
+    if not ok:
+        raise ValueError(f"{name} = {value!r}: the FMU declares it {kind}")
+    return bool(value) if kind == "Boolean" else value
 
 
 def run_sdof(paths: dict[str, Path], road: Signal, t_end: float, h: float = 1e-3,

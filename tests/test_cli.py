@@ -193,3 +193,16 @@ def test_run_refuses_an_unknown_valve_setting(capsys):
     with pytest.raises(SystemExit):
         main(["run", "--protocol", "step-30", "--damper", "off,skyhook"])
     assert "['skyhook'] not in" in capsys.readouterr().err
+
+
+def test_param_values_are_typed():
+    from cosim.cli import _parameter
+
+    assert _parameter("T_ambient=300") == ("T_ambient", 300)
+    assert _parameter("p_static=9.42e6") == ("p_static", 9.42e6)
+    assert _parameter("damper_fitted=False") == ("damper_fitted", False)
+    assert _parameter("gas_model=polytropic") == ("gas_model", "polytropic")
+    import argparse
+
+    with pytest.raises(argparse.ArgumentTypeError, match="expected NAME=VALUE"):
+        _parameter("T_ambient")

@@ -250,3 +250,15 @@ def test_a_switch_at_or_before_the_start_sets_the_initial_state(built_fmus):
     assert cmd.iloc[49] == 1 and cmd.iloc[50] == 0  # rows 49 and 50: t = 0.149 s and 0.150 s
     with pytest.raises(ValueError, match=r"commands for \['spring'\]"):
         simulate(built_fmus[STRUT], motion, 0.2, 1e-3, commands={"spring": CommandSchedule(1)})
+
+
+def test_a_parameter_of_the_wrong_type_is_refused_by_name(built_fmus):
+    with pytest.raises(ValueError, match="T_ambient = 'hot': the FMU declares it Real"):
+        simulate(built_fmus[STRUT], SampledMotion([0.0, 1.0], [0.0, 0.0]), 0.1, 1e-3,
+                 strut_parameters={"T_ambient": "hot"})
+    with pytest.raises(ValueError, match="spring_cmd_start = 0.5: the FMU declares it Integer"):
+        simulate(built_fmus[STRUT], SampledMotion([0.0, 1.0], [0.0, 0.0]), 0.1, 1e-3,
+                 strut_parameters={"spring_cmd_start": 0.5})
+    result = simulate(built_fmus[STRUT], SampledMotion([0.0, 1.0], [0.0, 0.0]), 0.1, 1e-3,
+                      strut_parameters={"damper_fitted": False, "T_ambient": 300})
+    assert result.ok and (result.frame["F_damper"] == 0.0).all()
