@@ -5,7 +5,7 @@ valves from the trace, a passive setting or a control law; results, summary and 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
 import numpy as np
@@ -89,13 +89,16 @@ def run_case(trace: Path | None = None, protocol: str | None = None, mode: str |
         result.metadata["input_trace"] = {"file": str(trace), "sha256": loaded.sha256, "provenance": loaded.provenance}
     outcome = RunOutcome(result)
     out = Path(out)
-    outcome.files.append(result.write(out / f"{name}.{fmt}"))
     if len(result.frame) > 2:
         outcome.summary = summarise(result, step_time)
         if measured is not None:
             outcome.comparisons = compare_with(measured, result, mode)
-        if plot:
-            outcome.files.extend(_figures(result, measured, out / name, mode, description))
+    # The numbers go into the sidecar too, for scripts that check a run without parsing stdout.
+    result.metadata["summary"] = outcome.summary
+    result.metadata["comparison"] = {column: asdict(c) for column, c in outcome.comparisons.items()}
+    outcome.files.append(result.write(out / f"{name}.{fmt}"))
+    if plot and len(result.frame) > 2:
+        outcome.files.extend(_figures(result, measured, out / name, mode, description))
     return outcome
 
 
@@ -188,6 +191,12 @@ def run_configurations(configurations: list[tuple[str, str]], trace: Path | None
         outcomes[label] = run_case(trace=trace, protocol=protocol, spring=spring, damper=damper, out=out,
                                    name=f"{base}_spring-{spring}_damper-{damper}", plot=False, **settings)
     finished = {label: o for label, o in outcomes.items() if len(o.result.frame) > 2}
+    if finished:
+        table = Path(out) / f"{base}_summary.md"
+        table.parent.mkdir(parents=True, exist_ok=True)
+        table.write_text(summary_table(finished))
+        for o in outcomes.values():
+            o.files.append(table)
     if plot and finished:
         from . import plots  # noqa: PLC0415
 
@@ -207,6 +216,22 @@ def run_configurations(configurations: list[tuple[str, str]], trace: Path | None
         for o in finished.values():
             o.files.extend(files)
     return outcomes
+
+
+def summary_table(outcomes: dict[str, RunOutcome]) -> str:
+    """The summaries of several runs side by side, as a Markdown table (metrics in rows)."""
+    labels = list(outcomes)
+    keys = list(dict.fromkeys(k for o in outcomes.values() for k in o.summary))
+    lines = ["| metric | " + " | ".join(labels) + " |", "|---|" + "---|" * len(labels)]
+    for key in keys:
+        cells = []
+        for label in labels:
+            value = outcomes[label].summary.get(key, math.nan)
+            cells.append(f"{value:.5g}" if math.isfinite(value) else "-")
+        lines.append(f"| {key} | " + " | ".join(cells) + " |")
+    failed = [f"- {label}: stopped at t = {o.result.failure['time']:.6g} s: {o.result.failure['message']}"
+              for label, o in outcomes.items() if not o.result.ok]
+    return "\n".join(lines + ([""] + failed if failed else [])) + "\n"
 
 
 def format_summary(outcome: RunOutcome) -> str:

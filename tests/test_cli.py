@@ -111,6 +111,8 @@ def test_run_rig_mode_from_a_trace_compares_with_its_measured_force(built_fmus, 
     assert comparison.rms_ratio == pytest.approx(1 / 1.05, rel=1e-4)
     side = json.loads((out / "rig_trace_sim.json").read_text())
     assert side["run"]["input_trace"]["sha256"] == load_trace(trace).sha256
+    assert side["run"]["summary"]["peak_F_N"] == pytest.approx(result["F"].abs().max(), rel=1e-9)
+    assert side["run"]["comparison"]["F"]["correlation"] > 0.9
     assert "energy_per_cycle_J" in printed  # two cycles of x: the loop's area is reported
     assert comparison.correlation == pytest.approx(1.0, abs=1e-9)
 
@@ -183,6 +185,9 @@ def test_run_several_configurations_compares_them_in_one_figure(built_fmus, tmp_
     assert "spring off, damper off" in printed and "spring off, damper on" in printed
     for name in ("step-30_overlay.png", "step-30_summary.png"):
         assert (tmp_path / name).stat().st_size > 5000
+    table = (tmp_path / "step-30_summary.md").read_text().splitlines()
+    assert table[0] == "| metric | spring off, damper off | spring off, damper on |"
+    assert any(line.startswith("| rms_a_body | ") for line in table)
     soft = pd.read_csv(tmp_path / "step-30_spring-off_damper-off.csv")
     hard = pd.read_csv(tmp_path / "step-30_spring-off_damper-on.csv")
     assert soft["damper_state"].eq(0).all() and hard["damper_state"].eq(1).all()
