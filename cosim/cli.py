@@ -107,12 +107,12 @@ def build_parser() -> argparse.ArgumentParser:
     source = run.add_mutually_exclusive_group(required=True)
     source.add_argument("trace", nargs="?", type=Path, help="trace file (CSV or Parquet, with its sidecar)")
     from .protocols import PROTOCOLS  # noqa: PLC0415 - light: no pandas or fmpy
-    from .controllers import DAMPER_LAWS, SPRING_LAWS  # noqa: PLC0415
+    from .controllers import DAMPER_SETTINGS, SPRING_SETTINGS  # noqa: PLC0415
 
     source.add_argument("--protocol", choices=list(PROTOCOLS), help="a protocol of the seed's test programme")
     run.add_argument("--mode", choices=["sdof", "rig"], help="default: from the sidecar, else sdof if the trace "
                      "has z_road, else rig")
-    spring_known, damper_known = ["off", "on", *SPRING_LAWS], ["off", "on", *DAMPER_LAWS]
+    spring_known, damper_known = SPRING_SETTINGS, DAMPER_SETTINGS
     run.add_argument("--spring", type=lambda text: _choices(text, spring_known, "--spring"),
                      help=f"spring valve: {', '.join(spring_known)}; a comma-separated list runs each and compares "
                      "them; default: the trace's spring_cmd, else off")

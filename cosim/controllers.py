@@ -96,6 +96,9 @@ class Controller:
 
     name = "controller"
     needs: frozenset[str] = frozenset()
+    # Valves this controller holds in one state all run: the master starts them there and takes
+    # them off the trace, instead of asking the law at every step.
+    fixed = Command()
 
     def reset(self, t0: float, h: float) -> None:
         """Called once before the run; the base has no memory."""
@@ -110,17 +113,20 @@ class Controller:
 
 
 class Passive(Controller):
-    """Fixed valve states: the seed's passive configurations."""
+    """Fixed valve states: the seed's passive configurations. A valve given None is left alone
+    (to a trace's recorded signal)."""
 
-    def __init__(self, spring_cmd: int = 0, damper_cmd: int = 0):
+    def __init__(self, spring_cmd: int | None = 0, damper_cmd: int | None = 0):
         for label, value in (("spring_cmd", spring_cmd), ("damper_cmd", damper_cmd)):
-            if value not in (0, 1):
-                raise ValueError(f"Passive: {label} = {value!r} must be 0 or 1")
+            if value not in (None, 0, 1):
+                raise ValueError(f"Passive: {label} = {value!r} must be 0, 1 or None")
         self.spring_cmd, self.damper_cmd = spring_cmd, damper_cmd
-        self.name = f"passive spring {'on' if spring_cmd else 'off'}, damper {'on' if damper_cmd else 'off'}"
+        self.fixed = Command(spring_cmd, damper_cmd)
+        self.name = "passive " + ", ".join(f"{valve} {'on' if state else 'off'}" for valve, state in
+                                           (("spring", spring_cmd), ("damper", damper_cmd)) if state is not None)
 
     def update(self, m: Measurement) -> Command:
-        return Command(self.spring_cmd, self.damper_cmd)
+        return self.fixed
 
 
 class SwitchingLaw(Controller):
@@ -239,6 +245,7 @@ class Combined(Controller):
         self.spring, self.damper = spring, damper
         self.name = f"{spring.name} + {damper.name}"
         self.needs = spring.needs | damper.needs
+        self.fixed = Command(spring.fixed.spring_cmd, damper.fixed.damper_cmd)
 
     def reset(self, t0: float, h: float) -> None:
         self.spring.reset(t0, h)
@@ -299,38 +306,27 @@ class RideHeight(Controller):
 
 
 # Names for the command line and trace sidecars.
+PASSIVE = {"off": 0, "on": 1}
 DAMPER_LAWS = {"karnopp": Karnopp, "hoelscher-huang": HoelscherHuang, "rakheja-sankar": RakhejaSankar}
 SPRING_LAWS = {"karnopp": SpringSkyhook, "acceleration": SpringAcceleration, "ride-height": RideHeight}
+SPRING_SETTINGS = [*PASSIVE, *SPRING_LAWS]
+DAMPER_SETTINGS = [*PASSIVE, *DAMPER_LAWS]
 
 
 def make_controller(spring: str | None = "off", damper: str | None = "off") -> Controller | None:
     """A controller from the command line's words for each valve: "off", "on", a law's name, or
     None to leave that valve alone (to a trace's recorded signal). None for both gives None."""
-    passive = {"off": 0, "on": 1}
-    spring_known = [*passive, *SPRING_LAWS]
-    damper_known = [*passive, *DAMPER_LAWS]
-    if spring is not None and spring not in spring_known:
-        raise ValueError(f"spring = {spring!r} is not one of {spring_known}")
-    if damper is not None and damper not in damper_known:
-        raise ValueError(f"damper = {damper!r} is not one of {damper_known}")
-    if spring in passive and damper in passive:
-        return Passive(passive[spring], passive[damper])
-    spring_part = None if spring is None else (
-        _Fixed(spring_cmd=passive[spring]) if spring in passive else SPRING_LAWS[spring]())
-    damper_part = None if damper is None else (
-        _Fixed(damper_cmd=passive[damper]) if damper in passive else DAMPER_LAWS[damper]())
-    if spring_part is None or damper_part is None:
-        return spring_part or damper_part
-    return Combined(spring_part, damper_part)
-
-
-class _Fixed(Controller):
-    """One valve held in one state; the other left alone."""
-
-    def __init__(self, spring_cmd: int | None = None, damper_cmd: int | None = None):
-        self.command = Command(spring_cmd, damper_cmd)
-        valve, state = ("spring", spring_cmd) if spring_cmd is not None else ("damper", damper_cmd)
-        self.name = f"{valve} {'on' if state else 'off'}"
-
-    def update(self, m: Measurement) -> Command:
-        return self.command
+    if spring is not None and spring not in SPRING_SETTINGS:
+        raise ValueError(f"spring = {spring!r} is not one of {SPRING_SETTINGS}")
+    if damper is not None and damper not in DAMPER_SETTINGS:
+        raise ValueError(f"damper = {damper!r} is not one of {DAMPER_SETTINGS}")
+    if spring is None and damper is None:
+        return None
+    if spring not in SPRING_LAWS and damper not in DAMPER_LAWS:
+        return Passive(PASSIVE.get(spring), PASSIVE.get(damper))
+    parts = []  # a law on at least one valve; a fixed state or nothing on the other
+    if spring is not None:
+        parts.append(SPRING_LAWS[spring]() if spring in SPRING_LAWS else Passive(PASSIVE[spring], None))
+    if damper is not None:
+        parts.append(DAMPER_LAWS[damper]() if damper in DAMPER_LAWS else Passive(None, PASSIVE[damper]))
+    return parts[0] if len(parts) == 1 else Combined(*parts)

@@ -25,6 +25,7 @@ import time as wallclock
 from dataclasses import dataclass, field
 from importlib import metadata
 from pathlib import Path
+
 import numpy as np
 from fmpy.fmi1 import FMICallException
 
@@ -48,6 +49,10 @@ class Motion:
         raise NotImplementedError
 
     def rate(self, ta: float, tb: float) -> float:
+        raise NotImplementedError
+
+    def on_grid(self, times: np.ndarray) -> tuple[list[float], list[float]]:
+        """Displacement and rate at every grid point, at once (the step loop reads lists)."""
         raise NotImplementedError
 
     def describe(self) -> dict:
@@ -78,7 +83,7 @@ class SampledMotion(Motion):
         else:
             v = np.empty_like(d)
             v[:-1] = np.diff(d) / np.diff(times)
-            v[-1] = v[-2] if len(v) > 1 else 0.0
+            v[-1] = v[-2]  # a grid has two points at least
         return d.tolist(), v.tolist()
 
     def describe(self) -> dict:
@@ -129,13 +134,14 @@ class CommandSchedule:
         return CommandSchedule(int(initial), tuple(times), tuple(values))
 
     @classmethod
-    def from_samples(cls, time, values, t0: float) -> "CommandSchedule":
-        """Zero-order hold of sampled commands: a change at sample i switches at ``time[i]``."""
+    def from_samples(cls, time, values) -> "CommandSchedule":
+        """Zero-order hold of sampled commands: a change at sample i switches at ``time[i]``.
+
+        Switches before a run's start fold into its initial state (:meth:`from_start`)."""
         time = np.asarray(time, dtype=float)
         values = np.asarray(values, dtype=int)
-        i0 = max(0, int(np.searchsorted(time, t0, side="right")) - 1)
-        changes = [i for i in range(i0 + 1, len(values)) if values[i] != values[i - 1]]
-        return cls(int(values[i0]), tuple(float(time[i]) for i in changes), tuple(int(values[i]) for i in changes))
+        changes = np.flatnonzero(np.diff(values)) + 1
+        return cls(int(values[0]), tuple(time[changes].tolist()), tuple(values[changes].tolist()))
 
 
 @dataclass
@@ -248,10 +254,13 @@ def _commands_setup(schedules: dict[str, CommandSchedule] | None, controller: Co
     if unknown:
         raise ValueError(f"commands for {unknown}: the valves are {list(VALVES)}")
     schedules = {name: schedule.from_start(t0) for name, schedule in (schedules or {}).items()}
-    if isinstance(controller, Passive):  # fixed states are schedules, not a law in the loop
-        schedules = {"spring_cmd": CommandSchedule.constant(controller.spring_cmd),
-                     "damper_cmd": CommandSchedule.constant(controller.damper_cmd)}
-        controller = None
+    if controller is not None:  # a valve held fixed is a schedule: it starts in that state
+        for name in VALVES:
+            value = getattr(controller.fixed, name)
+            if value is not None:
+                schedules[name] = CommandSchedule.constant(value)
+        if isinstance(controller, Passive):  # nothing left for a law in the loop
+            controller = None
     for name in VALVES:
         schedules.setdefault(name, CommandSchedule.constant(0))
     # The valves start in the state first commanded, not switching through their delay at t0.
@@ -304,7 +313,7 @@ def simulate(strut_fmu: Path, motion: Motion, t_end: float, h: float = 1e-3, t0:
             if rig is not None:
                 rig.initialize(t0, z_road=d_grid[0], v_road=v_grid[0], **(rig_parameters or {}))
         except FmuError as exc:
-            failure = _failure(exc, t0)
+            failure = _fmu_failure(t0, exc)
             raise _Stop from exc
 
         sf = strut.fmu
@@ -383,16 +392,14 @@ def simulate(strut_fmu: Path, motion: Motion, t_end: float, h: float = 1e-3, t0:
                     ta = te
                 advance(ta, times[k + 1] - ta)
             except FmuError as exc:
-                failure = _failure(exc, t)
+                failure = _fmu_failure(t, exc)
                 break
             except FMICallException as exc:  # a raw get/set refused (the FMUs never do this, but a host must cope)
-                failure = {"time": float(t), "instance": "strut or rig", "call": "get/set", "status":
-                           FmuError.STATUS[exc.status] if 0 <= exc.status < 6 else None, "message": str(exc),
-                           "messages": (strut.messages + (rig.messages if rig is not None else []))[-10:]}
+                messages = strut.messages + (rig.messages if rig is not None else [])
+                failure = _failure(t, "strut or rig", "get/set", exc.status, messages, str(exc))
                 break
             except KeyboardInterrupt:
-                failure = {"time": float(t), "instance": "harness", "call": "run", "status": None,
-                           "message": "interrupted by the user", "messages": []}
+                failure = _failure(t, "harness", "run", None, [], "interrupted by the user")
                 break
             bar.update(k)
     except _Stop:
@@ -435,10 +442,17 @@ class _Stop(Exception):
     """Initialisation failed: skip the loop, keep the failure."""
 
 
-def _failure(exc: FmuError, t: float) -> dict:
-    return {"time": float(t), "instance": exc.instance, "call": exc.call,
-            "status": FmuError.STATUS[exc.status] if exc.status is not None and 0 <= exc.status < 6 else None,
-            "message": exc.messages[-1] if exc.messages else str(exc), "messages": list(exc.messages[-10:])}
+def _fmu_failure(t: float, exc: FmuError) -> dict:
+    return _failure(t, exc.instance, exc.call, exc.status, exc.messages, None if exc.messages else str(exc))
+
+
+def _failure(t: float, instance: str, call: str, status: int | None, messages: list[str],
+             message: str | None = None) -> dict:
+    """What went wrong, for RunResult.failure: the last message is the FMU's own unless given."""
+    return {"time": float(t), "instance": instance, "call": call,
+            "status": FmuError.STATUS[status] if status is not None and 0 <= status < 6 else None,
+            "message": message or (messages[-1] if messages else "no message logged"),
+            "messages": list(messages[-10:])}
 
 
 # -- convenience: from trace files ------------------------------------------------------------------
@@ -475,5 +489,5 @@ def drive_from_trace(trace: Trace, mode: str) -> TraceDrive:
             raise ValueError(f"{source}: a rig run needs an 'x' (strut) or 'z_road' (actuator) column")
     else:
         raise ValueError(f"mode = {mode!r} must be 'sdof' or 'rig'")
-    commands = {name: CommandSchedule.from_samples(time, frame[name], time[0]) for name in VALVES if name in frame}
+    commands = {name: CommandSchedule.from_samples(time, frame[name]) for name in VALVES if name in frame}
     return TraceDrive(motion, commands, float(time[0]), float(time[-1]))

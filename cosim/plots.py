@@ -139,7 +139,5 @@ def _save(fig, path: Path | str) -> Path:
     path.parent.mkdir(parents=True, exist_ok=True)
     fig.tight_layout()
     fig.savefig(path, dpi=110)
-    import matplotlib.pyplot as plt  # noqa: PLC0415
-
-    plt.close(fig)
+    _pyplot().close(fig)
     return path

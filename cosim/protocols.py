@@ -83,7 +83,7 @@ def _workspace(speed: float) -> Callable[[], Protocol]:
                        "rig (seed 5.2.2)")
         # x is piecewise linear on its samples, so the secant rate is exact: no rate column needed.
         motion = SampledMotion(time, frame["x"].to_numpy(), source=description)
-        commands = {name: CommandSchedule.from_samples(time, frame[name], 0.0) for name in ("spring_cmd", "damper_cmd")}
+        commands = {name: CommandSchedule.from_samples(time, frame[name]) for name in ("spring_cmd", "damper_cmd")}
         return Protocol(f"workspace-{speed}", "rig", description, motion, float(time[-1]), commands,
                         parameters=_characterisation_parameters())
     return make

@@ -14,11 +14,10 @@ from . import metrics
 from .build import DEFAULT_OUT
 from .controllers import make_controller
 from .fmus import RIG, STRUT, ensure_built
-from .master import CommandSchedule, RunResult, drive_from_trace, simulate
+from .master import RunResult, drive_from_trace, simulate
 from .protocols import protocol as named_protocol
 from .traces import load_trace
 
-PASSIVE = {"off": 0, "on": 1}
 SPECTRUM_MIN_S = 20.0  # s: shorter SDOF runs get no transmissibility figure (too few Welch averages)
 
 # Channels a trace may carry as measurements to compare with the simulation, by mode.
@@ -60,7 +59,7 @@ def run_case(trace: Path | None = None, protocol: str | None = None, mode: str |
         parameters = {**loaded.sidecar.get("parameters", {}), **parameters}
         measured = loaded.frame
         description = f"trace {Path(trace).name} ({loaded.provenance})"
-        name = name or Path(trace).stem + "_sim"
+        name = name or default_name(trace, protocol)
     else:
         case = named_protocol(protocol)
         if mode is not None and mode != case.mode:
@@ -68,19 +67,15 @@ def run_case(trace: Path | None = None, protocol: str | None = None, mode: str |
         mode, motion, commands, t0, t_stop = case.mode, case.motion, dict(case.commands), 0.0, case.t_end
         description, step_time = case.description, case.step_time
         parameters = {**case.parameters, **parameters}
-        name = name or protocol
+        name = name or default_name(trace, protocol)
     if mode not in ("sdof", "rig"):
         raise ValueError(f"mode = {mode!r} must be 'sdof' or 'rig'")
     if t_end is not None:
         t_stop = min(t_stop, t0 + t_end) if trace is not None else t0 + t_end
 
-    # A fixed setting replaces the trace's signal for its valve; a law takes its valve over in the
-    # loop; a valve given neither keeps the trace's signal (or stays off).
-    for valve, setting in (("spring_cmd", spring), ("damper_cmd", damper)):
-        if setting in PASSIVE:
-            commands[valve] = CommandSchedule.constant(PASSIVE[setting])
-    controller = make_controller(spring if spring not in PASSIVE else None,
-                                 damper if damper not in PASSIVE else None)
+    # A fixed setting replaces the trace's signal for its valve and a law takes its valve over
+    # (the master does both); a valve given neither keeps the trace's signal (or stays off).
+    controller = make_controller(spring, damper)
     paths = ensure_built(fmu_dir)
     result = simulate(paths[STRUT], motion, t_stop, h, t0=t0, rig_fmu=paths[RIG] if mode == "sdof" else None,
                       commands=commands, controller=controller, strut_parameters=parameters, progress=progress,
@@ -92,7 +87,7 @@ def run_case(trace: Path | None = None, protocol: str | None = None, mode: str |
     if len(result.frame) > 2:
         outcome.summary = summarise(result, step_time)
         if measured is not None:
-            outcome.comparisons = compare_with(measured, result, mode)
+            outcome.comparisons = compare_with(measured, result.frame, mode)
     # The numbers go into the sidecar too, for scripts that check a run without parsing stdout.
     result.metadata["summary"] = outcome.summary
     result.metadata["comparison"] = {column: asdict(c) for column, c in outcome.comparisons.items()}
@@ -100,6 +95,11 @@ def run_case(trace: Path | None = None, protocol: str | None = None, mode: str |
     if plot and len(result.frame) > 2:
         outcome.files.extend(_figures(result, measured, out / name, mode, description))
     return outcome
+
+
+def default_name(trace: Path | None, protocol: str | None) -> str:
+    """File stem of a run's results: the protocol's name, or the trace's stem + ``_sim``."""
+    return protocol if protocol is not None else Path(trace).stem + "_sim"
 
 
 def summarise(result: RunResult, step_time: float | None = None) -> dict[str, float]:
@@ -132,9 +132,9 @@ def summarise(result: RunResult, step_time: float | None = None) -> dict[str, fl
     return summary
 
 
-def compare_with(measured, result: RunResult, mode: str) -> dict[str, metrics.Comparison]:
-    """Measured-versus-simulated statistics on the trace's own samples, where both exist."""
-    sim = result.frame
+def compare_with(measured, sim, mode: str) -> dict[str, metrics.Comparison]:
+    """Measured-versus-simulated statistics on the trace's own samples, where both exist
+    (``measured`` a trace's frame, ``sim`` the results' frame)."""
     t = measured["time"].to_numpy()
     inside = (t >= sim["time"].iloc[0]) & (t <= sim["time"].iloc[-1])
     comparisons = {}
@@ -184,7 +184,7 @@ def run_configurations(configurations: list[tuple[str, str]], trace: Path | None
     overlaying them, one of summary bars (RMS body acceleration, or peak force on the rig) and,
     for SDOF runs of 20 s or more, their transmissibilities.
     """
-    base = name or (protocol if protocol is not None else Path(trace).stem + "_sim")
+    base = name or default_name(trace, protocol)
     outcomes: dict[str, RunOutcome] = {}
     for spring, damper in configurations:
         label = f"spring {spring}, damper {damper}"

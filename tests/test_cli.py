@@ -107,7 +107,7 @@ def test_run_rig_mode_from_a_trace_compares_with_its_measured_force(built_fmus, 
     from cosim.traces import load_trace
 
     early = load_trace(trace).frame.query("time < 2.0")
-    comparison = compare_with(early, type("R", (), {"frame": result})(), "rig")["F"]
+    comparison = compare_with(early, result, "rig")["F"]
     assert comparison.rms_ratio == pytest.approx(1 / 1.05, rel=1e-4)
     side = json.loads((out / "rig_trace_sim.json").read_text())
     assert side["run"]["input_trace"]["sha256"] == load_trace(trace).sha256

@@ -262,3 +262,13 @@ def test_a_parameter_of_the_wrong_type_is_refused_by_name(built_fmus):
     result = simulate(built_fmus[STRUT], SampledMotion([0.0, 1.0], [0.0, 0.0]), 0.1, 1e-3,
                       strut_parameters={"damper_fitted": False, "T_ambient": 300})
     assert result.ok and (result.frame["F_damper"] == 0.0).all()
+
+
+def test_a_fixed_valve_beside_a_law_starts_in_its_state(built_fmus):
+    """--spring on --damper karnopp: the stiff spring is a schedule, not a law waiting for its delay."""
+    road = actuator_step(0.03)
+    result = simulate(built_fmus[STRUT], SignalMotion(road), 0.5, 1e-3, rig_fmu=built_fmus[RIG],
+                      controller=make_controller("on", "karnopp"))
+    assert result.frame["spring_state"].eq(1).all()
+    assert result.metadata["strut_parameters"]["spring_cmd_start"] == 1
+    assert result.metadata["controller"]["class"] == "Combined"
