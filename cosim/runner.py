@@ -16,7 +16,7 @@ from .controllers import make_controller
 from .fmus import RIG, STRUT, ensure_built
 from .master import RunResult, drive_from_trace, simulate
 from .protocols import protocol as named_protocol
-from .traces import load_trace
+from .traces import load_trace, stem_of
 
 SPECTRUM_MIN_S = 20.0  # s: shorter SDOF runs get no transmissibility figure (too few Welch averages)
 
@@ -99,7 +99,7 @@ def run_case(trace: Path | None = None, protocol: str | None = None, mode: str |
 
 def default_name(trace: Path | None, protocol: str | None) -> str:
     """File stem of a run's results: the protocol's name, or the trace's stem + ``_sim``."""
-    return protocol if protocol is not None else Path(trace).stem + "_sim"
+    return protocol if protocol is not None else stem_of(trace) + "_sim"
 
 
 def summarise(result: RunResult, step_time: float | None = None) -> dict[str, float]:

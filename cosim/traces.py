@@ -1,4 +1,5 @@
-"""Trace files: one CSV (or Parquet) per run, with a JSON or TOML sidecar of the same stem.
+"""Trace files: one CSV (or gzip-compressed ``.csv.gz``, or Parquet) per run, with a JSON or TOML
+sidecar of the same stem (``run.csv.gz`` -> ``run.json``).
 
 The contract is in ``INTERFACE.md``: the first column is ``time`` [s]; the other columns are
 named as the FMU variables (``z_road``, ``x``, ``spring_cmd``, ``F``, ``a_body``, ``p1`` ...)
@@ -104,10 +105,26 @@ def sha256_of(path: Path) -> str:
     return digest.hexdigest()
 
 
+TRACE_SUFFIXES = (".csv", ".csv.gz", ".parquet")
+
+
+def trace_suffix(path: Path | str) -> str | None:
+    """The trace-file suffix of ``path`` (``.csv``, ``.csv.gz`` gzip-compressed CSV, ``.parquet``), or None."""
+    name = Path(path).name.lower()
+    return next((s for s in sorted(TRACE_SUFFIXES, key=len, reverse=True) if name.endswith(s)), None)
+
+
+def stem_of(path: Path | str) -> str:
+    """A trace file's name without its suffix (``run.csv.gz`` -> ``run``)."""
+    path = Path(path)
+    suffix = trace_suffix(path)
+    return path.name[: -len(suffix)] if suffix else path.stem
+
+
 def sidecar_path(path: Path) -> Path | None:
     """The sidecar next to a trace file (``.json`` first, then ``.toml``), or None."""
     for suffix in (".json", ".toml"):
-        candidate = Path(path).with_suffix(suffix)
+        candidate = Path(path).with_name(stem_of(path) + suffix)
         if candidate.exists():
             return candidate
     return None
@@ -156,16 +173,17 @@ def load_trace(path: Path | str, required: tuple[str, ...] = ("time",)) -> Trace
         raise TraceError(path, "no such file")
     side = sidecar_path(path)
     sidecar = read_sidecar(side) if side else {}
+    parquet = trace_suffix(path) == ".parquet"
     try:
-        if path.suffix == ".parquet":
+        if parquet:
             frame = pd.read_parquet(path)
-        else:
+        else:  # .csv or .csv.gz (pandas infers the compression from the name)
             frame = pd.read_csv(path, skipinitialspace=True)  # fast numeric parse; text only to explain a bad cell
     except Exception as exc:  # pandas raises many types (ParserError, EmptyDataError, ArrowInvalid ...)
         raise TraceError(path, f"unreadable table: {exc}") from exc
     columns = [str(c).strip() for c in frame.columns]
-    if path.suffix != ".parquet":  # pandas renames a repeated header ("x", "x.1"): read it as written
-        with open(path, encoding="utf-8", errors="replace") as f:
+    if not parquet:  # pandas renames a repeated header ("x", "x.1"): read it as written
+        with _open_text(path) as f:
             header = [c.strip() for c in next(csv.reader(f), [])]
         if len(header) == len(columns):
             columns = header
@@ -217,12 +235,20 @@ def load_trace(path: Path | str, required: tuple[str, ...] = ("time",)) -> Trace
     return Trace(path, result, sidecar, sha256_of(path))
 
 
+def _open_text(path: Path):
+    if trace_suffix(path) == ".csv.gz":
+        import gzip  # noqa: PLC0415
+
+        return gzip.open(path, "rt", encoding="utf-8", errors="replace")
+    return open(path, encoding="utf-8", errors="replace")
+
+
 def _raise_first_bad_cell(path: Path, frame, index: int, name: str) -> None:
     """Name the first cell of a column that is empty, not a number, or not finite."""
     import numpy as np  # noqa: PLC0415
     import pandas as pd  # noqa: PLC0415
 
-    if path.suffix == ".parquet":
+    if trace_suffix(path) == ".parquet":
         text = frame.iloc[:, index].astype(str)
     else:  # read the column again as written, to quote the cell
         text = pd.read_csv(path, usecols=[index], dtype=str, keep_default_na=False, skipinitialspace=True).iloc[:, 0]
@@ -249,10 +275,11 @@ def _to_si(where: Path, name: str, values, unit: str | None):
     return values * factor + offset
 
 
-def write_trace(path: Path | str, frame, sidecar: dict) -> Path:
+def write_trace(path: Path | str, frame, sidecar: dict, float_format: str = "%.10g") -> Path:
     """Write ``frame`` (SI, time first) as CSV or Parquet by suffix, and its JSON sidecar.
 
     The sidecar records the data file's SHA-256, so a reader can tell a file from its copy.
+    ``float_format`` sets the CSV's digits (the default keeps results to 1e-10 relative).
     """
     path = Path(path)
     if list(frame.columns[:1]) != ["time"]:
@@ -261,16 +288,20 @@ def write_trace(path: Path | str, frame, sidecar: dict) -> Path:
     if unknown:
         raise ValueError(f"write_trace: columns {unknown} are not trace columns (INTERFACE.md)")
     path.parent.mkdir(parents=True, exist_ok=True)
-    if path.suffix == ".parquet":
+    suffix = trace_suffix(path)
+    if suffix == ".parquet":
         frame.to_parquet(path, index=False)
-    elif path.suffix == ".csv":
-        frame.to_csv(path, index=False, float_format="%.10g")
+    elif suffix == ".csv":
+        frame.to_csv(path, index=False, float_format=float_format)
+    elif suffix == ".csv.gz":  # mtime 0: the same data gives the same bytes, so the SHA-256 means something
+        frame.to_csv(path, index=False, float_format=float_format,
+                     compression={"method": "gzip", "compresslevel": 9, "mtime": 0})
     else:
-        raise ValueError(f"write_trace: {path} must end in .csv or .parquet")
+        raise ValueError(f"write_trace: {path} must end in {', '.join(TRACE_SUFFIXES)}")
     data = {"format": FORMAT, **sidecar}
     data.setdefault("provenance", {"kind": "unknown"})
     data["provenance"] = {**data["provenance"], "file": path.name, "sha256": sha256_of(path)}
-    with open(path.with_suffix(".json"), "w", encoding="utf-8") as f:
+    with open(path.with_name(stem_of(path) + ".json"), "w", encoding="utf-8") as f:
         json.dump(_json_safe(data), f, indent=2)
         f.write("\n")
     return path

@@ -6,7 +6,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from cosim.traces import KNOWN_COLUMNS, TraceError, load_trace, write_trace
+from cosim.traces import KNOWN_COLUMNS, TraceError, load_trace, sha256_of, write_trace
 
 
 def _write(tmp_path, text, sidecar=None, name="run.csv", sidecar_suffix=".json"):
@@ -113,7 +113,7 @@ def test_written_results_load_back_as_a_trace(tmp_path, suffix):
 def test_write_refuses_columns_outside_the_contract(tmp_path):
     with pytest.raises(ValueError, match="not trace columns"):
         write_trace(tmp_path / "a.csv", pd.DataFrame({"time": [0.0], "speed": [1.0]}), {})
-    with pytest.raises(ValueError, match="must end in .csv or .parquet"):
+    with pytest.raises(ValueError, match="must end in .csv, .csv.gz, .parquet"):
         write_trace(tmp_path / "a.txt", pd.DataFrame({"time": [0.0]}), {})
 
 
@@ -122,3 +122,28 @@ def test_every_fmu_input_and_output_is_a_trace_column():
                  "spring_state", "F_strut", "z_body"):
         assert name in KNOWN_COLUMNS
     assert KNOWN_COLUMNS["p1"] == "Pa" and KNOWN_COLUMNS["a_body"] == "m/s2"
+
+
+def test_gzip_csv_round_trip_with_its_sidecar_and_stable_bytes(tmp_path):
+    """``.csv.gz`` traces load like CSV; the sidecar is ``<stem>.json``; the same data gives the
+    same bytes (gzip's header time is fixed), so the recorded SHA-256 identifies the data."""
+    frame = pd.DataFrame({"time": [0.0, 0.5, 1.0], "x": [0.0, -0.01, 0.002], "spring_cmd": [0, 1, 1]})
+    first = write_trace(tmp_path / "run.csv.gz", frame, {"provenance": {"kind": "generated"}}, float_format="%.7g")
+    assert (tmp_path / "run.json").exists() and not (tmp_path / "run.csv.json").exists()
+    trace = load_trace(first)
+    assert trace.provenance == "generated"
+    assert trace.frame["x"].tolist() == [0.0, -0.01, 0.002] and trace.frame["spring_cmd"].dtype.kind == "i"
+    digest = sha256_of(first)
+    write_trace(tmp_path / "run.csv.gz", frame, {"provenance": {"kind": "generated"}}, float_format="%.7g")
+    assert sha256_of(first) == digest
+
+
+def test_gzip_csv_bad_cell_is_named_with_its_line(tmp_path):
+    import gzip
+
+    path = tmp_path / "bad.csv.gz"
+    with gzip.open(path, "wt") as f:
+        f.write("time,x\n0,0\n0.1,oops\n")
+    with pytest.raises(TraceError, match=r"line 3.*|.*'oops'") as info:
+        load_trace(path)
+    assert info.value.column == "x" and info.value.line == 3
