@@ -407,3 +407,32 @@ def random_road(speed_kmh: float = 25.0, length: float = 100.0, C: float | None 
     v = -np.sin(arg) @ (amplitude * omega)
     a = -np.cos(arg) @ (amplitude * omega**2)
     return SampledSignal(dt, z - z[0], v, a)
+
+
+def sine(amplitude: float, frequency: float, cycles: int, t0: float = 0.0) -> TimedSignal:
+    """Strut displacement x of a sine by its frequency, compression first.
+
+    ``x = -amplitude sin(2 pi frequency (t - t0))`` from t0 for ``cycles`` whole cycles: the sine
+    of :func:`sine_by_speed` named by its frequency [Hz] instead of its peak speed
+    ``2 pi frequency amplitude``. Before t0 and from ``duration = t0 + cycles / frequency`` on it is
+    0 (the velocity jumps from 0 to ``-2 pi frequency amplitude`` at t0 and back at the end). The
+    seed's polytropic-exponent runs (section 3.4, Figure 3-13) drive the strut with it.
+    """
+    function = "sine"
+    _positive(function, "amplitude", amplitude)
+    _positive(function, "frequency", frequency)
+    _require(function, "cycles", cycles, isinstance(cycles, (int, float)) and not isinstance(cycles, bool)
+             and math.isfinite(cycles) and cycles >= 1 and float(cycles).is_integer(), "a whole number >= 1")
+    _require(function, "t0", t0, math.isfinite(t0) and t0 >= 0.0, "finite and >= 0")
+    w = 2.0 * math.pi * frequency  # rad/s
+    speed = w * amplitude
+    t1 = t0 + int(cycles) / frequency
+
+    def x(t: float) -> tuple[float, float, float]:
+        if t < t0 or t >= t1:
+            return 0.0, 0.0, 0.0
+        phase = w * (t - t0)
+        sn = math.sin(phase)
+        return -amplitude * sn, -speed * math.cos(phase), speed * w * sn
+
+    return TimedSignal(x, t1)
