@@ -144,23 +144,9 @@ def sine_by_speed(speed: float, amplitude: float = 0.1, cycles: int = 2, t0: flo
     from -speed to 0, as it jumps from 0 to -speed at t0). With the strut's top held still the
     actuator's displacement is z_road = -x.
     """
-    function = "sine_by_speed"
-    _positive(function, "speed", speed)
-    _positive(function, "amplitude", amplitude)
-    _require(function, "cycles", cycles, isinstance(cycles, (int, float)) and not isinstance(cycles, bool)
-             and math.isfinite(cycles) and cycles >= 1 and float(cycles).is_integer(), "a whole number >= 1")
-    _require(function, "t0", t0, math.isfinite(t0) and t0 >= 0.0, "finite and >= 0")
-    w = speed / amplitude  # rad/s
-    t1 = t0 + int(cycles) * 2.0 * math.pi / w
-
-    def x(t: float) -> tuple[float, float, float]:
-        if t < t0 or t >= t1:
-            return 0.0, 0.0, 0.0
-        phase = w * (t - t0)
-        sn = math.sin(phase)
-        return -amplitude * sn, -speed * math.cos(phase), speed * w * sn
-
-    return TimedSignal(x, t1)
+    _positive("sine_by_speed", "speed", speed)
+    _positive("sine_by_speed", "amplitude", amplitude)
+    return sine(amplitude, speed / (2.0 * math.pi * amplitude), cycles, t0)
 
 
 def sine_sweep(amplitude: float = 0.015, f0: float = 0.1, f1: float = 15.0, duration: float = 78.0) -> TimedSignal:
@@ -413,8 +399,7 @@ def sine(amplitude: float, frequency: float, cycles: int, t0: float = 0.0) -> Ti
     """Strut displacement x of a sine by its frequency, compression first.
 
     ``x = -amplitude sin(2 pi frequency (t - t0))`` from t0 for ``cycles`` whole cycles: the sine
-    of :func:`sine_by_speed` named by its frequency [Hz] instead of its peak speed
-    ``2 pi frequency amplitude``. Before t0 and from ``duration = t0 + cycles / frequency`` on it is
+    :func:`sine_by_speed` names by its peak speed ``2 pi frequency amplitude`` instead. Before t0 and from ``duration = t0 + cycles / frequency`` on it is
     0 (the velocity jumps from 0 to ``-2 pi frequency amplitude`` at t0 and back at the end). The
     seed's polytropic-exponent runs (section 3.4, Figure 3-13) drive the strut with it.
     """
