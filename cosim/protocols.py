@@ -64,12 +64,16 @@ def _sweep() -> Protocol:
     return Protocol("sweep", "sdof", description, SignalMotion(road, description), road.duration)
 
 
-def _sine(speed: float) -> Callable[[], Protocol]:
+def _sine(speed: float, amplitude_mm: int = 95) -> Callable[[], Protocol]:
+    why = {95: "95 mm keeps clear of the 100 mm end stops",
+           50: "for the stiff spring: 95 mm would sweep 0.31 l of accumulator 1's 0.33 l of gas"}[amplitude_mm]
+    name = f"sine-{speed}" + ("" if amplitude_mm == 95 else f"-{amplitude_mm}mm")
+
     def make() -> Protocol:
-        x = signals.sine_by_speed(speed, amplitude=0.095, cycles=1)
-        description = (f"passive spring characteristic: 95 mm sine at {speed} m/s through static, "
-                       "characterisation rig (seed 4.3; 95 mm keeps clear of the 100 mm end stops)")
-        return Protocol(f"sine-{speed}", "rig", description, SignalMotion(x, description), x.duration,
+        x = signals.sine_by_speed(speed, amplitude=amplitude_mm * 1e-3, cycles=1)
+        description = (f"passive spring characteristic: {amplitude_mm} mm sine at {speed} m/s through static, "
+                       f"characterisation rig (seed 4.3; {why})")
+        return Protocol(name, "rig", description, SignalMotion(x, description), x.duration,
                         parameters=_characterisation_parameters())
     return make
 
@@ -93,7 +97,7 @@ PROTOCOLS: dict[str, Callable[[], Protocol]] = {
     "step-30": _step(30), "step-43": _step(43), "step-60": _step(60),
     "belgian-25": _belgian(25), "belgian-20": _belgian(20),
     "sweep": _sweep,
-    "sine-0.01": _sine(0.01),
+    "sine-0.01": _sine(0.01), "sine-0.01-50mm": _sine(0.01, 50),
     "workspace-0.001": _workspace(0.001), "workspace-0.01": _workspace(0.01), "workspace-0.1": _workspace(0.1),
 }
 
