@@ -11,3 +11,9 @@ def built_fmus(tmp_path_factory):
     folder = tmp_path_factory.mktemp("fmu")
     build_all(folder)
     return fmu_paths(folder)
+
+
+@pytest.fixture(scope="session")
+def fmu_dir(built_fmus):
+    """The folder of the session's FMUs, for the functions that take an FMU folder."""
+    return next(iter(built_fmus.values())).parent

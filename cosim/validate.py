@@ -1,0 +1,450 @@
+"""``strut-cosim validate``: run a folder of traces through the FMUs and hold them to their tolerances.
+
+A *case* is a trace file (``.csv``, ``.csv.gz`` or ``.parquet``) with a sidecar, anywhere under
+the folder. The trace drives the FMUs as ``strut-cosim run`` would (mode, communication step
+and parameters from the sidecar's ``rig`` and ``parameters``; the recorded valve signals
+replayed); every other channel the simulation also produces is a measurement to compare.
+Files without a sidecar are not cases (they are listed as skipped).
+
+Criteria per signal (the sidecar's ``tolerances.signals.<name>``; a sidecar without a
+``tolerances`` table gets :data:`MEASURED_DEFAULTS` on every compared channel)::
+
+    {"abs": 500.0,            # absolute floor of the tube, in the signal's SI unit
+     "rel": 0.05,             # relative width of the tube, of |measured(t)|
+     "time": 0.01,            # time tolerance [s]: the tube is widened to the extremes within +-time
+     "outside_max": 0.0,      # largest fraction of samples allowed outside the tube [%]
+     "window": [0.5, null],   # time window [s] of every criterion of this signal (null: open end)
+     "rms_ratio": [0.9, 1.1], # rms(sim) / rms(measured) (offsets included: a gain check)
+     "nrmse_max": 0.2,        # rms(sim - measured) / rms(measured)
+     "correlation_min": 0.9}  # Pearson correlation
+
+The tube at sample i is ``[min_j (m_j - d_j), max_j (m_j + d_j)]`` over the samples j within
+``time`` of i, with ``d_j = max(abs, rel |m_j|)``: the usual value-and-time tube of regression
+testing, so a steep edge a millisecond early does not fail a case. ``tolerances.window`` sets a
+window for all signals of the case. Unknown keys are refused, naming the file.
+
+Outputs: a table on stdout (case, signal, metric, value, limit, pass), ``junit.xml`` (one
+testcase per case, for CI), ``validation.md``, and for a failing case its simulated results and
+an overlay figure. The exit code is the number of failing cases, capped at 100; a case fails if
+a criterion fails, the run stops early, or its trace cannot be read.
+"""
+
+from __future__ import annotations
+
+import math
+import time as wallclock
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from . import metrics
+
+TUBE_KEYS = ("abs", "rel", "time", "outside_max")
+STAT_KEYS = ("rms_ratio", "nrmse_max", "correlation_min")
+SIGNAL_KEYS = (*TUBE_KEYS, "window", *STAT_KEYS)
+CASE_KEYS = ("signals", "window")
+EXIT_CAP = 100
+
+# Channels an SDOF / rig run can be compared on (what the simulation produces and is not an input).
+COMPARABLE = {"sdof": ("x", "z_body", "v_body", "a_body", "v", "F", "F_gas", "F_damper", "F_friction", "F_stop",
+                       "p1", "p2", "T1", "T2", "V1", "V2", "Q1", "Q2", "p_junction", "spring_state", "damper_state"),
+              "rig": ("F", "F_gas", "F_damper", "F_friction", "F_stop", "p1", "p2", "T1", "T2", "V1", "V2", "Q1",
+                      "Q2", "p_junction", "spring_state", "damper_state")}
+
+# Starting points for a measured trace whose sidecar gives no tolerances: loose enough for a
+# model with illustrative damper tables against a real rig, tight enough to catch a wrong
+# charge pressure or a sign error. Set your own in the sidecar for a decision.
+_MEASURED_STATS = {"rms_ratio": [0.8, 1.25], "nrmse_max": 0.3, "correlation_min": 0.9}
+MEASURED_DEFAULTS = {
+    "x": {"abs": 2e-3, "rel": 0.1, "time": 0.02, "outside_max": 5.0, **_MEASURED_STATS},
+    "z_body": {"abs": 2e-3, "rel": 0.1, "time": 0.02, "outside_max": 5.0, **_MEASURED_STATS},
+    "a_body": {"abs": 0.2, "rel": 0.2, "time": 0.02, "outside_max": 5.0, **_MEASURED_STATS},
+    "F": {"abs": 500.0, "rel": 0.05, "time": 0.02, "outside_max": 5.0, **_MEASURED_STATS},
+    "p1": {"abs": 2e5, "rel": 0.05, "time": 0.02, "outside_max": 5.0, **_MEASURED_STATS},
+    "p2": {"abs": 2e5, "rel": 0.05, "time": 0.02, "outside_max": 5.0, **_MEASURED_STATS},
+    "T1": {"abs": 2.0, "rel": 0.0, "time": 0.5, "outside_max": 5.0},
+    "T2": {"abs": 2.0, "rel": 0.0, "time": 0.5, "outside_max": 5.0},
+}
+
+
+@dataclass(frozen=True)
+class Check:
+    case: str
+    signal: str
+    metric: str
+    value: float
+    limit: str
+    passed: bool
+    detail: str = ""
+
+
+@dataclass
+class CaseResult:
+    name: str
+    path: str
+    checks: list[Check] = field(default_factory=list)
+    error: str | None = None   # the trace could not be read or run
+    skipped: list[str] = field(default_factory=list)  # measured channels not compared, and why
+    simulated_s: float = 0.0
+    wall_s: float = 0.0
+    files: list[str] = field(default_factory=list)
+
+    @property
+    def passed(self) -> bool:
+        return self.error is None and bool(self.checks) and all(c.passed for c in self.checks)
+
+    @property
+    def failed_checks(self) -> list[Check]:
+        return [c for c in self.checks if not c.passed]
+
+
+# -- tolerances ------------------------------------------------------------------------------------
+def _number(where: str, key: str, value, low: float = 0.0) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value) or value < low:
+        raise ValueError(f"{where}: {key} = {value!r} must be a finite number >= {low:g}")
+    return float(value)
+
+
+def _window(where: str, value) -> tuple[float, float]:
+    if (not isinstance(value, (list, tuple)) or len(value) != 2
+            or any(v is not None and (isinstance(v, bool) or not isinstance(v, (int, float))) for v in value)):
+        raise ValueError(f"{where}: window = {value!r} must be [start, end] in s (null for an open end)")
+    start = -math.inf if value[0] is None else float(value[0])
+    end = math.inf if value[1] is None else float(value[1])
+    if not start < end:
+        raise ValueError(f"{where}: window = {value!r} must have start < end")
+    return start, end
+
+
+def parse_tolerances(tolerances: dict | None, where: str, channels: list[str]) -> tuple[dict, dict[str, dict]]:
+    """The per-signal criteria of a sidecar's ``tolerances`` (or the measured defaults for
+    ``channels``), checked: returns (case window, {signal: criteria})."""
+    if tolerances is None:
+        return {}, {name: dict(MEASURED_DEFAULTS[name]) for name in channels if name in MEASURED_DEFAULTS}
+    if not isinstance(tolerances, dict):
+        raise ValueError(f"{where}: 'tolerances' must be a table, not {type(tolerances).__name__}")
+    unknown = sorted(set(tolerances) - set(CASE_KEYS))
+    if unknown:
+        raise ValueError(f"{where}: unknown key(s) {unknown} in 'tolerances'; known: {list(CASE_KEYS)}")
+    case = {}
+    if "window" in tolerances:
+        case["window"] = _window(f"{where}: tolerances", tolerances["window"])
+    signals = tolerances.get("signals", {})
+    if not isinstance(signals, dict) or not signals:
+        raise ValueError(f"{where}: 'tolerances.signals' must name at least one signal and its criteria")
+    parsed = {}
+    for name, spec in signals.items():
+        at = f"{where}: tolerances.signals.{name}"
+        if not isinstance(spec, dict):
+            raise ValueError(f"{at} must be a table of criteria, not {spec!r}")
+        unknown = sorted(set(spec) - set(SIGNAL_KEYS))
+        if unknown:
+            raise ValueError(f"{at}: unknown key(s) {unknown}; known: {list(SIGNAL_KEYS)}")
+        if not any(k in spec for k in ("abs", "rel", *STAT_KEYS)):
+            raise ValueError(f"{at}: no criterion (give abs/rel for a tube, or {', '.join(STAT_KEYS)})")
+        criteria: dict = {}
+        for key in ("abs", "rel", "time", "outside_max", "nrmse_max"):
+            if key in spec:
+                criteria[key] = _number(at, key, spec[key])
+        if "correlation_min" in spec:
+            criteria["correlation_min"] = _number(at, "correlation_min", spec["correlation_min"], -1.0)
+        if "rms_ratio" in spec:
+            pair = spec["rms_ratio"]
+            if (not isinstance(pair, (list, tuple)) or len(pair) != 2
+                    or not _number(at, "rms_ratio[0]", pair[0]) <= _number(at, "rms_ratio[1]", pair[1])):
+                raise ValueError(f"{at}: rms_ratio = {pair!r} must be [low, high] with low <= high")
+            criteria["rms_ratio"] = (float(pair[0]), float(pair[1]))
+        if "window" in spec:
+            criteria["window"] = _window(at, spec["window"])
+        parsed[name] = criteria
+    return case, parsed
+
+
+# -- the checks --------------------------------------------------------------------------------------
+def tube_bounds(t: np.ndarray, measured: np.ndarray, abs_tol: float, rel_tol: float, time_tol: float):
+    """Lower and upper edge of the value-and-time tube around ``measured`` (see the module doc)."""
+    from scipy.ndimage import maximum_filter1d, minimum_filter1d  # noqa: PLC0415
+
+    d = np.maximum(abs_tol, rel_tol * np.abs(measured))
+    upper, lower = measured + d, measured - d
+    if time_tol > 0.0 and len(t) > 1:
+        step = float(np.median(np.diff(t)))
+        half = int(math.floor(time_tol / step + 1e-9))
+        if half > 0:
+            upper = maximum_filter1d(upper, 2 * half + 1, mode="nearest")
+            lower = minimum_filter1d(lower, 2 * half + 1, mode="nearest")
+    return lower, upper
+
+
+def check_signal(case: str, name: str, t: np.ndarray, measured: np.ndarray, simulated: np.ndarray,
+                 criteria: dict) -> list[Check]:
+    """The tube and statistical criteria of one signal (arrays on the trace's samples, in the window)."""
+    checks = []
+    if "abs" in criteria or "rel" in criteria:
+        lower, upper = tube_bounds(t, measured, criteria.get("abs", 0.0), criteria.get("rel", 0.0),
+                                   criteria.get("time", 0.0))
+        excess = np.maximum(simulated - upper, lower - simulated)
+        outside = excess > 0.0
+        fraction = 100.0 * float(outside.mean())
+        limit = criteria.get("outside_max", 0.0)
+        detail = ""
+        if outside.any():
+            worst = int(np.argmax(excess))
+            detail = (f"worst at t = {t[worst]:.6g} s: simulated {simulated[worst]:.6g}, tube "
+                      f"[{lower[worst]:.6g}, {upper[worst]:.6g}]")
+        tube = (f"abs {criteria.get('abs', 0.0):g}, rel {criteria.get('rel', 0.0):g}, "
+                f"time {criteria.get('time', 0.0):g} s")
+        checks.append(Check(case, name, "outside tube [%]", fraction, f"<= {limit:g} ({tube})",
+                            fraction <= limit, detail))
+    if any(k in criteria for k in STAT_KEYS):
+        try:
+            c = metrics.compare(measured, simulated)
+        except ValueError as exc:  # a measured channel of zero RMS: the ratios are undefined
+            checks.append(Check(case, name, "statistics", math.nan, "defined", False, str(exc)))
+            return checks
+        if "rms_ratio" in criteria:
+            low, high = criteria["rms_ratio"]
+            checks.append(Check(case, name, "rms ratio", c.rms_ratio, f"{low:g} .. {high:g}",
+                                low <= c.rms_ratio <= high))
+        if "nrmse_max" in criteria:
+            checks.append(Check(case, name, "nrmse", c.nrmse, f"<= {criteria['nrmse_max']:g}",
+                                c.nrmse <= criteria["nrmse_max"]))
+        if "correlation_min" in criteria:
+            ok = math.isfinite(c.correlation) and c.correlation >= criteria["correlation_min"]
+            checks.append(Check(case, name, "correlation", c.correlation, f">= {criteria['correlation_min']:g}", ok,
+                                "" if math.isfinite(c.correlation) else "a constant signal has no correlation"))
+    return checks
+
+
+def find_cases(folder: Path) -> tuple[list[Path], list[Path]]:
+    """Trace files under ``folder`` with a sidecar (the cases), and those without (skipped)."""
+    from .traces import sidecar_path, trace_suffix  # noqa: PLC0415
+
+    folder = Path(folder)
+    if not folder.exists():
+        raise FileNotFoundError(f"validate: folder {folder} does not exist")
+    if folder.is_file():
+        return ([folder], []) if sidecar_path(folder) else ([], [folder])
+    files = sorted(p for p in folder.rglob("*") if p.is_file() and trace_suffix(p))
+    cases = [p for p in files if sidecar_path(p) is not None]
+    return cases, [p for p in files if p not in cases]
+
+
+def validate_case(path: Path, fmu_dir: Path, out: Path | None = None, progress: bool = False,
+                  keep: bool = False) -> CaseResult:
+    """Run one case and check it; never raises for a bad trace or a failed run (the result says so)."""
+    from .fmus import RIG, STRUT, ensure_built  # noqa: PLC0415
+    from .master import drive_from_trace, simulate  # noqa: PLC0415
+    from .traces import load_trace, stem_of  # noqa: PLC0415
+
+    path = Path(path)
+    name = stem_of(path)
+    result = CaseResult(name, str(path))
+    started = wallclock.perf_counter()
+    try:
+        trace = load_trace(path)
+        rig = trace.sidecar.get("rig", {})
+        mode = rig.get("mode") or ("sdof" if trace.has("z_road") else "rig")
+        if mode not in ("sdof", "rig"):
+            raise ValueError(f"{path}: rig.mode = {mode!r} must be 'sdof' or 'rig'")
+        h = _number(f"{path}: rig", "h", rig.get("h", 1e-3))
+        if h <= 0.0:
+            raise ValueError(f"{path}: rig.h = {h!r} s must be > 0")
+        inputs = {"sdof": ("z_road", "v_road", "spring_cmd", "damper_cmd"),
+                  "rig": ("x", "v", "spring_cmd", "damper_cmd") if trace.has("x")
+                  else ("z_road", "v_road", "spring_cmd", "damper_cmd")}[mode]
+        measured_channels = [c for c in trace.columns[1:] if c not in inputs]
+        compared = [c for c in measured_channels if c in COMPARABLE[mode]]
+        result.skipped = [f"{c}: not simulated in {mode} mode" for c in measured_channels if c not in compared]
+        case_window, criteria = parse_tolerances(trace.sidecar.get("tolerances"), str(path), compared)
+        missing = [c for c in criteria if c not in compared]
+        if missing:
+            raise ValueError(f"{path}: tolerances name {missing}, which the trace does not carry as measurements "
+                             f"(measured channels: {compared})")
+        if not criteria:
+            raise ValueError(f"{path}: nothing to compare: the trace has no measured channel with criteria "
+                             f"(columns {trace.columns})")
+        paths = ensure_built(fmu_dir)
+        drive = drive_from_trace(trace, mode)
+        run = simulate(paths[STRUT], drive.motion, drive.t_end, h, t0=drive.t0,
+                       rig_fmu=paths[RIG] if mode == "sdof" else None, commands=drive.commands,
+                       strut_parameters=trace.sidecar.get("parameters", {}), progress=progress,
+                       description=f"validate {name}")
+    except Exception as exc:  # noqa: BLE001 - a bad case is reported, and the other cases still run
+        result.error = f"{type(exc).__name__}: {exc}"
+        result.wall_s = wallclock.perf_counter() - started
+        return result
+    sim = run.frame
+    result.simulated_s = float(sim["time"].iloc[-1] - sim["time"].iloc[0]) if len(sim) else 0.0
+    if not run.ok:
+        f = run.failure
+        result.checks.append(Check(name, "run", "completed to [s]", f["time"], f"{drive.t_end:g}", False,
+                                   f"{f['instance']} failed in {f['call']}: {f['message']}"))
+    measured = trace.frame
+    t = measured["time"].to_numpy()
+    for signal, spec in criteria.items():
+        start, end = spec.get("window", case_window.get("window", (-math.inf, math.inf)))
+        inside = (t >= max(start, sim["time"].iloc[0] if len(sim) else math.inf) - 1e-12) & (t <= end + 1e-12)
+        if len(sim):
+            inside &= t <= sim["time"].iloc[-1] + 1e-12
+        if inside.sum() < 2:
+            result.checks.append(Check(name, signal, "samples compared", float(inside.sum()), ">= 2", False,
+                                       "no overlap of the window with the simulated time"))
+            continue
+        simulated = np.interp(t[inside], sim["time"].to_numpy(), sim[signal].to_numpy())
+        result.checks.extend(check_signal(name, signal, t[inside], measured[signal].to_numpy()[inside], simulated,
+                                          spec))
+    result.wall_s = wallclock.perf_counter() - started
+    if out is not None and (keep or not result.passed):
+        result.files = [str(p) for p in _write_diagnostics(run, measured, list(criteria), Path(out), name, mode)]
+    return result
+
+
+def _write_diagnostics(run, measured, signals: list[str], out: Path, name: str, mode: str) -> list[Path]:
+    from . import plots  # noqa: PLC0415
+
+    files = [run.write(out / "runs" / f"{name}_sim.csv")]
+    if len(run.frame) > 2:
+        columns = [c for c in ("z_road", "x") if c in run.frame] + [s for s in signals if s != "x"]
+        files.append(plots.time_history({"simulated": run.frame}, out / "runs" / f"{name}.png", columns,
+                                        measured=measured, title=f"validate {name}"))
+    return files
+
+
+def _run_one(args):
+    return validate_case(*args)
+
+
+def validate_folder(folder: Path, fmu_dir: Path, out: Path, jobs: int = 1, progress: bool = False,
+                    keep: bool = False) -> tuple[list[CaseResult], list[Path]]:
+    """Every case under ``folder`` (see :func:`find_cases`), with ``jobs`` worker processes."""
+    from .fmus import ensure_built  # noqa: PLC0415
+
+    cases, skipped = find_cases(Path(folder))
+    if not cases:
+        return [], skipped
+    ensure_built(fmu_dir)  # once, before any worker looks for the FMUs
+    work = [(path, fmu_dir, out, False, keep) for path in cases]
+    if jobs <= 1 or len(cases) == 1:
+        results = []
+        for item in _bar(work, progress, len(work)):
+            results.append(_run_one(item))
+        return results, skipped
+    import multiprocessing  # noqa: PLC0415
+    from concurrent.futures import ProcessPoolExecutor  # noqa: PLC0415
+
+    # spawn: a fresh interpreter per worker; the FMUs' native libraries are not fork-safe.
+    with ProcessPoolExecutor(max_workers=jobs, mp_context=multiprocessing.get_context("spawn")) as pool:
+        results = list(_bar(pool.map(_run_one, work), progress, len(work)))
+    return results, skipped
+
+
+def _bar(iterable, enabled: bool, total: int):
+    if not enabled:
+        return iterable
+    from tqdm import tqdm  # noqa: PLC0415
+
+    return tqdm(iterable, total=total, unit="case", desc="validate", leave=False)
+
+
+# -- reporting ---------------------------------------------------------------------------------------
+def failing_cases(results: list[CaseResult]) -> int:
+    return sum(not r.passed for r in results)
+
+
+def exit_code(results: list[CaseResult]) -> int:
+    return min(failing_cases(results), EXIT_CAP)
+
+
+def _fmt(value: float) -> str:
+    return "-" if not math.isfinite(value) else f"{value:.4g}"
+
+
+def table_rows(results: list[CaseResult]) -> list[tuple[str, str, str, str, str, str]]:
+    rows = []
+    for r in results:
+        if r.error is not None:
+            rows.append((r.name, "-", "trace/run", "error", "-", "FAIL"))
+        for c in r.checks:
+            rows.append((c.case, c.signal, c.metric, _fmt(c.value), c.limit, "pass" if c.passed else "FAIL"))
+    return rows
+
+
+def format_table(results: list[CaseResult]) -> str:
+    header = ("case", "signal", "metric", "value", "limit", "pass")
+    rows = table_rows(results)
+    widths = [max(len(header[i]), *(len(row[i]) for row in rows)) if rows else len(header[i]) for i in range(6)]
+    widths[4] = min(widths[4], 48)
+    lines = ["  ".join(h.ljust(w) for h, w in zip(header, widths))]
+    lines += ["  ".join(cell.ljust(w) for cell, w in zip(row, widths)) for row in rows]
+    for r in results:
+        if r.error is not None:
+            lines.append(f"{r.name}: {r.error}")
+        for c in r.failed_checks:
+            if c.detail:
+                lines.append(f"{r.name} {c.signal} {c.metric}: {c.detail}")
+    return "\n".join(lines)
+
+
+def write_junit(results: list[CaseResult], path: Path, suite: str = "strut-cosim validate") -> Path:
+    """JUnit XML, one testcase per case (what CI systems show as a test report)."""
+    import xml.etree.ElementTree as ET  # noqa: PLC0415
+
+    failures = sum(1 for r in results if r.error is None and not r.passed)
+    errors = sum(1 for r in results if r.error is not None)
+    root = ET.Element("testsuite", name=suite, tests=str(len(results)), failures=str(failures), errors=str(errors),
+                      time=f"{sum(r.wall_s for r in results):.3f}")
+    for r in results:
+        case = ET.SubElement(root, "testcase", classname=Path(r.path).parent.name or "reference_data", name=r.name,
+                             time=f"{r.wall_s:.3f}")
+        if r.error is not None:
+            ET.SubElement(case, "error", message=r.error).text = r.error
+        elif not r.passed:
+            failed = r.failed_checks
+            message = "; ".join(f"{c.signal} {c.metric} {_fmt(c.value)} (limit {c.limit})" for c in failed) \
+                or "no criterion was checked"
+            ET.SubElement(case, "failure", message=message).text = "\n".join(
+                f"{c.signal} {c.metric}: {_fmt(c.value)}, limit {c.limit}. {c.detail}" for c in failed)
+        ET.SubElement(case, "system-out").text = "\n".join(
+            f"{c.signal} {c.metric} = {_fmt(c.value)} (limit {c.limit}): {'pass' if c.passed else 'FAIL'}"
+            for c in r.checks) + ("\n" + "\n".join(f"not compared: {s}" for s in r.skipped) if r.skipped else "")
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    ET.ElementTree(root).write(path, encoding="utf-8", xml_declaration=True)
+    return path
+
+
+def write_markdown(results: list[CaseResult], path: Path, folder: Path, skipped: list[Path] = ()) -> Path:
+    """A summary for people: one line per case, then the failing criteria, then every criterion."""
+    failing = failing_cases(results)
+    lines = [f"# Validation of `{folder}`", "",
+             f"{len(results)} cases, {len(results) - failing} pass, {failing} fail "
+             f"({sum(r.simulated_s for r in results):.0f} s simulated in {sum(r.wall_s for r in results):.0f} s).", "",
+             "| case | result | criteria | simulated [s] | wall [s] |", "|---|---|---|---|---|"]
+    for r in results:
+        verdict = "pass" if r.passed else ("**error**" if r.error else "**FAIL**")
+        lines.append(f"| {r.name} | {verdict} | {sum(c.passed for c in r.checks)}/{len(r.checks)} | "
+                     f"{r.simulated_s:.1f} | {r.wall_s:.1f} |")
+    bad = [r for r in results if not r.passed]
+    if bad:
+        lines += ["", "## Failing", ""]
+        for r in bad:
+            if r.error:
+                lines.append(f"- **{r.name}**: {r.error}")
+            for c in r.failed_checks:
+                lines.append(f"- **{r.name}** `{c.signal}` {c.metric} = {_fmt(c.value)}, limit {c.limit}"
+                             + (f": {c.detail}" if c.detail else ""))
+            if r.files:
+                lines.append(f"  - results and overlay: {', '.join(f'`{f}`' for f in r.files)}")
+    lines += ["", "## Every criterion", "", "| case | signal | metric | value | limit | pass |",
+              "|---|---|---|---|---|---|"]
+    lines += [f"| {' | '.join(row)} |" for row in table_rows(results)]
+    notes = [f"- {r.name}: {s}" for r in results for s in r.skipped] + [f"- `{p}`: no sidecar, not a case"
+                                                                          for p in skipped]
+    if notes:
+        lines += ["", "## Not compared", ""] + notes
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text("\n".join(lines) + "\n", encoding="utf-8")
+    return path
