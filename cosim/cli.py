@@ -1,29 +1,21 @@
 """``strut-cosim``: the command line. Each subcommand calls one library function.
 
-Only what works is exposed: ``validate`` arrives with the reference data (issue 5).
 """
 
 from __future__ import annotations
 
 import argparse
-import math
 import sys
 from pathlib import Path
 
 
 def _demo(args: argparse.Namespace) -> int:
-    from .step_demo import run_step_programme  # noqa: PLC0415 - keeps --help fast
+    from .report import exit_status, run_demo, summary_line  # noqa: PLC0415 - keeps --help fast
 
-    out = Path(args.out)
-    summaries = run_step_programme(out, plot=not args.no_plot)
-    print(f"{'configuration':26s} {'overshoot':>10s} {'extrema':>8s} {'f_damped':>9s} {'F_peak':>8s}")
-    for s in summaries:
-        f = "   -   " if math.isnan(s.damped_frequency_Hz) else f"{s.damped_frequency_Hz:6.2f} Hz"
-        print(f"{s.configuration:26s} {s.peak_overshoot_mm:7.1f} mm {s.extrema_after_step:8d} {f:>9s} "
-              f"{s.peak_force_kN:5.1f} kN")
-    print(f"wrote {out / 'step_response.csv'}, {out / 'step_summary.md'}"
-          + ("" if args.no_plot else f", {out / 'step_response.png'}"))
-    return 0
+    report, findings, errors = run_demo(Path(args.out), Path(args.fmu_dir),
+                                        progress=not args.quiet and sys.stderr.isatty())
+    print(f"{summary_line(findings, errors)}. Wrote {report}")
+    return exit_status(findings, errors, strict=args.strict)
 
 
 def _parameter(text: str) -> tuple[str, object]:
@@ -86,6 +78,27 @@ def _run(args: argparse.Namespace) -> int:
     return 1 if failed else 0
 
 
+def _validate(args: argparse.Namespace) -> int:
+    from . import validate  # noqa: PLC0415 - pandas, fmpy load here
+
+    if args.jobs < 1:
+        raise ValueError(f"--jobs {args.jobs} must be >= 1")
+    folder, out = Path(args.folder), Path(args.out)
+    results, skipped = validate.validate_folder(folder, Path(args.fmu_dir), out, jobs=args.jobs,
+                                                progress=not args.quiet and sys.stderr.isatty(), keep=args.keep)
+    if not results:
+        print(f"strut-cosim validate: error: no cases in {folder}: a case is a trace file (.csv, .csv.gz, "
+              f".parquet) with a sidecar (.json or .toml) of the same stem", file=sys.stderr)
+        return 1
+    print(validate.format_table(results))
+    junit = validate.write_junit(results, out / "junit.xml")
+    summary = validate.write_markdown(results, out / "validation.md", folder, skipped)
+    failing = validate.failing_cases(results)
+    print(f"{len(results)} cases: {len(results) - failing} pass, {failing} fail. Wrote {junit}, {summary}"
+          + (f" and the failing cases' results in {out / 'runs'}" if failing else ""))
+    return validate.exit_code(results)
+
+
 def _build(args: argparse.Namespace) -> int:
     from . import build  # noqa: PLC0415 - pythonfmu and fmpy load only when building
 
@@ -130,9 +143,30 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--no-plot", action="store_true", help="skip the figure")
     run.add_argument("--quiet", action="store_true", help="no progress bar")
     run.set_defaults(func=_run)
-    demo = sub.add_parser("demo", help="the seed's 30 mm step on the SDOF rig in its four passive states")
+    check = sub.add_parser("validate", help="run a folder of traces against their tolerances (exit code: the "
+                           "number of failing cases, capped at 100)",
+                           description="Run every trace with a sidecar under FOLDER through the FMUs, compare the "
+                           "measured (or reference) channels in tolerance tubes and by statistics, print a table, "
+                           "write junit.xml and validation.md. See docs/validation.md.")
+    check.add_argument("folder", nargs="?", default="reference_data", help="folder or single trace (default: "
+                       "reference_data/)")
+    check.add_argument("--out", default=str(Path("out") / "validate"), help="report folder (default: out/validate/)")
+    check.add_argument("--jobs", type=int, default=1, help="worker processes (default 1; the machine's cores at most "
+                       "make sense)")
+    check.add_argument("--fmu-dir", default=str(Path("build") / "fmu"), help="FMU folder; built there if missing")
+    check.add_argument("--keep", action="store_true", help="write every case's simulated results, not only the "
+                       "failing ones'")
+    check.add_argument("--quiet", action="store_true", help="no progress bar")
+    check.set_defaults(func=_validate)
+    demo = sub.add_parser("demo", help="the main job: the seed's test programme on the FMUs, and out/report.md "
+                          "with each result beside the seed's", description="Build the FMUs if needed, run the "
+                          "seed's steps, Belgian paving, sine sweep, ride-height and polytropic programme, and write "
+                          "out/report.md with the figures. Exit code 1 if a stage fails to run (with --strict, "
+                          "also if a result does not reproduce).")
     demo.add_argument("--out", default="out", help="results folder (default: out/)")
-    demo.add_argument("--no-plot", action="store_true", help="skip the figure")
+    demo.add_argument("--fmu-dir", default=str(Path("build") / "fmu"), help="FMU folder; built there if missing")
+    demo.add_argument("--strict", action="store_true", help="exit 1 when a result does not reproduce")
+    demo.add_argument("--quiet", action="store_true", help="no progress bars")
     demo.set_defaults(func=_demo)
     return parser
 
