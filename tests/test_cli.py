@@ -11,22 +11,33 @@ from cosim.cli import main
 from cosim.signals import actuator_step
 
 
-def test_demo_writes_results_and_reproduces_the_seeds_qualitative_step_results(tmp_path, capsys):
-    assert main(["demo", "--out", str(tmp_path)]) == 0
-    for name in ("step_response.csv", "step_summary.md", "step_response.png"):
-        assert (tmp_path / name).stat().st_size > 400
-    printed = capsys.readouterr().out
-    assert "spring on, damper on" in printed
-    from cosim.step_demo import run_step_programme
+def test_demo_reports_each_stage_and_keeps_going_past_a_broken_one(tmp_path, monkeypatch, fmu_dir, capsys):
+    from cosim import report, reproduce
 
-    rows = {s.configuration: s for s in run_step_programme(tmp_path / "again", plot=False)}
-    # damper off is underdamped, damper on settles within about one cycle
-    assert rows["spring off, damper off"].extrema_after_step >= 2
-    assert rows["spring on, damper off"].extrema_after_step > rows["spring on, damper on"].extrema_after_step
-    assert rows["spring off, damper on"].extrema_after_step <= 2
-    assert rows["spring on, damper on"].extrema_after_step <= 2
-    # the stiff spring rings faster than the soft one
-    assert rows["spring on, damper off"].damped_frequency_Hz > 1.4 * rows["spring off, damper off"].damped_frequency_Hz
+    def broken(out, progress=False, **settings):
+        raise RuntimeError("boom")
+
+    monkeypatch.setattr(report, "STAGES", (("broken stage", broken), ("steps", reproduce.step_findings)))
+    code = main(["demo", "--out", str(tmp_path), "--fmu-dir", str(fmu_dir), "--quiet"])
+    assert code == 1  # a stage that did not run fails the job
+    text = (tmp_path / "report.md").read_text()
+    assert "- broken stage: RuntimeError: boom" in text
+    assert "| step 43 mm: natural frequency, spring off, damper off | about 1 Hz" in text and "**pass**" in text
+    assert "![step-43_overlay](runs/step-43_overlay.png)" in text
+    assert (tmp_path / "runs" / "step-43_overlay.png").exists()
+    assert "speed of the SDOF model" in text
+    assert "judged results reproduce" in capsys.readouterr().out
+
+
+def test_demo_exit_status_is_about_running_unless_strict():
+    from cosim.report import exit_status
+    from cosim.reproduce import Finding
+
+    fail = Finding("x", "t", "s", "o", "c", False)
+    good = Finding("y", "t", "s", "o", "c", True)
+    assert exit_status([good, fail], []) == 0
+    assert exit_status([good, fail], [], strict=True) == 1
+    assert exit_status([good], ["stage: error"]) == 1
 
 
 def test_console_script_help_lists_only_working_subcommands():

@@ -1,0 +1,143 @@
+"""The seed's reported results, reproduced with default parameters (issue 5): one test per result,
+on the same runs ``strut-cosim demo`` reports. The bounds are written out here, not imported, so a
+change of the report's criteria cannot make these pass. Where the model does not reproduce a
+result, the test is a strict xfail whose reason says why (and the report says the same)."""
+
+from __future__ import annotations
+
+import pytest
+
+from cosim import reproduce
+
+
+@pytest.fixture(scope="module")
+def runs(tmp_path_factory):
+    return tmp_path_factory.mktemp("seed_runs")
+
+
+def _by_id(findings):
+    return {f.id: f for f in findings}
+
+
+@pytest.fixture(scope="module")
+def steps(runs, fmu_dir):
+    return _by_id(reproduce.step_findings(runs, fmu_dir=fmu_dir, fmt="parquet"))
+
+
+@pytest.fixture(scope="module")
+def belgian(runs, fmu_dir):
+    return _by_id(reproduce.belgian_findings(runs, fmu_dir=fmu_dir, fmt="parquet"))
+
+
+@pytest.fixture(scope="module")
+def sweep(runs, fmu_dir):
+    return _by_id(reproduce.sweep_findings(runs, fmu_dir=fmu_dir, fmt="parquet"))
+
+
+@pytest.fixture(scope="module")
+def polytropic(runs, fmu_dir):
+    return _by_id(reproduce.polytropic_findings(runs, fmu_dir=fmu_dir))
+
+
+def test_step_natural_frequency_spring_off_within_0_9_to_1_3_Hz(steps):
+    assert 0.9 <= steps["step_fn_spring_off"].values["natural_frequency_Hz"] <= 1.3
+
+
+def test_step_natural_frequency_spring_on_within_1_35_to_2_1_Hz_near_adiabatic(steps):
+    values = steps["step_fn_spring_on"].values
+    assert 1.35 <= values["natural_frequency_Hz"] <= 2.1
+    # The explanation of the seed's 1.5 Hz, checked: the model sits at its adiabatic end, and a
+    # near-isothermal gas would bring it to the isothermal end, where the seed's number lies.
+    middle = 0.5 * (values["linearised_isothermal_Hz"] + values["linearised_adiabatic_Hz"])
+    assert values["natural_frequency_Hz"] > middle
+    assert values["near_isothermal_natural_frequency_Hz"] == pytest.approx(values["linearised_isothermal_Hz"], rel=0.05)
+    assert abs(values["near_isothermal_natural_frequency_Hz"] - 1.5) < 0.15
+
+
+def test_linearised_band_matches_the_coolprop_numbers_of_the_design_card():
+    # MODEL.md section 4 (CoolProp): spring on 1.55-1.94 Hz, spring off 0.94-1.18 Hz.
+    assert reproduce.linearised_frequency("on", "isothermal") == pytest.approx(1.55, abs=0.01)
+    assert reproduce.linearised_frequency("on", "isentropic") == pytest.approx(1.94, abs=0.01)
+    assert reproduce.linearised_frequency("off", "isothermal") == pytest.approx(0.94, abs=0.01)
+    assert reproduce.linearised_frequency("off", "isentropic") == pytest.approx(1.18, abs=0.01)
+
+
+def test_step_damper_off_is_underdamped(steps):
+    values = steps["step_damper_off_underdamped"].values
+    assert values["zeta_spring_off"] < 1.0 and values["zeta_spring_on"] < 1.0
+    assert steps["step_damper_off_underdamped"].passed
+
+
+def test_step_damper_on_settles_within_one_cycle(steps):
+    values = steps["step_damper_on_one_cycle"].values
+    for spring in ("off", "on"):
+        assert values[f"second_overshoot_spring_{spring}_damper_on"] <= 0.05
+    # ... where the undamped strut still rings after a cycle (the stiff spring by far the most).
+    assert values["second_overshoot_spring_on_damper_off"] > 0.2
+
+
+def test_belgian_paving_spring_off_is_smoother_than_spring_on_with_damper_on(belgian):
+    values = belgian["belgian_spring_improvement"].values
+    assert values["rms_spring_off"] < values["rms_spring_on"]
+    assert values["improvement"] == pytest.approx(1 - values["rms_spring_off"] / values["rms_spring_on"])
+
+
+def test_belgian_paving_karnopp_is_smoother_than_damper_on_with_spring_off(belgian):
+    values = belgian["belgian_karnopp_improvement"].values
+    assert values["rms_karnopp"] < values["rms_damper_on"]
+
+
+@pytest.mark.xfail(strict=True, reason=(
+    "spring off, damper on peaks at 0.98 Hz, just under 1 Hz: damping moves a base-excited system's "
+    "transmissibility peak below its natural frequency (1.09 Hz in the step), and the default hard damper "
+    "tables are illustrative (the seed's are lost). The other three configurations peak at 1.16-2.01 Hz."))
+def test_sweep_every_passive_configuration_resonates_between_1_and_2_Hz(sweep):
+    values = sweep["sweep_resonance_band"].values
+    assert all(1.0 <= values[f"resonance_{s}_{d}_Hz"] <= 2.0 for s in ("off", "on") for d in ("off", "on"))
+
+
+def test_sweep_spring_off_damper_off_isolates_best_above_resonance(sweep):
+    values = sweep["sweep_best_isolation"].values
+    best = values["isolation_off_off"]
+    assert all(best < values[f"isolation_{s}_{d}"] for s, d in (("on", "off"), ("off", "on"), ("on", "on")))
+
+
+def test_sweep_spring_on_damper_off_resonates_hardest(sweep):
+    values = sweep["sweep_spring_on_damper_off_abort"].values
+    assert values["resonance_magnitude"] > 3.0 and values["peak_abs_x_m"] > 0.08
+
+
+@pytest.fixture(scope="module")
+def ride_height(runs, fmu_dir):
+    return _by_id(reproduce.ride_height_findings(runs, fmu_dir=fmu_dir, fmt="parquet"))
+
+
+@pytest.mark.xfail(strict=True, reason=(
+    "about 11 mm, not 20: the ride-height law (ours; the seed gives no values) opens the spring valve at "
+    "p2 - p1 > 2 bar, but the valve's 70-170 ms delay lets oil flow back when the road has swung the pressures "
+    "round, the weakness the seed itself names for rapidly fluctuating pressure (section 4.6.4)"))
+def test_ride_height_raises_the_body_by_20_mm_within_20_s(ride_height):
+    assert ride_height["ride_height_raise"].values["raise_end_m"] >= 0.020
+
+
+def test_ride_height_law_does_raise_the_body(ride_height):
+    # What does hold: the strut stands higher than on the passive run, and the oil is moved both ways.
+    values = ride_height["ride_height_raise"].values
+    assert values["raise_end_m"] > 0.005
+    assert values["settled_max_m"] > 0.02 and values["settled_min_m"] < 0.0
+
+
+def test_polytropic_exponent_lies_within_1_45_to_1_70(polytropic):
+    values = polytropic["polytropic_exponent_range"].values
+    assert 1.45 <= values["n_min"] <= values["n_max"] <= 1.70
+    assert all(1.45 <= n <= 1.70 for n in values["n_characterisation"])
+
+
+def test_thermal_hysteresis_visible_at_0_25_Hz_and_negligible_from_1_Hz(polytropic):
+    values = polytropic["thermal_hysteresis"].values
+    assert values["thermal_loss_factor_0.25Hz_min"] >= 0.02
+    assert values["thermal_loss_factor_high_max"] <= 0.01
+
+
+def test_anelastic_loops_follow_the_real_gas_at_1_to_4_Hz(polytropic):
+    assert polytropic["anelastic_match"].values["max_dF_fraction_fast"] < 0.02
