@@ -105,8 +105,9 @@ def write_report(path: Path, findings: list[Finding], errors: list[str], wall_s:
         "# The seed's results, reproduced on the strut FMU",
         "",
         f"hydropneumatic-strut-fmu {__version__}, {datetime.now(timezone.utc):%Y-%m-%d %H:%M} UTC, "
-        f"{_machine()}. Default parameters throughout (MODEL.md section 4; the rig-mode tests use the "
-        f"characterisation rig's charge); nothing was tuned to meet a criterion. Run time {wall_s:.0f} s.",
+        f"{_machine()}. Default parameters throughout (MODEL.md section 4: the SDOF rig's charge; the "
+        f"polytropic rows also run the characterisation rig's); nothing was tuned to meet a criterion. "
+        f"Run time {wall_s:.0f} s.",
         "",
         f"**{passed} of {len(judged)} judged results reproduce**"
         + (f"; {len(errors)} stage(s) failed to run" if errors else "") + ". The criteria were fixed before the "
