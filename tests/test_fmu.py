@@ -362,6 +362,40 @@ def test_a_hundred_instantiate_free_cycles_run_clean(built_fmus):
     assert len(set(forces)) == 1 and math.isfinite(forces[0])
 
 
+def test_slave_namespace_reference_count_stays_true_through_instantiations_and_teardown(built_fmus):
+    """pythonfmu 0.7 releases a reference to the slave script's namespace at every instantiation
+    that it never took; the scripts give it one back. The count must neither drift with the number
+    of instantiations nor collapse when interpreter teardown replaces the namespace's values with
+    None (the first fix held the references in a list, whose release at exit freed the namespace
+    while in use: a heap-corruption abort at exit). Run in a child: the teardown destroys the module."""
+    script = textwrap.dedent(f"""
+        import sys
+        sys.path[:0] = {[str(p) for p in (Path(__file__).parents[1], Path(__file__).parents[1] / "fmu_src")]!r}
+        from cosim.fmus import FmuInstance
+        counts = []
+        for cycle in range(15):
+            with FmuInstance({str(built_fmus[RIG])!r}) as rig, FmuInstance({str(built_fmus[STRUT])!r}) as strut:
+                rig.initialize(0.0)
+                strut.initialize(0.0)
+                strut.fmu.reset()
+            names = sorted(k for k in sys.modules
+                           if k.startswith(("hydropneumatic_strut_slave", "sprung_mass_rig_slave")))
+            counts.append([sys.getrefcount(sys.modules[k].__dict__) for k in names])
+        assert len(names) == 2 and all(c == counts[0] for c in counts), counts
+        for name in names:
+            namespace = sys.modules[name].__dict__
+            before = sys.getrefcount(namespace)
+            for key in list(namespace):  # what the interpreter's teardown does to a module
+                namespace[key] = None
+            assert sys.getrefcount(namespace) == before, (name, before, sys.getrefcount(namespace))
+        print("balanced", counts[-1])
+    """)
+    result = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=300,
+                            env={**os.environ, "PYTHONMALLOC": "debug"})
+    assert result.returncode == 0, result.stdout + result.stderr
+    assert "balanced" in result.stdout
+
+
 # -- errors ------------------------------------------------------------------------------------
 def test_a_nan_input_is_refused_by_name_and_loses_nothing(built_fmus):
     with FmuInstance(built_fmus[STRUT]) as reference:

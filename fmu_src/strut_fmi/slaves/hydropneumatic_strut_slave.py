@@ -5,6 +5,7 @@ The physics is :mod:`strut_physics`; the FMI plumbing is :mod:`strut_fmi`. Both 
 in the FMU's resources and imported under private names (see ``strut_fmi/private_import.py``).
 """
 
+import ctypes
 import runpy
 from pathlib import Path
 
@@ -12,8 +13,11 @@ from pythonfmu.default_experiment import DefaultExperiment
 
 # pythonfmu 0.7 runs this script again at every instantiation and then releases a reference to
 # the module's namespace that it never took (findClass decrefs the borrowed PyModule_GetDict).
-# Unbalanced, that frees the namespace and the next instantiation fails; so each run holds one.
-globals().setdefault("_NAMESPACE_REFERENCES_FOR_PYTHONFMU", []).append(globals())
+# Unbalanced, that frees the namespace and the next instantiation fails. So each run gives it that
+# reference: a bare incref that nobody owns. (Keeping it in a container, as 0.1 did, left the count
+# one short per run; releasing the container at interpreter exit then freed the namespace while in
+# use: the rare "corrupted double-linked list" abort at exit.)
+ctypes.pythonapi.Py_IncRef(ctypes.py_object(globals()))
 
 if "_fmi" not in globals():  # the first run only: later runs reuse the module's packages
     _resources = Path(__file__).resolve().parent
