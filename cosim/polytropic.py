@@ -20,7 +20,7 @@ import argparse
 import math
 import sys
 import time as wallclock
-from dataclasses import dataclass
+from dataclasses import asdict, dataclass
 from pathlib import Path
 
 import numpy as np
@@ -47,9 +47,21 @@ SEED_C = 2.5e3  # N s/m, the seed's anelastic series damper
 SEED_N_BAND = (1.45, 1.70)  # acceptance band around the seed's Figure 3-13 (about 1.5-1.63)
 VISIBLE_LOSS_FACTOR = 0.02  # thermal damping "visible" at 0.25 Hz: loss factor at least this
 NEGLIGIBLE_LOSS_FACTOR = 0.01  # "negligible" at 1 Hz and above: loss factor at most this
-# Nitrogen's real-gas isentropic exponent -(v/p)(dp/dv)_s at the characterisation rig's static
-# charge, 6.33 MPa and 293 K (CoolProp 8.0.0, Span et al. 2000; 1.600 at the SDOF rig's 9.42 MPa).
-N2_ISENTROPIC_EXPONENT_6_33_MPA = 1.521
+# Nitrogen's real-gas isentropic exponent -(v/p)(dp/dv)_s at 293 K and the two rigs' static
+# charges (CoolProp 8.0.0, Span et al. 2000; a test recomputes them): the adiabatic end of n.
+N2_ISENTROPIC_EXPONENT = {6.33e6: 1.521, 9.42e6: 1.600}
+
+
+def charge(table) -> tuple[float, float, float]:
+    """(p_static [Pa], V1_static, V2_static [m3]) of the runs behind an exponent table."""
+    parameters = {**asdict(StrutParameters()), **(table.attrs.get("parameters") or run_parameters())}
+    return float(parameters["p_static"]), float(parameters["V1_static"]), float(parameters["V2_static"])
+
+
+def _charge_words(table) -> str:
+    p, v1, v2 = charge(table)
+    rig = {6.33e6: "the characterisation rig's charge", 9.42e6: "the SDOF rig's charge"}.get(p, "a charge of")
+    return f"{rig} ({p / 1e6:g} MPa, {v1 * 1e3:g} l + {v2 * 1e3:g} l)"
 
 
 @dataclass
@@ -294,15 +306,18 @@ def anelastic_comparison(table, frequencies=SEED_FREQUENCIES, amplitudes=AMPLITU
 def plot_exponents(table, path: Path | str) -> Path:
     """The seed's Figure 3-13: n against frequency, one line per amplitude, with linear and
     logarithmic frequency axes side by side; the seed's range (about 1.5-1.63) shaded and
-    nitrogen's isentropic exponent at the characterisation rig's charge dotted."""
+    nitrogen's isentropic exponent at the runs' charge dotted (where it is tabulated)."""
     from .plots import _pyplot, _save  # noqa: PLC0415
 
     plt = _pyplot()
     fig, axes = plt.subplots(1, 2, figsize=(11, 4.5), sharey=True)
     for ax in axes:
         ax.axhspan(1.50, 1.63, color="0.85", label="seed, Figure 3-13: about 1.5-1.63")
-        ax.axhline(N2_ISENTROPIC_EXPONENT_6_33_MPA, color="black", ls=":", lw=1.0,
-                   label=f"isentropic, 6.33 MPa, 293 K (CoolProp): {N2_ISENTROPIC_EXPONENT_6_33_MPA}")
+        p_static = charge(table)[0]
+        if p_static in N2_ISENTROPIC_EXPONENT:
+            ax.axhline(N2_ISENTROPIC_EXPONENT[p_static], color="black", ls=":", lw=1.0,
+                       label=f"isentropic, {p_static / 1e6:g} MPa, 293 K (CoolProp): "
+                             f"{N2_ISENTROPIC_EXPONENT[p_static]}")
         for amplitude, group in table.groupby("amplitude_m"):
             group = group.sort_values("frequency_Hz")
             ax.plot(group["frequency_Hz"], group["n"], marker="o", lw=1.2, label=f"{amplitude * 1e3:g} mm")
@@ -315,7 +330,7 @@ def plot_exponents(table, path: Path | str) -> Path:
     axes[1].set_xlabel("excitation frequency [Hz], log scale")
     axes[0].set_ylabel("polytropic exponent n [-]")
     axes[0].legend(fontsize=8, loc="best")
-    fig.suptitle("Polytropic exponent of accumulator 1 (real-gas BWR, characterisation rig, "
+    fig.suptitle(f"Polytropic exponent of accumulator 1 (real-gas BWR, {_charge_words(table)}, "
                  f"spring {table.attrs.get('spring', 'off')})", fontsize=10)
     return _save(fig, path)
 
@@ -385,7 +400,7 @@ def polytropic_markdown(table, comparison) -> str:
     inside = bool(((table["n"] >= lo) & (table["n"] <= hi)).all())
     lines = [
         "## Polytropic exponent and thermal damping (seed section 3.4, Figure 3-13, Table 3-1)", "",
-        "The strut FMU alone on the characterisation rig's charge (6.33 MPa, 0.33 l + 0.70 l, no damper), "
+        f"The strut FMU alone on {_charge_words(table)}, no damper, "
         f"spring {table.attrs.get('spring', 'off')}, real-gas BWR, tau_thermal 6 s, driven by "
         "x = -A sin(2 pi f t); each run settles for 4 tau_thermal (whole cycles) and is evaluated on the "
         "next whole cycle. n is the least-squares slope of ln p1 against ln V1 over that cycle, negated "
@@ -394,9 +409,10 @@ def polytropic_markdown(table, comparison) -> str:
         f"{table['n_r2'].min():.5f}):", "",
         *_grid_markdown(table, lambda r: f"{r['n']:.3f}"), "",
         f"Every n within {lo:.2f}-{hi:.2f}: **{'yes' if inside else 'no'}** (measured {table['n'].min():.3f}-"
-        f"{table['n'].max():.3f}). The seed's Figure 3-13 shows about 1.5-1.63. Nitrogen's real-gas "
-        f"isentropic exponent at the static charge, 6.33 MPa and 293 K, is {N2_ISENTROPIC_EXPONENT_6_33_MPA} "
-        "(CoolProp 8.0.0): the adiabatic end that n approaches.", "",
+        f"{table['n'].max():.3f}). The seed's Figure 3-13 shows about 1.5-1.63."
+        + (f" Nitrogen's real-gas isentropic exponent at the static charge, {charge(table)[0] / 1e6:g} MPa and "
+           f"293 K, is {N2_ISENTROPIC_EXPONENT[charge(table)[0]]} (CoolProp 8.0.0): the adiabatic end that n "
+           "approaches." if charge(table)[0] in N2_ISENTROPIC_EXPONENT else ""), "",
         "Loss factor loss / (pi F_a X) of the x-F_gas loop, and in brackets its thermal part "
         "(the heat the gas rejects per cycle, -closed integral p dV; the rest is the pipes' flow loss R_flow):", "",
         *_grid_markdown(table, lambda r: f"{100 * r['loss_factor']:.2f} % "

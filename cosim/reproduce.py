@@ -248,13 +248,21 @@ def sweep_findings(out: Path, progress: bool = False, **settings) -> list[Findin
     in_band = all(_between(fr, CRITERIA["resonance_band_Hz"]) for fr, _ in resonance.values())
     outside = [p for p, (fr, _) in resonance.items() if not _between(fr, CRITERIA["resonance_band_Hz"])]
     resolution = float(np.diff(spectrum.frequency_Hz[:2])[0])
+    notes = {("off", "on"): (
+        "Damping moves the peak of a base-excited system's transmissibility below its natural frequency "
+        "(linear: f_peak = f_n sqrt((sqrt(1 + 8 zeta^2) - 1) / (4 zeta^2)), 0.91 f_n at zeta = 0.35); the soft "
+        "spring's natural frequency is 1.09 Hz in the step and 0.94-1.18 Hz linearised, so with the hard "
+        "(illustrative) damper its peak lands near 1 Hz."),
+        ("on", "on"): (
+        "The stiff spring with the hard damper peaks near its linearised adiabatic natural frequency "
+        "(1.94 Hz), on the band's upper edge at this resolution.")}
     sweep_note = "" if not outside else (
         "Outside the band: " + ", ".join(f"{_label(*p)} at {resonance[p][0]:.2f} Hz" for p in outside)
-        + f" (spectral lines {resolution:.3f} Hz apart). Damping moves the peak of a base-excited system's "
-        "transmissibility below its natural frequency (linear: f_peak = f_n sqrt((sqrt(1 + 8 zeta^2) - 1) / "
-        "(4 zeta^2)), 0.91 f_n at zeta = 0.35); the soft spring's natural frequency is 1.09 Hz in the step and "
-        "0.94-1.18 Hz linearised, so with the hard (illustrative) damper the peak lands just under 1 Hz. The "
-        "seed's measured tables, softer or harder, would move it; the model's spring is not the cause.")
+        + f" (spectral lines {resolution:.3f} Hz apart). "
+        + " ".join(notes.get(p, "") for p in outside)
+        + " The damper tables are illustrative (the seed's measured ones are lost); other tables would move "
+        "these peaks. The seed's band is a reading of a lost figure, so a peak one or two spectral lines "
+        "outside it is a near miss, but it is counted as a miss.")
     best = min(isolation, key=lambda p: isolation[p] if math.isfinite(isolation[p]) else math.inf)
     on_off = outcomes[_label("on", "off")]
     stroke = on_off.summary.get("peak_abs_x_m", math.nan)

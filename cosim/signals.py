@@ -399,9 +399,10 @@ def sine(amplitude: float, frequency: float, cycles: int, t0: float = 0.0) -> Ti
     """Strut displacement x of a sine by its frequency, compression first.
 
     ``x = -amplitude sin(2 pi frequency (t - t0))`` from t0 for ``cycles`` whole cycles: the sine
-    :func:`sine_by_speed` names by its peak speed ``2 pi frequency amplitude`` instead. Before t0 and from ``duration = t0 + cycles / frequency`` on it is
-    0 (the velocity jumps from 0 to ``-2 pi frequency amplitude`` at t0 and back at the end). The
-    seed's polytropic-exponent runs (section 3.4, Figure 3-13) drive the strut with it.
+    that :func:`sine_by_speed` names by its peak speed ``2 pi frequency amplitude`` instead. Before
+    t0 and from ``duration = t0 + cycles / frequency`` on it is 0 (the velocity jumps from 0 to
+    ``-2 pi frequency amplitude`` at t0 and back at the end). The seed's polytropic-exponent runs
+    (section 3.4, Figure 3-13) drive the strut with it.
     """
     function = "sine"
     _positive(function, "amplitude", amplitude)

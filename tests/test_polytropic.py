@@ -185,3 +185,12 @@ def test_report_writes_its_table_figures_and_markdown(strut_fmu, tmp_path):
         assert f"| {n:.3f} |" in markdown
     assert "Every n within 1.45-1.70: **yes**" in markdown
     assert "| the gas alone (thermal damping) | yes" in markdown
+
+
+def test_tabulated_isentropic_exponents_are_coolprops():
+    # The report quotes nitrogen's real-gas isentropic exponent at the two rigs' charges, 293 K.
+    from cosim.polytropic import N2_ISENTROPIC_EXPONENT
+
+    for p_static, value in N2_ISENTROPIC_EXPONENT.items():
+        assert CP.PropsSI("isentropic_expansion_coefficient", "P", p_static, "T", 293.0, "Nitrogen") == \
+            pytest.approx(value, abs=5e-4)

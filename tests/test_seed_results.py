@@ -88,9 +88,10 @@ def test_belgian_paving_karnopp_is_smoother_than_damper_on_with_spring_off(belgi
 
 
 @pytest.mark.xfail(strict=True, reason=(
-    "spring off, damper on peaks at 0.98 Hz, just under 1 Hz: damping moves a base-excited system's "
-    "transmissibility peak below its natural frequency (1.09 Hz in the step), and the default hard damper "
-    "tables are illustrative (the seed's are lost). The other three configurations peak at 1.16-2.01 Hz."))
+    "two of four miss by a spectral line or two (0.061 Hz apart): spring off, damper on peaks at 0.98 Hz "
+    "(damping moves a base-excited system's transmissibility peak below its natural frequency, 1.09 Hz in the "
+    "step) and spring on, damper on at 2.01 Hz; the default hard damper tables are illustrative (the seed's are "
+    "lost). The damper-off configurations peak at 1.16 and 1.83 Hz."))
 def test_sweep_every_passive_configuration_resonates_between_1_and_2_Hz(sweep):
     values = sweep["sweep_resonance_band"].values
     assert all(1.0 <= values[f"resonance_{s}_{d}_Hz"] <= 2.0 for s in ("off", "on") for d in ("off", "on"))
