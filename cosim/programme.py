@@ -230,7 +230,9 @@ def write_case(spec: ProgrammeCase, folder: Path, strut_fmu: Path, rig_fmu: Path
         "rig": {"mode": proto.mode, "h": spec.h, "configuration": {**settings, "number": spec.configuration},
                 "rig": "SDOF rig, 3186 kg" if proto.mode == "sdof" else "characterisation rig (no damper)"},
         "parameters": proto.parameters,
-        "tolerances": {"signals": {name: _criteria(name, frame[name].to_numpy()) for name in outputs}},
+        # The whole record is compared: the reference starts from the same static state as any replay.
+        "tolerances": {"window": [float(frame["time"].iloc[0]), float(frame["time"].iloc[-1])],
+                       "signals": {name: _criteria(name, frame[name].to_numpy()) for name in outputs}},
         "description": f"{proto.description}; spring {settings['spring']}, damper {spec.damper}",
     }
     return write_trace(Path(folder) / f"{spec.name}.csv.gz", frame, sidecar, float_format=FLOAT_FORMAT)

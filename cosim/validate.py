@@ -236,7 +236,7 @@ def validate_case(path: Path, fmu_dir: Path, out: Path | None = None, progress: 
     """Run one case and check it; never raises for a bad trace or a failed run (the result says so)."""
     from .fmus import RIG, STRUT, ensure_built  # noqa: PLC0415
     from .master import drive_from_trace, simulate  # noqa: PLC0415
-    from .traces import load_trace, stem_of  # noqa: PLC0415
+    from .traces import load_trace, sidecar_path, stem_of  # noqa: PLC0415
 
     path = Path(path)
     name = stem_of(path)
@@ -257,10 +257,11 @@ def validate_case(path: Path, fmu_dir: Path, out: Path | None = None, progress: 
         measured_channels = [c for c in trace.columns[1:] if c not in inputs]
         compared = [c for c in measured_channels if c in COMPARABLE[mode]]
         result.skipped = [f"{c}: not simulated in {mode} mode" for c in measured_channels if c not in compared]
-        case_window, criteria = parse_tolerances(trace.sidecar.get("tolerances"), str(path), compared)
+        side = sidecar_path(path)  # the tolerances live there: errors name that file
+        case_window, criteria = parse_tolerances(trace.sidecar.get("tolerances"), str(side), compared)
         missing = [c for c in criteria if c not in compared]
         if missing:
-            raise ValueError(f"{path}: tolerances name {missing}, which the trace does not carry as measurements "
+            raise ValueError(f"{side}: tolerances name {missing}, which {path.name} does not carry as measurements "
                              f"(measured channels: {compared})")
         if not criteria:
             raise ValueError(f"{path}: nothing to compare: the trace has no measured channel with criteria "

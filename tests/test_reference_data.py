@@ -52,6 +52,7 @@ def test_every_case_is_labelled_simulated_with_version_script_and_tolerances(spe
     assert set(inputs + ("spring_cmd", "damper_cmd")) <= set(trace.columns)
     outputs = programme.REFERENCE_OUTPUTS[spec.mode]
     assert set(side["tolerances"]["signals"]) == set(outputs)
+    assert side["tolerances"]["window"] == [trace.frame["time"].iloc[0], trace.frame["time"].iloc[-1]]
     for name in outputs:
         assert {"abs", "rel", "time"} <= set(side["tolerances"]["signals"][name])
     frame = trace.frame
