@@ -29,8 +29,9 @@ from pathlib import Path
 import numpy as np
 
 from .controllers import DAMPER_LAWS, PASSIVE, SPRING_LAWS, make_controller
-from .master import VALVES, CommandSchedule, SampledMotion, simulate
+from .master import CommandSchedule, drive_from_trace, simulate
 from .protocols import protocol as named_protocol
+from .traces import Trace
 
 SDOF_INPUTS = ("z_road", "v_road")
 RIG_INPUTS = ("x", "v")
@@ -185,13 +186,11 @@ def input_frame(spec: ProgrammeCase, strut_fmu: Path, rig_fmu: Path, progress: b
 
 def replay(frame, mode: str, strut_fmu: Path, rig_fmu: Path, h: float, parameters: dict, progress: bool = False,
            description: str = ""):
-    """Run a trace's inputs through the FMUs exactly as ``strut-cosim validate`` will."""
-    time = frame["time"].to_numpy()
-    names = SDOF_INPUTS if mode == "sdof" else RIG_INPUTS
-    motion = SampledMotion(time, frame[names[0]].to_numpy(), frame[names[1]].to_numpy(), description)
-    commands = {valve: CommandSchedule.from_samples(time, frame[valve]) for valve in VALVES}
-    return simulate(strut_fmu, motion, float(time[-1]), h, t0=float(time[0]),
-                    rig_fmu=rig_fmu if mode == "sdof" else None, commands=commands, strut_parameters=parameters,
+    """Run a trace's inputs through the FMUs by the same path as ``strut-cosim validate``
+    (:func:`cosim.master.drive_from_trace`), so the reference is what a replay gives."""
+    drive = drive_from_trace(Trace(None, frame, {}, ""), mode)
+    return simulate(strut_fmu, drive.motion, drive.t_end, h, t0=drive.t0,
+                    rig_fmu=rig_fmu if mode == "sdof" else None, commands=drive.commands, strut_parameters=parameters,
                     progress=progress, description=description)
 
 

@@ -47,7 +47,7 @@ def run_demo(out: Path = Path("out"), fmu_dir: Path | None = None, progress: boo
 
     out = Path(out)
     fmu_dir = Path(fmu_dir or DEFAULT_OUT)
-    started = wallclock.perf_counter()
+    started, started_epoch = wallclock.perf_counter(), wallclock.time()
     log(f"FMUs: {fmu_dir} (built if missing)")
     ensure_built(fmu_dir)
     settings = {"fmu_dir": fmu_dir, "fmt": "parquet"}
@@ -69,19 +69,22 @@ def run_demo(out: Path = Path("out"), fmu_dir: Path | None = None, progress: boo
             verdict = "info" if f.passed is None else ("pass" if f.passed else "FAIL")
             log(f"    {verdict:4s}  {f.title}: {f.ours}")
         log(f"    ({wallclock.perf_counter() - t0:.0f} s)")
-    speeds = _run_speeds(out / "runs")
+    speeds = _run_speeds(out / "runs", since=started_epoch)
     findings.append(reproduce.speed_finding(speeds))
     wall = wallclock.perf_counter() - started
     report = write_report(out / "report.md", findings, errors, wall)
     return report, findings, errors
 
 
-def _run_speeds(folder: Path) -> list[float]:
-    """The SDOF runs' speeds, from their sidecars."""
+def _run_speeds(folder: Path, since: float = 0.0) -> list[float]:
+    """The speeds of the SDOF runs written since ``since`` (epoch s), from their sidecars; runs left
+    in the folder by an earlier demo do not count."""
     import json  # noqa: PLC0415
 
     speeds = []
     for side in sorted(Path(folder).glob("*.json")):
+        if side.stat().st_mtime < since:
+            continue
         try:
             run = json.loads(side.read_text()).get("run", {})
         except (OSError, ValueError):

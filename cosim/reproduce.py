@@ -16,7 +16,7 @@ from pathlib import Path
 import numpy as np
 
 from . import metrics
-from .runner import RunOutcome, run_case, run_configurations
+from .runner import RunOutcome, body_transmissibility, run_case, run_configurations
 from .seed import by_id
 
 CRITERIA = {
@@ -227,19 +227,13 @@ def belgian_findings(out: Path, progress: bool = False, **settings) -> list[Find
 
 
 # -- sine sweep ----------------------------------------------------------------------------------------
-def _sweep_spectrum(outcome: RunOutcome) -> metrics.Transmissibility:
-    frame = outcome.result.frame
-    return metrics.transmissibility(1.0 / outcome.result.metadata["h"], frame["z_road"].to_numpy(),
-                                    frame["z_body"].to_numpy())
-
-
 def sweep_findings(out: Path, progress: bool = False, **settings) -> list[Finding]:
     outcomes = run_configurations(PASSIVE_PAIRS, protocol="sweep", out=out, progress=progress, **settings)
     figures = sorted({p for o in outcomes.values() for p in o.files if p.suffix == ".png"})
     resonance, isolation = {}, {}
     low, high = CRITERIA["isolation_band_Hz"]
     for pair in PASSIVE_PAIRS:
-        spectrum = _sweep_spectrum(outcomes[_label(*pair)])
+        spectrum = body_transmissibility(outcomes[_label(*pair)].result)
         f, mag, coh = spectrum.frequency_Hz, spectrum.magnitude, spectrum.coherence
         near = (f >= 0.5) & (f <= 5.0) & (coh >= 0.5)
         resonance[pair] = (float(f[near][np.argmax(mag[near])]), float(np.max(mag[near])))

@@ -156,7 +156,7 @@ def _figures(result: RunResult, measured, stem: Path, mode: str, title: str) -> 
     figure = stem.with_name(stem.name + ".png")
     files = [plots.time_history({"simulated": result.frame}, figure, columns, measured=measured, title=title)]
     if mode == "sdof" and _long_enough_for_spectra(result):
-        files.append(plots.transmissibility({"simulated": _transmissibility(result)},
+        files.append(plots.transmissibility({"simulated": body_transmissibility(result)},
                                             stem.with_name(stem.name + "_transmissibility.png"), title=title))
     if mode == "rig":
         loop_measured = measured if measured is not None and {"x", "F"} <= set(measured.columns) else None
@@ -170,7 +170,7 @@ def _long_enough_for_spectra(result: RunResult) -> bool:
     return len(frame) > 1 and frame["time"].iloc[-1] - frame["time"].iloc[0] >= SPECTRUM_MIN_S
 
 
-def _transmissibility(result: RunResult) -> metrics.Transmissibility:
+def body_transmissibility(result: RunResult) -> metrics.Transmissibility:
     """Body displacement per actuator displacement (the seed's Figure 4-15, D-32)."""
     frame = result.frame
     return metrics.transmissibility(1.0 / result.metadata["h"], frame["z_road"].to_numpy(), frame["z_body"].to_numpy())
@@ -210,8 +210,8 @@ def run_configurations(configurations: list[tuple[str, str]], trace: Path | None
         files.append(plots.summary_bars({label: o.summary.get(key, float("nan")) for label, o in finished.items()},
                                         out / f"{base}_summary.png", ylabel, title=first.metadata["description"]))
         if sdof and all(_long_enough_for_spectra(o.result) for o in finished.values()):
-            files.append(plots.transmissibility({label: _transmissibility(o.result) for label, o in finished.items()},
-                                                out / f"{base}_transmissibility.png",
+            spectra = {label: body_transmissibility(o.result) for label, o in finished.items()}
+            files.append(plots.transmissibility(spectra, out / f"{base}_transmissibility.png",
                                                 title=first.metadata["description"]))
         for o in finished.values():
             o.files.extend(files)
