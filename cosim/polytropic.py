@@ -60,7 +60,7 @@ def charge(table) -> tuple[float, float, float]:
 
 def _charge_words(table) -> str:
     p, v1, v2 = charge(table)
-    rig = {6.33e6: "the characterisation rig's charge", 9.42e6: "the SDOF rig's charge"}.get(p, "a charge of")
+    rig = {6.33e6: "the characterisation rig's charge", 9.42e6: "the SDOF rig's charge"}.get(p, "a charge")
     return f"{rig} ({p / 1e6:g} MPa, {v1 * 1e3:g} l + {v2 * 1e3:g} l)"
 
 
@@ -299,7 +299,7 @@ def anelastic_comparison(table, frequencies=SEED_FREQUENCIES, amplitudes=AMPLITU
                      "max_dF_fraction": float(np.max(np.abs(F_an - F_real)) / np.ptp(F_real))})
         loops[(f, a)] = {"x": x, "F_gas_real": F_real, "F_gas_anelastic": F_an}
     comparison = pd.DataFrame(rows)
-    comparison.attrs["loops"] = loops
+    comparison.attrs.update(loops=loops, parameters=parameters)
     return comparison
 
 
@@ -367,7 +367,7 @@ def plot_loops(comparison, path: Path | str) -> Path:
             ax.set_xlabel("strut extension x [mm]", fontsize=8)
         if j == 0:
             ax.set_ylabel("gas force F_gas [kN]", fontsize=8)
-    fig.suptitle("Real gas against anelastic model (seed Table 3-1), characterisation rig", fontsize=10)
+    fig.suptitle(f"Real gas against anelastic model (seed Table 3-1), {_charge_words(comparison)}", fontsize=10)
     return _save(fig, path)
 
 

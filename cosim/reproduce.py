@@ -227,6 +227,15 @@ def belgian_findings(out: Path, progress: bool = False, **settings) -> list[Find
 
 
 # -- sine sweep ----------------------------------------------------------------------------------------
+def mean_position_drift(outcome: RunOutcome, window: float = 10.0) -> float:
+    """Largest shift of the body's 10 s mean position from its first 10 s mean [m]."""
+    frame = outcome.result.frame
+    t, z = frame["time"].to_numpy(), frame["z_body"].to_numpy()
+    edges = np.arange(t[0], t[-1], window)
+    means = [float(np.mean(z[(t >= a) & (t < a + window)])) for a in edges]
+    return max(abs(m - means[0]) for m in means)
+
+
 def sweep_findings(out: Path, progress: bool = False, **settings) -> list[Finding]:
     outcomes = run_configurations(PASSIVE_PAIRS, protocol="sweep", out=out, progress=progress, **settings)
     figures = sorted({p for o in outcomes.values() for p in o.files if p.suffix == ".png"})
@@ -250,7 +259,11 @@ def sweep_findings(out: Path, progress: bool = False, **settings) -> list[Findin
         ("on", "on"): (
         "The stiff spring with the hard damper peaks near its linearised adiabatic natural frequency "
         "(1.94 Hz), on the band's upper edge at this resolution.")}
-    sweep_note = "" if not outside else (
+    drift = mean_position_drift(outcomes[_label("on", "off")])
+    low_note = (f" Below about 0.4 Hz |H1| rises steeply: passing its resonance, the progressive gas spring rides "
+                f"up (the stiff undamped run's mean body position moves by {drift * 1e3:.0f} mm), a slow motion the "
+                "road does not have, so H1 there is no transmissibility; the peak search starts at 0.5 Hz.")
+    sweep_note = low_note if not outside else low_note + " " + (
         "Outside the band: " + ", ".join(f"{_label(*p)} at {resonance[p][0]:.2f} Hz" for p in outside)
         + f" (spectral lines {resolution:.3f} Hz apart). "
         + " ".join(notes.get(p, "") for p in outside)
