@@ -29,6 +29,7 @@ CRITERIA = {
     "ride_height_window_s": 5.0,   # the raise is the mean over the run's last 5 s (it ends at 18 s, within 20 s)
 }
 ISOTHERMAL_TAU = 0.005  # s
+INSTANT_VALVES = {"valve_delay_fraction": 0.0}  # diagnostic runs: valves switch at the command
 STEP = "step-43"       # the seed's Figure 4-12 and its 1.5 Hz / 1 Hz: a 43 mm step (section 4.6.1)
 PASSIVE_PAIRS = [("off", "off"), ("on", "off"), ("off", "on"), ("on", "on")]
 
@@ -200,13 +201,20 @@ def belgian_findings(out: Path, progress: bool = False, **settings) -> list[Find
               "road is our reading of its roughness (S(n) = 2e-5 n^-2, lines to 2 cycles/m), so absolute RMS values "
               "are not expected to match.")
     soft_gain = 1.0 - rms[("off", "off")] / rms[("off", "on")]
+    # Diagnostic, not a default: the same law with valves that switch at once.
+    instant = run_case(protocol="belgian-25", spring="off", damper="karnopp", parameters=INSTANT_VALVES, out=out,
+                       name="belgian-25_spring-off_damper-karnopp_instant-valves", plot=False, progress=progress,
+                       **settings).summary.get("rms_a_body", math.nan)
     karnopp_note = (f" Karnopp switches between the two damper settings, so what it can gain over the hard damper "
                     f"is of the order of what the soft setting gains: here the passive soft damper gives "
                     f"{rms[('off', 'off')]:.2f} m/s^2, {soft_gain:.0%} below the hard one, and Karnopp "
                     f"{karnopp_gain:.0%}. The seed's 44 % needs a soft setting much softer, relative to the hard one, "
                     "than the illustrative tables (soft about half of hard in compression above 0.25 m/s, as the "
                     "seed's text says); with the measured tables lost this is the part of the result that cannot be "
-                    "checked. The valve delay (40-145 ms) also costs a skyhook law phase at the 1 Hz body mode.")
+                    "checked. The valve delay (40-145 ms) costs the law phase at the 1 Hz body mode: with valves "
+                    f"that switch at once (valve_delay_fraction = 0, a diagnostic run) Karnopp gives "
+                    f"{instant:.2f} m/s^2, {1.0 - instant / rms[('off', 'on')]:.0%} better than the hard damper, and "
+                    f"still not below the passive soft one.")
     return [
         Finding("belgian_spring_improvement", "Belgian paving 25 km/h, damper on: spring off against spring on",
                 f"RMS a_body 0.72 (off) vs 1.36 (on) m/s^2: {by_id('belgian_spring_improvement').value:g} % better",
@@ -222,7 +230,8 @@ def belgian_findings(out: Path, progress: bool = False, **settings) -> list[Find
                 f"{karnopp_gain:.0%} better", "RMS a_body lower with Karnopp control",
                 rms[("off", "karnopp")] < rms[("off", "on")], common + karnopp_note,
                 values={"rms_damper_on": rms[("off", "on")], "rms_karnopp": rms[("off", "karnopp")],
-                        "rms_damper_off": rms[("off", "off")], "improvement": karnopp_gain}, figures=figures),
+                        "rms_damper_off": rms[("off", "off")], "rms_karnopp_instant_valves": instant,
+                        "improvement": karnopp_gain}, figures=figures),
     ]
 
 
@@ -310,12 +319,19 @@ def ride_height_findings(out: Path, progress: bool = False, **settings) -> list[
                        name="belgian-20_ride-height", progress=progress, **settings)
     passive = run_case(protocol="belgian-20", spring="off", damper="off", out=out,
                        name="belgian-20_spring-off_damper-off", plot=False, progress=progress, **settings)
-    a, b = control.result.frame, passive.result.frame
-    t = a["time"].to_numpy()
-    difference = a["x"].to_numpy() - b["x"].to_numpy()
+    # Diagnostic, not a default: the same law with valves that switch at once.
+    instant = run_case(protocol="belgian-20", spring="ride-height", damper="off", parameters=INSTANT_VALVES, out=out,
+                       name="belgian-20_ride-height_instant-valves", plot=False, progress=progress, **settings)
+    b = passive.result.frame
     window = CRITERIA["ride_height_window_s"]
-    last = t >= t[-1] - window
-    raise_end = float(np.mean(difference[last]))
+
+    def raise_over_last(frame) -> float:
+        t = frame["time"].to_numpy()
+        return float(np.mean((frame["x"].to_numpy() - b["x"].to_numpy())[t >= t[-1] - window]))
+
+    a = control.result.frame
+    t = a["time"].to_numpy()
+    raise_end, raise_instant = raise_over_last(a), raise_over_last(instant.result.frame)
     p = StrutParameters()
     area = _m.pi * p.d_piston ** 2 / 4.0
     settled = np.where(a["spring_state"].to_numpy() == 1, (a["V2"].to_numpy() - p.V2_static) / area, 0.0)
@@ -330,8 +346,10 @@ def ride_height_findings(out: Path, progress: bool = False, **settings) -> list[
         f"does not stay moved: the settled height swings between {settled.min() * 1e3:.0f} and "
         f"{settled.max() * 1e3:.0f} mm during the run. The valve opens when p2 exceeds p1 by the 2 bar dead band, "
         "but it takes 70-170 ms to act, and by then the road has often swung the pressures round, so oil flows "
-        "back into accumulator 2. The seed reports the same weakness: the strategy \"works well for big "
-        "suspension inputs, but not very well when accumulator pressure fluctuates rapidly\" (section 4.6.4). "
+        "back into accumulator 2. With valves that switch at once (valve_delay_fraction = 0, a diagnostic run) "
+        f"the same law raises the strut by {raise_instant * 1e3:.1f} mm. The seed reports the same weakness: the "
+        "strategy \"works well for big suspension inputs, but not very well when accumulator pressure "
+        "fluctuates rapidly\" (section 4.6.4). "
         "Our road reads rougher than the seed's track (the Belgian paving rows: RMS body acceleration well "
         "above the seed's), which makes it worse. The law's dead band, target and filter "
         "are ours (the seed gives none); they were not tuned to this result.")
@@ -341,7 +359,8 @@ def ride_height_findings(out: Path, progress: bool = False, **settings) -> list[
                     f"settled height from the oil moved {settled[-1] * 1e3:.1f} mm",
                     f"mean of x above the passive run's >= {CRITERIA['ride_height_raise_m'] * 1e3:g} mm over the last "
                     f"{window:g} s of the 18 s run", raise_end >= CRITERIA["ride_height_raise_m"], explanation,
-                    values={"raise_end_m": raise_end, "settled_end_m": float(settled[-1]), "closed_fraction": closed,
+                    values={"raise_end_m": raise_end, "raise_instant_valves_m": raise_instant,
+                            "settled_end_m": float(settled[-1]), "closed_fraction": closed,
                             "settled_min_m": float(settled.min()), "settled_max_m": float(settled.max())},
                     figures=[p for p in control.files if p.suffix == ".png"])]
 

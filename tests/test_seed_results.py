@@ -85,6 +85,10 @@ def test_belgian_paving_spring_off_is_smoother_than_spring_on_with_damper_on(bel
 def test_belgian_paving_karnopp_is_smoother_than_damper_on_with_spring_off(belgian):
     values = belgian["belgian_karnopp_improvement"].values
     assert values["rms_karnopp"] < values["rms_damper_on"]
+    # The report's reasons for 8 % rather than 44 %, checked: the valve delay costs the law, and the
+    # illustrative soft damper bounds what switching to it can give.
+    assert values["rms_karnopp_instant_valves"] < values["rms_karnopp"]
+    assert values["rms_damper_off"] < values["rms_damper_on"]
 
 
 @pytest.mark.xfail(strict=True, reason=(
@@ -116,7 +120,8 @@ def ride_height(runs, fmu_dir):
 @pytest.mark.xfail(strict=True, reason=(
     "about 11 mm, not 20: the ride-height law (ours; the seed gives no values) opens the spring valve at "
     "p2 - p1 > 2 bar, but the valve's 70-170 ms delay lets oil flow back when the road has swung the pressures "
-    "round, the weakness the seed itself names for rapidly fluctuating pressure (section 4.6.4)"))
+    "round, the weakness the seed itself names for rapidly fluctuating pressure (section 4.6.4); with valves "
+    "that switch at once the same law raises it by 24 mm (tested below)"))
 def test_ride_height_raises_the_body_by_20_mm_within_20_s(ride_height):
     assert ride_height["ride_height_raise"].values["raise_end_m"] >= 0.020
 
@@ -126,6 +131,8 @@ def test_ride_height_law_does_raise_the_body(ride_height):
     values = ride_height["ride_height_raise"].values
     assert values["raise_end_m"] > 0.005
     assert values["settled_max_m"] > 0.02 and values["settled_min_m"] < 0.0
+    # The report's reason, checked: with valves that switch at once the same law gets there.
+    assert values["raise_instant_valves_m"] >= 0.020
 
 
 def test_polytropic_exponent_lies_within_1_45_to_1_70(polytropic):
