@@ -1,10 +1,9 @@
-"""``strut-cosim``: the command line. Each subcommand calls one library function.
-
-"""
+"""``strut-cosim``: the command line. Each subcommand calls one library function."""
 
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 from pathlib import Path
 
@@ -184,5 +183,20 @@ def main(argv: list[str] | None = None) -> int:
         raise
 
 
+def entry_point() -> None:
+    """The ``strut-cosim`` console script: :func:`main`, then leave without interpreter teardown.
+
+    Everything is written and flushed by then. Skipping teardown guards against a rare abort in
+    it ("corrupted double-linked list", about 1 in 8 demo runs here) that comes from native state
+    the pythonfmu FMUs leave in the host (upstream pythonfmu #228 reports the same after fmpy
+    simulations). One cause was found and fixed in the slave scripts (see CHANGELOG 0.2.0); the
+    rest is not found, and without this an finished run could still end with exit code 134.
+    """
+    code = main()
+    sys.stdout.flush()
+    sys.stderr.flush()
+    os._exit(code)
+
+
 if __name__ == "__main__":
-    sys.exit(main())
+    entry_point()

@@ -57,6 +57,19 @@ def test_build_subcommand_and_build_script_write_both_fmus(tmp_path, capsys):
             assert (tmp_path / folder / f"{name}.fmu").stat().st_size > 100_000
 
 
+def test_console_script_passes_on_the_exit_code_and_all_its_output(tmp_path):
+    # The console script leaves with os._exit after flushing (see cosim.cli.entry_point): the exit
+    # code and everything printed must still arrive.
+    (tmp_path / "empty").mkdir()
+    failed = subprocess.run([sys.executable, "-m", "cosim.cli", "validate", str(tmp_path / "empty"), "--quiet"],
+                            capture_output=True, text=True)
+    assert failed.returncode == 1 and "strut-cosim validate: error: no cases in" in failed.stderr
+    built = subprocess.run([sys.executable, "-m", "cosim.cli", "build", "--out", str(tmp_path / "fmu")],
+                           capture_output=True, text=True)
+    assert built.returncode == 0, built.stderr
+    assert "fmpy validate, fmutool -check: no problems" in built.stdout
+
+
 def test_unknown_subcommand_fails():
     with pytest.raises(SystemExit) as exc:
         main(["frobnicate"])
