@@ -24,7 +24,7 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 sys.path.insert(0, str(ROOT / "fmu_src"))
 
-from bench_strut import machine  # noqa: E402
+from cosim.machine import machine  # noqa: E402
 
 from cosim.fmus import ensure_built, run_sdof  # noqa: E402
 from cosim.signals import random_road  # noqa: E402

@@ -25,7 +25,7 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 sys.path.insert(0, str(ROOT / "fmu_src"))
 
-from bench_strut import machine  # noqa: E402
+from cosim.machine import machine  # noqa: E402
 
 from cosim.controllers import make_controller  # noqa: E402
 from cosim.fmus import RIG, STRUT, ensure_built, run_sdof  # noqa: E402

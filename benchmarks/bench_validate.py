@@ -19,7 +19,7 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 sys.path.insert(0, str(ROOT / "fmu_src"))
 
-from bench_strut import machine  # noqa: E402
+from cosim.machine import machine  # noqa: E402
 
 from cosim import validate  # noqa: E402
 from cosim.fmus import ensure_built  # noqa: E402

@@ -8,7 +8,6 @@ with JSON sidecars) and the figures under ``<out>/``.
 
 from __future__ import annotations
 
-import platform
 import sys
 import time as wallclock
 import traceback
@@ -16,6 +15,7 @@ from datetime import datetime, timezone
 from pathlib import Path
 
 from . import reproduce
+from .machine import machine
 from .reproduce import Finding
 
 STAGES = (
@@ -25,18 +25,6 @@ STAGES = (
     ("ride height over Belgian paving at 20 km/h", reproduce.ride_height_findings),
     ("polytropic exponent and thermal damping (real gas and anelastic)", reproduce.polytropic_findings),
 )
-
-
-def _machine() -> str:
-    cpu = platform.processor() or platform.machine()
-    try:
-        with open("/proc/cpuinfo", encoding="utf-8") as f:
-            names = [line.split(":", 1)[1].strip() for line in f if line.startswith("model name")]
-        if names:
-            cpu = f"{names[0]}, {len(names)} logical cores"
-    except OSError:
-        pass
-    return f"{cpu}; Python {platform.python_version()} on {platform.system()}"
 
 
 def run_demo(out: Path = Path("out"), fmu_dir: Path | None = None, progress: bool = True,
@@ -108,7 +96,7 @@ def write_report(path: Path, findings: list[Finding], errors: list[str], wall_s:
         "# The seed's results, reproduced on the strut FMU",
         "",
         f"hydropneumatic-strut-fmu {__version__}, {datetime.now(timezone.utc):%Y-%m-%d %H:%M} UTC, "
-        f"{_machine()}. Default parameters throughout (MODEL.md section 4: the SDOF rig's charge; the "
+        f"{machine()}. Default parameters throughout (MODEL.md section 4: the SDOF rig's charge; the "
         f"polytropic rows also run the characterisation rig's); nothing was tuned to meet a criterion. "
         f"Run time {wall_s:.0f} s.",
         "",
