@@ -8,7 +8,8 @@ with a series spring ``k1`` = 3e3 N/m and damper ``c`` = 2.5e3 N s/m in parallel
 - :func:`exponent_table`: n, fit quality, loss per cycle and loss factor per (frequency, amplitude);
 - :func:`anelastic_comparison`: the real-gas and anelastic struts on the same motion;
 - :func:`plot_exponents` (Figure 3-13), :func:`plot_loops` (Table 3-1);
-- :func:`write_polytropic_report`: all of it, as files and a Markdown section;
+- :func:`study`: both, written as tables and figures; :func:`write_polytropic_report`: the same
+  with a Markdown section;
   ``python -m cosim.polytropic [--out DIR]`` runs it.
 
 The method is in :func:`exponent_table`'s docstring and ``docs/polytropic.md``.
@@ -28,6 +29,7 @@ import numpy as np
 from strut_physics.parameters import StrutParameters
 
 from . import signals
+from .controllers import PASSIVE
 from .master import CommandSchedule, SignalMotion, simulate
 from .metrics import energy_per_cycle
 from .protocols import _characterisation_parameters
@@ -35,7 +37,6 @@ from .protocols import _characterisation_parameters
 FREQUENCIES = (0.25, 0.5, 1.0, 2.0, 4.0)  # Hz, the seed's Figure 3-13
 AMPLITUDES = (0.010, 0.020, 0.030)  # m
 SEED_FREQUENCIES = (0.25, 1.0, 4.0)  # Hz, the columns of the seed's Table 3-1
-SPRING_CMD = {"off": 0, "on": 1}  # spring valve: "off" = open (both accumulators), "on" = stiff
 
 H_MAX = 1.0e-3  # s: the FMU's own internal step; no point in a longer communication step
 STEPS_PER_CYCLE_MIN = 500  # measured: 250 steps per cycle already give n to 4e-6 (module doc)
@@ -124,8 +125,8 @@ def run_sine(frequency: float, amplitude: float, parameters: dict | None = None,
     """
     frequency = _positive("frequency", frequency, "Hz")
     amplitude = _positive("amplitude", amplitude, "m")
-    if spring not in SPRING_CMD:
-        raise ValueError(f"spring = {spring!r} must be one of {list(SPRING_CMD)}")
+    if spring not in PASSIVE:  # "off": valve open, both accumulators; "on": stiff
+        raise ValueError(f"spring = {spring!r} must be one of {list(PASSIVE)}")
     params = run_parameters(parameters)
     typed = StrutParameters.from_mapping(params)
     if settle is None:
@@ -142,7 +143,7 @@ def run_sine(frequency: float, amplitude: float, parameters: dict | None = None,
     cycles = settle_cycles + 1
     description = f"{amplitude * 1e3:g} mm sine at {frequency:g} Hz, compression first"
     motion = SignalMotion(signals.sine(amplitude, frequency, cycles), description)
-    commands = {"spring_cmd": CommandSchedule.constant(SPRING_CMD[spring]), "damper_cmd": CommandSchedule.constant(0)}
+    commands = {"spring_cmd": CommandSchedule.constant(PASSIVE[spring]), "damper_cmd": CommandSchedule.constant(0)}
     result = simulate(strut_fmu or _default_strut_fmu(), motion, cycles / frequency, h, commands=commands,
                       strut_parameters=params, description=description)
     if not result.ok:
@@ -446,17 +447,17 @@ def polytropic_markdown(table, comparison) -> str:
     return "\n".join(lines)
 
 
-def write_polytropic_report(out_dir: Path | str, progress: bool = False, frequencies=FREQUENCIES,
-                            amplitudes=AMPLITUDES, settle: float | None = None,
-                            strut_fmu: Path | None = None) -> tuple[str, list[Path]]:
+def study(out_dir: Path | str, frequencies=FREQUENCIES, amplitudes=AMPLITUDES, parameters: dict | None = None,
+          progress: bool = False, settle: float | None = None, strut_fmu: Path | None = None):
     """Run :func:`exponent_table` and :func:`anelastic_comparison` (at the seed's 0.25, 1 and 4 Hz,
-    those of ``frequencies``), write ``polytropic_exponents.csv``, ``polytropic_anelastic.csv``,
-    ``polytropic_exponents.png`` and ``polytropic_loops.png`` to ``out_dir``, and return the
-    Markdown section and the files written."""
+    those of ``frequencies``) and write ``polytropic_exponents.csv``, ``polytropic_anelastic.csv``,
+    ``polytropic_exponents.png`` and ``polytropic_loops.png`` to ``out_dir``; returns the table,
+    the comparison and the files written. ``parameters`` as for :func:`exponent_table`."""
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     strut_fmu = strut_fmu or _default_strut_fmu()
-    table = exponent_table(frequencies, amplitudes, progress=progress, settle=settle, strut_fmu=strut_fmu)
+    table = exponent_table(frequencies, amplitudes, parameters=parameters, progress=progress, settle=settle,
+                           strut_fmu=strut_fmu)
     seed_frequencies = [f for f in SEED_FREQUENCIES if np.isclose(table["frequency_Hz"], f).any()]
     comparison = anelastic_comparison(table, seed_frequencies, amplitudes, progress=progress, strut_fmu=strut_fmu)
     files = [out / "polytropic_exponents.csv", out / "polytropic_anelastic.csv"]
@@ -465,6 +466,15 @@ def write_polytropic_report(out_dir: Path | str, progress: bool = False, frequen
     files.append(plot_exponents(table, out / "polytropic_exponents.png"))
     if len(comparison):
         files.append(plot_loops(comparison, out / "polytropic_loops.png"))
+    return table, comparison, files
+
+
+def write_polytropic_report(out_dir: Path | str, progress: bool = False, frequencies=FREQUENCIES,
+                            amplitudes=AMPLITUDES, settle: float | None = None,
+                            strut_fmu: Path | None = None) -> tuple[str, list[Path]]:
+    """:func:`study` on the characterisation rig's charge; returns its Markdown section and files."""
+    table, comparison, files = study(out_dir, frequencies, amplitudes, progress=progress, settle=settle,
+                                     strut_fmu=strut_fmu)
     return polytropic_markdown(table, comparison), files
 
 

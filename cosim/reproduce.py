@@ -16,6 +16,7 @@ from pathlib import Path
 import numpy as np
 
 from . import metrics
+from .protocols import protocol as named_protocol
 from .runner import RunOutcome, body_transmissibility, run_case, run_configurations
 from .seed import by_id
 
@@ -31,6 +32,7 @@ CRITERIA = {
 ISOTHERMAL_TAU = 0.005  # s
 INSTANT_VALVES = {"valve_delay_fraction": 0.0}  # diagnostic runs: valves switch at the command
 STEP = "step-43"       # the seed's Figure 4-12 and its 1.5 Hz / 1 Hz: a 43 mm step (section 4.6.1)
+STEP_TIME = named_protocol(STEP).step_time  # s, when the actuator starts the step
 PASSIVE_PAIRS = [("off", "off"), ("on", "off"), ("off", "on"), ("on", "on")]
 
 
@@ -56,16 +58,18 @@ def _between(value: float, band: tuple[float, float]) -> bool:
 
 
 # -- linearised natural frequency, for the explanation ---------------------------------------------
-def linearised_frequency(spring: str, process: str, mass: float = 3186.0) -> float:
+def linearised_frequency(spring: str, process: str, mass: float | None = None) -> float:
     """Small-amplitude natural frequency [Hz] of the SDOF rig about static, isothermal or isentropic
-    gas (the project's BWR gas with real-gas c_v), accumulators in parallel (spring off) or 1 alone."""
+    gas (the project's BWR gas with real-gas c_v), accumulators in parallel (spring off) or 1 alone;
+    ``mass`` defaults to the rig's (3186 kg)."""
     from strut_physics.accumulator import gas_mass_from_charge  # noqa: PLC0415
     from strut_physics.gas import make_gas_model  # noqa: PLC0415
     from strut_physics.parameters import StrutParameters  # noqa: PLC0415
+    from strut_physics.rig import RigParameters  # noqa: PLC0415
 
     p = StrutParameters()
+    mass = RigParameters().m if mass is None else mass
     gas = make_gas_model("bwr")
-    area = math.pi * p.d_piston ** 2 / 4.0
     volumes = [p.V1_static] + ([p.V2_static] if spring == "off" else [])
     compliance = 0.0  # dV/dp of the gas, summed over the accumulators in the circuit
     for volume in volumes:
@@ -80,14 +84,14 @@ def linearised_frequency(spring: str, process: str, mass: float = 3186.0) -> flo
         else:
             raise ValueError(f"process = {process!r} must be 'isothermal' or 'isentropic'")
         compliance += mass_gas / -dp_dv
-    stiffness = area ** 2 / compliance
+    stiffness = p.A_piston ** 2 / compliance
     return math.sqrt(stiffness / mass) / (2.0 * math.pi)
 
 
 # -- steps -----------------------------------------------------------------------------------------
 def _step(outcome: RunOutcome) -> metrics.StepResponse:
     frame = outcome.result.frame
-    return metrics.step_response_frequency(frame["time"].to_numpy(), frame["z_body"].to_numpy(), 0.1)
+    return metrics.step_response_frequency(frame["time"].to_numpy(), frame["z_body"].to_numpy(), STEP_TIME)
 
 
 def _excursion_after(outcome: RunOutcome, response: metrics.StepResponse, delay: float) -> float:
@@ -95,7 +99,7 @@ def _excursion_after(outcome: RunOutcome, response: metrics.StepResponse, delay:
     frame = outcome.result.frame
     t, z = frame["time"].to_numpy(), frame["z_body"].to_numpy()
     size = abs(response.final_value - response.initial_value)
-    return float(np.max(np.abs(z[t >= 0.1 + delay] - response.final_value)) / size)
+    return float(np.max(np.abs(z[t >= STEP_TIME + delay] - response.final_value)) / size)
 
 
 def second_overshoot(outcome: RunOutcome, response: metrics.StepResponse) -> float:
@@ -106,7 +110,7 @@ def second_overshoot(outcome: RunOutcome, response: metrics.StepResponse) -> flo
 
     frame = outcome.result.frame
     t, z = frame["time"].to_numpy(), frame["z_body"].to_numpy()
-    z = z[t >= 0.1]
+    z = z[t >= STEP_TIME]
     size = abs(response.final_value - response.initial_value)
     maxima = find_peaks(z, prominence=0.01 * size)[0]
     minima = find_peaks(-z, prominence=0.01 * size)[0]
@@ -163,7 +167,8 @@ def step_findings(out: Path, progress: bool = False, **settings) -> list[Finding
         "; ".join(f"spring {s}: zeta {r.damping_ratio:.2f}, {r.extrema} extrema, overshoot {r.overshoot:.0%}"
                   for s, r in under.items()),
         "zeta < 1 and at least two extrema after the step, both springs", ok,
-        values={f"zeta_spring_{s}": r.damping_ratio for s, r in under.items()}, figures=figures))
+        values={**{f"zeta_spring_{s}": r.damping_ratio for s, r in under.items()},
+                **{f"extrema_spring_{s}": r.extrema for s, r in under.items()}}, figures=figures))
     limit = CRITERIA["second_overshoot_max"]
     excursion = {s: _excursion_after(outcomes[_label(s, "on")], responses[(s, "on")],
                                      1.0 / responses[(s, "off")].natural_frequency_Hz) for s in ("off", "on")}
@@ -311,8 +316,6 @@ def ride_height_findings(out: Path, progress: bool = False, **settings) -> list[
     run's last 5 s. The height the body would settle at if the road stopped is reported beside it:
     with the spring valve closed and accumulator 1 back at its static charge, ``x = (V2 - V2_static) / A``.
     """
-    import math as _m  # noqa: PLC0415
-
     from strut_physics.parameters import StrutParameters  # noqa: PLC0415
 
     control = run_case(protocol="belgian-20", spring="ride-height", damper="off", out=out,
@@ -333,8 +336,7 @@ def ride_height_findings(out: Path, progress: bool = False, **settings) -> list[
     t = a["time"].to_numpy()
     raise_end, raise_instant = raise_over_last(a), raise_over_last(instant.result.frame)
     p = StrutParameters()
-    area = _m.pi * p.d_piston ** 2 / 4.0
-    settled = np.where(a["spring_state"].to_numpy() == 1, (a["V2"].to_numpy() - p.V2_static) / area, 0.0)
+    settled = np.where(a["spring_state"].to_numpy() == 1, (a["V2"].to_numpy() - p.V2_static) / p.A_piston, 0.0)
     closed = float(np.mean(a["spring_state"].to_numpy()))
     explanation = (
         f"Over the last {window:g} s the strut stands {raise_end * 1e3:.1f} mm higher than on the same road with "
@@ -392,16 +394,12 @@ def polytropic_findings(out: Path, progress: bool = False, fmu_dir: Path | None 
     from .fmus import STRUT, ensure_built  # noqa: PLC0415
 
     strut_fmu = ensure_built(fmu_dir)[STRUT] if fmu_dir is not None else None
-    out = Path(out)
-    out.mkdir(parents=True, exist_ok=True)
-    table = polytropic.exponent_table(progress=progress, parameters=sdof_charge(), strut_fmu=strut_fmu)
-    comparison = polytropic.anelastic_comparison(table, progress=progress, strut_fmu=strut_fmu)
+    table, comparison, files = polytropic.study(out, parameters=sdof_charge(), progress=progress,
+                                                strut_fmu=strut_fmu)
     characterisation = polytropic.exponent_table(polytropic.SEED_FREQUENCIES, (0.020,), progress=progress,
                                                  strut_fmu=strut_fmu)
-    table.to_csv(out / "polytropic_exponents.csv", index=False)
-    comparison.to_csv(out / "polytropic_anelastic.csv", index=False)
-    figures = [polytropic.plot_exponents(table, out / "polytropic_exponents.png"),
-               polytropic.plot_loops(comparison, out / "polytropic_loops.png")]
+    figures = [f for f in files if f.suffix == ".png"]
+    isentropic = polytropic.N2_ISENTROPIC_EXPONENT
     lo, hi = polytropic.SEED_N_BAND
     n_min, n_max = float(table["n"].min()), float(table["n"].max())
     n_char = ", ".join(f"{r.n:.3f} at {r.frequency_Hz:g} Hz" for r in characterisation.itertuples())
@@ -411,9 +409,10 @@ def polytropic_findings(out: Path, progress: bool = False, fmu_dir: Path | None 
         f"n = {n_min:.3f}-{n_max:.3f} at the SDOF charge (9.42 MPa); {n_char} at the characterisation rig's "
         "6.33 MPa (20 mm)", f"every n within {lo:g}-{hi:g}", bool(lo <= n_min and n_max <= hi),
         "n is the negated slope of ln p1 against ln V1 over one cycle after 24 s of settling (docs/polytropic.md). "
-        "Nitrogen's real-gas isentropic exponent is 1.60 at 9.42 MPa and 1.52 at 6.33 MPa (CoolProp), the values "
-        "n approaches: with tau = 6 s even 0.25 Hz is nearly adiabatic (omega tau = 9.4), so n varies little with "
-        "frequency and amplitude, while the seed's Figure 3-13 shows it rising from about 1.5 to 1.63. The seed's "
+        f"Nitrogen's real-gas isentropic exponent is {isentropic[9.42e6]:.2f} at 9.42 MPa and "
+        f"{isentropic[6.33e6]:.2f} at 6.33 MPa (CoolProp), the values n approaches: with tau = 6 s even 0.25 Hz "
+        "is nearly adiabatic (omega tau = 9.4), so n varies little with frequency and amplitude, while the "
+        "seed's Figure 3-13 shows it rising from about 1.5 to 1.63. The seed's "
         "Table 3-1 force axes (3.1-3.3e4 N at 10 mm) show its loops at the SDOF charge, which is why the table "
         "here is run there; its legend values (1.518-1.629) bracket ours.\n\n"
         + polytropic.polytropic_markdown(table, comparison).split("\n", 2)[2],
@@ -447,7 +446,9 @@ def polytropic_findings(out: Path, progress: bool = False, fmu_dir: Path | None 
         f"1-4 Hz, {100 * slow['max_dF_fraction'].max():.1f} % at 0.25 Hz; loss per cycle at 0.25 Hz "
         f"{slow['loss_anelastic_J'].sum() / slow['loss_real_J'].sum():.0%} of the real gas's",
         "reported", None,
-        "Most of the difference at 1-4 Hz is the series spring k1, about 3 % of extra stiffness there; at "
-        "0.25 Hz the seed's k1 and c dissipate about half of what the real gas does at this charge.",
+        "At 1-4 Hz the series damper is nearly rigid (omega c / k1 = 5-21), so the series spring k1 adds to "
+        "the gas's stiffness, and that is most of the difference between the loops. At 0.25 Hz the seed's k1 and "
+        f"c dissipate {slow['loss_anelastic_J'].sum() / slow['loss_real_J'].sum():.0%} of what the real gas does "
+        "at this charge.",
         values={"max_dF_fraction_fast": float(fast["max_dF_fraction"].max())}, figures=figures)
     return [exponent, thermal, anelastic]

@@ -65,7 +65,7 @@ def test_linearised_band_matches_the_coolprop_numbers_of_the_design_card():
 def test_step_damper_off_is_underdamped(steps):
     values = steps["step_damper_off_underdamped"].values
     assert values["zeta_spring_off"] < 1.0 and values["zeta_spring_on"] < 1.0
-    assert steps["step_damper_off_underdamped"].passed
+    assert values["extrema_spring_off"] >= 2 and values["extrema_spring_on"] >= 2  # it oscillates
 
 
 def test_step_damper_on_settles_within_one_cycle(steps):
