@@ -259,6 +259,7 @@ def validate_case(path: Path, fmu_dir: Path, out: Path | None = None, progress: 
         result.skipped = [f"{c}: not simulated in {mode} mode" for c in measured_channels if c not in compared]
         side = sidecar_path(path)  # the tolerances live there: errors name that file
         case_window, criteria = parse_tolerances(trace.sidecar.get("tolerances"), str(side), compared)
+        result.skipped += [f"{c}: no criteria for it" for c in compared if c not in criteria]
         missing = [c for c in criteria if c not in compared]
         if missing:
             raise ValueError(f"{side}: tolerances name {missing}, which {path.name} does not carry as measurements "

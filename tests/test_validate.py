@@ -182,3 +182,13 @@ def test_no_cases_is_an_error_not_a_pass(tmp_path, capsys):
     (tmp_path / "empty").mkdir()
     assert cli.main(["validate", str(tmp_path / "empty"), "--quiet"]) == 1
     assert "no cases in" in capsys.readouterr().err
+
+
+def test_measured_channels_without_criteria_are_listed_as_not_compared(tmp_path, fmu_dir):
+    t = np.arange(0.0, 0.1, 0.001)
+    write_trace(tmp_path / "t.csv", pd.DataFrame({"time": t, "z_road": 0 * t, "F": 0 * t + 31262.0, "Q1": 0 * t,
+                                                  "F_actuator": 0 * t}),
+                {"rig": {"mode": "sdof"}, "tolerances": {"signals": {"F": {"abs": 500.0}}}})
+    result = validate.validate_case(tmp_path / "t.csv", fmu_dir)
+    assert result.error is None and {c.signal for c in result.checks} == {"F"}
+    assert "Q1: no criteria for it" in result.skipped and "F_actuator: not simulated in sdof mode" in result.skipped
