@@ -14,6 +14,7 @@ import pytest
 
 from cosim.fmus import RIG, STRUT, FmuError, FmuInstance, run_sdof
 from cosim.signals import actuator_step
+from hosting import EMIT, host_result
 from strut_fmi.table import RIG_VARIABLES, STRUT_VARIABLES
 from strut_physics import RigParameters, SprungMass, Strut, StrutParameters
 from strut_physics.sdof import simulate_cosim
@@ -388,12 +389,10 @@ def test_slave_namespace_reference_count_stays_true_through_instantiations_and_t
             for key in list(namespace):  # what the interpreter's teardown does to a module
                 namespace[key] = None
             assert sys.getrefcount(namespace) == before, (name, before, sys.getrefcount(namespace))
-        print("balanced", counts[-1])
+        emit({{"balanced": counts[-1]}})
     """)
-    result = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=300,
-                            env={**os.environ, "PYTHONMALLOC": "debug"})
-    assert result.returncode == 0, result.stdout + result.stderr
-    assert "balanced" in result.stdout
+    result = host_result([sys.executable, "-c", EMIT + script], env={**os.environ, "PYTHONMALLOC": "debug"})
+    assert len(result["balanced"]) == 2
 
 
 # -- errors ------------------------------------------------------------------------------------
@@ -461,7 +460,7 @@ def test_a_percent_sign_in_a_message_cannot_upset_a_formatting_logger(built_fmus
         with pytest.raises(FmuError, match=r"/no/such/%s%n%d.csv"):
             fmu.initialize(0.0, damper_table="/no/such/%s%n%d.csv")
     script = tmp_path / "formatting_host.py"
-    script.write_text(textwrap.dedent(f"""
+    script.write_text(EMIT + textwrap.dedent(f"""
         from fmpy import extract, read_model_description
         from fmpy.fmi2 import FMU2Slave
         path = {str(built_fmus[STRUT])!r}
@@ -476,10 +475,10 @@ def test_a_percent_sign_in_a_message_cannot_upset_a_formatting_logger(built_fmus
         fmu.exitInitializationMode()
         fmu.terminate()
         fmu.freeInstance()
+        emit({{"done": True}})
     """))
-    run = subprocess.run([sys.executable, str(script)], capture_output=True, text=True, timeout=120)
-    assert run.returncode == 0, run.stderr
-    assert "/no/such/%s%n%d.csv" in run.stdout
+    result = host_result([sys.executable, str(script)], timeout=120)
+    assert "/no/such/%s%n%d.csv" in result["_stdout"]
 
 
 FUZZ_SCRIPT = textwrap.dedent("""
@@ -523,10 +522,9 @@ FUZZ_SCRIPT = textwrap.dedent("""
         for name in outputs:
             value = fmu.get(name)
             if not math.isfinite(value):
-                print(f"non-finite {name} = {value} after operation {op}")
-                sys.exit(3)
+                emit({"non_finite": f"{name} = {value} after operation {op}"}, skip_teardown=True)
     fmu.free()
-    print(f"ok: {failures} refused calls")
+    emit({"refused": failures})
 """)
 
 
@@ -535,12 +533,10 @@ def test_random_call_sequences_never_crash_the_host_nor_output_nan(built_fmus, t
     """Random sets (NaN, inf, huge, out of range), steps (bad sizes), state restores and resets,
     in a child process so that a crash shows as a failure: every output read stays finite."""
     script = tmp_path / "fuzz.py"
-    script.write_text(FUZZ_SCRIPT)
-    run = subprocess.run([sys.executable, str(script), str(built_fmus[name]), str(seed)],
-                         capture_output=True, text=True, timeout=600)
-    assert run.returncode == 0, run.stdout[-2000:] + run.stderr[-2000:]
-    assert run.stdout.startswith("ok: ")
-    assert int(run.stdout.split()[1]) > 50  # the bad calls were refused, not ignored
+    script.write_text(EMIT + FUZZ_SCRIPT)
+    result = host_result([sys.executable, str(script), str(built_fmus[name]), str(seed)], timeout=600)
+    assert "non_finite" not in result, result["non_finite"]
+    assert result["refused"] > 50  # the bad calls were refused, not ignored
 
 
 # -- a second master -------------------------------------------------------------------------
@@ -599,7 +595,7 @@ HOST_SCRIPT = textwrap.dedent("""
     fmu.terminate()
     fmu.freeInstance()
     assert sys.modules["strut_physics"].__version__ == "decoy"  # the host is left as it was
-    print(json.dumps({"forces": forces, "coolprop_refused": refused}))
+    emit({"forces": forces, "coolprop_refused": refused})
 """)
 
 
@@ -620,14 +616,11 @@ def test_fmu_runs_in_a_fresh_environment_with_only_fmpy_and_numpy(built_fmus, tm
     decoy.mkdir(parents=True)
     (decoy / "__init__.py").write_text('__version__ = "decoy"\n')
     script = tmp_path / "host.py"
-    script.write_text(HOST_SCRIPT)
-    run = subprocess.run([str(python), str(script), str(built_fmus[STRUT]), str(decoy.parent)],
-                         capture_output=True, text=True, timeout=300, cwd=tmp_path)
-    assert run.returncode == 0, run.stderr
-    result = json.loads(run.stdout.strip().splitlines()[-1])
+    script.write_text(EMIT + HOST_SCRIPT)
+    result = host_result([str(python), str(script), str(built_fmus[STRUT]), str(decoy.parent)], cwd=tmp_path)
     forces = result["forces"]
     assert result["coolprop_refused"]
-    assert "gas_model 'coolprop' needs the CoolProp package: pip install coolprop" in run.stdout
+    assert "gas_model 'coolprop' needs the CoolProp package: pip install coolprop" in result["_stdout"]
 
     strut = Strut(StrutParameters())
     expected = []
