@@ -5,7 +5,7 @@ Same as ``strut-cosim build``: ``python build_fmu.py [--out FOLDER]``.
 
 import sys
 
-from cosim.build import main
+from cosim.fmu.build import main
 
 if __name__ == "__main__":
     sys.exit(main())

@@ -4,8 +4,8 @@
 
 The strut FMU (BWR gas, damper on, spring off) on the rig FMU at a 1 ms communication step,
 over the seed's Belgian paving (100 m, S(n) = 2e-5 n^-2) at 25 km/h: 14.4 s of simulated
-time. Times the bare master loops of cosim.fmus.run_sdof (fmpy) and
-cosim.libcosim_master.run_sdof_libcosim (libcosim), instantiation included, and prints the
+time. Times the bare master loops of cosim.fmu.hosting.run_sdof (fmpy) and
+cosim.fmu.libcosim.run_sdof_libcosim (libcosim), instantiation included, and prints the
 best of the repeats with the machine. ``--profile`` adds where the fmpy run spends its time.
 This is a benchmark, not a test: nothing here passes or fails.
 """
@@ -24,10 +24,10 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 sys.path.insert(0, str(ROOT / "fmu_src"))
 
-from cosim.machine import machine  # noqa: E402
+from cosim.common.machine import machine  # noqa: E402
 
-from cosim.fmus import ensure_built, run_sdof  # noqa: E402
-from cosim.signals import random_road  # noqa: E402
+from cosim.fmu.hosting import ensure_built, run_sdof  # noqa: E402
+from cosim.inputs.signals import random_road  # noqa: E402
 from strut_physics import RigParameters, SprungMass, Strut  # noqa: E402
 from strut_physics.sdof import simulate_cosim  # noqa: E402
 
@@ -65,7 +65,7 @@ def main() -> None:
           f"{physics_us:.0f} us of physics and {fmi_us:.0f} us of FMI calls and wrappers)")
     if not args.no_libcosim:
         try:
-            from cosim.libcosim_master import run_sdof_libcosim
+            from cosim.fmu.libcosim import run_sdof_libcosim
         except ImportError:
             print("  libcosim not installed (pip install libcosimpy)")
         else:

@@ -5,9 +5,9 @@
 Same case as bench_fmu.py: strut + rig FMUs, BWR gas, damper on, 1 ms steps, 14.4 s of the
 Belgian paving at 25 km/h. Timed, best of the repeats, instantiation included:
 
-- bare, F only: ``cosim.fmus.run_sdof`` recording the strut force alone (the minimal loop);
+- bare, F only: ``cosim.fmu.hosting.run_sdof`` recording the strut force alone (the minimal loop);
 - bare, all outputs: the same loop recording every Real strut output the harness records;
-- harness, passive: ``cosim.master.simulate`` (exact grid, event handling, rows, DataFrame);
+- harness, passive: ``cosim.harness.master.simulate`` (exact grid, event handling, rows, DataFrame);
 - harness, Karnopp: the same with the damper law and the velocity estimator in the loop.
 
 The harness overhead is the difference per step to the bare loop that records as much.
@@ -25,12 +25,12 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 sys.path.insert(0, str(ROOT / "fmu_src"))
 
-from cosim.machine import machine  # noqa: E402
+from cosim.common.machine import machine  # noqa: E402
 
-from cosim.controllers import make_controller  # noqa: E402
-from cosim.fmus import RIG, STRUT, ensure_built, run_sdof  # noqa: E402
-from cosim.master import STRUT_REAL_OUTPUTS, SignalMotion, simulate  # noqa: E402
-from cosim.signals import random_road  # noqa: E402
+from cosim.harness.controllers import make_controller  # noqa: E402
+from cosim.fmu.hosting import RIG, STRUT, ensure_built, run_sdof  # noqa: E402
+from cosim.harness.master import STRUT_REAL_OUTPUTS, SignalMotion, simulate  # noqa: E402
+from cosim.inputs.signals import random_road  # noqa: E402
 
 
 def best_time(run, repeat: int) -> float:

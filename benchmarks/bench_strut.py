@@ -18,7 +18,7 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "fmu_src"))
 
-from cosim.machine import machine  # noqa: E402
+from cosim.common.machine import machine  # noqa: E402
 from strut_physics import GAS_MODELS, Strut, StrutParameters  # noqa: E402
 
 

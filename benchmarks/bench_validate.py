@@ -19,10 +19,10 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 sys.path.insert(0, str(ROOT / "fmu_src"))
 
-from cosim.machine import machine  # noqa: E402
+from cosim.common.machine import machine  # noqa: E402
 
-from cosim import validate  # noqa: E402
-from cosim.fmus import ensure_built  # noqa: E402
+from cosim.validation import validate  # noqa: E402
+from cosim.fmu.hosting import ensure_built  # noqa: E402
 
 
 def main() -> int:

@@ -1,8 +1,13 @@
-"""Co-simulation harness of the hydro-pneumatic strut FMUs, on fmpy.
+"""Co-simulation harness of the hydro-pneumatic strut FMUs, on fmpy, in layers (docs/architecture.md):
 
-``master`` steps the FMUs (``simulate``), ``traces`` reads and writes trace files, ``controllers``
-holds the valve control laws, ``signals`` and ``protocols`` the seed's inputs, ``metrics`` and
-``plots`` the evaluation, ``runner`` and ``cli`` the command line. See docs/harness.md.
+- ``cosim.common``: helpers every layer may use;
+- ``cosim.inputs``: the seed's signals and protocols;
+- ``cosim.fmu``: building the FMUs, hosting one by variable names, the bare reference loops;
+- ``cosim.analysis``: metrics and plots;
+- ``cosim.harness``: the master (``simulate``), trace files, controllers, the runner (``run_case``);
+- ``cosim.validation``: tolerances, checks and the seed's programme as reference cases;
+- ``cosim.seed``: the seed's reported results, the findings that reproduce them, the report;
+- ``cosim.cli``: the ``strut-cosim`` command line.
 """
 
 from importlib import metadata as _metadata
@@ -11,3 +16,14 @@ try:
     __version__ = _metadata.version("hydropneumatic-strut-fmu")
 except _metadata.PackageNotFoundError:  # run from a source tree that was never installed
     __version__ = "unknown"
+
+_LAZY = {"simulate": "cosim.harness.master", "run_case": "cosim.harness.runner"}
+
+
+def __getattr__(name: str):
+    # cosim.simulate and cosim.run_case, without importing pandas and fmpy for `import cosim`.
+    if name in _LAZY:
+        import importlib  # noqa: PLC0415
+
+        return getattr(importlib.import_module(_LAZY[name]), name)
+    raise AttributeError(f"module 'cosim' has no attribute {name!r}")

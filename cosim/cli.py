@@ -9,7 +9,7 @@ from pathlib import Path
 
 
 def _demo(args: argparse.Namespace) -> int:
-    from .report import exit_status, run_demo, summary_line  # noqa: PLC0415 - keeps --help fast
+    from cosim.seed.report import exit_status, run_demo, summary_line  # noqa: PLC0415 - keeps --help fast
 
     report, findings, errors = run_demo(Path(args.out), Path(args.fmu_dir),
                                         progress=not args.quiet and sys.stderr.isatty())
@@ -44,7 +44,7 @@ def _choices(text: str, known: list[str], option: str) -> list[str]:
 def _run(args: argparse.Namespace) -> int:
     import itertools  # noqa: PLC0415
 
-    from .runner import format_summary, run_case, run_configurations  # noqa: PLC0415 - pandas, fmpy load here
+    from cosim.harness.runner import format_summary, run_case, run_configurations  # noqa: PLC0415 - pandas, fmpy load here
 
     settings = dict(mode=args.mode, h=args.step, t_end=args.t_end, parameters=dict(args.param), fmt=args.format,
                     progress=not args.quiet and sys.stderr.isatty(), fmu_dir=Path(args.fmu_dir))
@@ -78,7 +78,7 @@ def _run(args: argparse.Namespace) -> int:
 
 
 def _validate(args: argparse.Namespace) -> int:
-    from . import validate  # noqa: PLC0415 - pandas, fmpy load here
+    from cosim.validation import validate  # noqa: PLC0415 - pandas, fmpy load here
 
     if args.jobs < 1:
         raise ValueError(f"--jobs {args.jobs} must be >= 1")
@@ -99,7 +99,7 @@ def _validate(args: argparse.Namespace) -> int:
 
 
 def _build(args: argparse.Namespace) -> int:
-    from . import build  # noqa: PLC0415 - pythonfmu and fmpy load only when building
+    from cosim.fmu import build  # noqa: PLC0415 - pythonfmu and fmpy load only when building
 
     return build.run(args)
 
@@ -118,8 +118,8 @@ def build_parser() -> argparse.ArgumentParser:
                          "test programme, with recorded valve signals, a passive setting or a control law.")
     source = run.add_mutually_exclusive_group(required=True)
     source.add_argument("trace", nargs="?", type=Path, help="trace file (CSV or Parquet, with its sidecar)")
-    from .protocols import PROTOCOLS  # noqa: PLC0415 - light: no pandas or fmpy
-    from .controllers import DAMPER_SETTINGS, SPRING_SETTINGS  # noqa: PLC0415
+    from cosim.inputs.protocols import PROTOCOLS  # noqa: PLC0415 - light: no pandas or fmpy
+    from cosim.harness.controllers import DAMPER_SETTINGS, SPRING_SETTINGS  # noqa: PLC0415
 
     source.add_argument("--protocol", choices=list(PROTOCOLS), help="a protocol of the seed's test programme")
     run.add_argument("--mode", choices=["sdof", "rig"], help="default: from the sidecar, else sdof if the trace "

@@ -16,9 +16,9 @@ import sys
 import time
 from pathlib import Path
 
-from cosim import programme
-from cosim.fmus import RIG, STRUT, ensure_built
-from cosim.seed import seed_results_frame
+from cosim.validation import programme
+from cosim.fmu.hosting import RIG, STRUT, ensure_built
+from cosim.seed.reported import seed_results_frame
 
 HERE = Path(__file__).resolve().parent
 

@@ -5,8 +5,8 @@ import pytest
 
 @pytest.fixture(scope="session")
 def built_fmus(tmp_path_factory):
-    from cosim.build import build_all
-    from cosim.fmus import fmu_paths
+    from cosim.fmu.build import build_all
+    from cosim.fmu.hosting import fmu_paths
 
     folder = tmp_path_factory.mktemp("fmu")
     build_all(folder)

@@ -43,5 +43,5 @@ def host_result(command: list[str], timeout: float = 300, **kwargs) -> dict:
     if run.returncode != 0:
         warnings.warn(TeardownAbort(
             f"{command[1] if len(command) > 1 else command[0]}: exit code {run.returncode} after printing "
-            f"its result (interpreter teardown); stderr tail: {run.stderr[-300:]!r}"))
+            f"its result (interpreter teardown); stderr tail: {run.stderr[-300:]!r}"), stacklevel=2)
     return result

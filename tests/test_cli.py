@@ -8,11 +8,11 @@ from pathlib import Path
 import pytest
 
 from cosim.cli import main
-from cosim.signals import actuator_step
+from cosim.inputs.signals import actuator_step
 
 
 def test_demo_reports_each_stage_and_keeps_going_past_a_broken_one(tmp_path, monkeypatch, fmu_dir, capsys):
-    from cosim import report, reproduce
+    from cosim.seed import report, reproduce
 
     def broken(out, progress=False, **settings):
         raise RuntimeError("boom")
@@ -30,8 +30,8 @@ def test_demo_reports_each_stage_and_keeps_going_past_a_broken_one(tmp_path, mon
 
 
 def test_demo_exit_status_is_about_running_unless_strict():
-    from cosim.report import exit_status
-    from cosim.reproduce import Finding
+    from cosim.seed.report import exit_status
+    from cosim.seed.reproduce import Finding
 
     fail = Finding("x", "t", "s", "o", "c", False)
     good = Finding("y", "t", "s", "o", "c", True)
@@ -102,7 +102,7 @@ def test_run_rig_mode_from_a_trace_compares_with_its_measured_force(built_fmus, 
     import numpy as np
     import pandas as pd
 
-    from cosim.master import SampledMotion, simulate
+    from cosim.harness.master import SampledMotion, simulate
 
     t = np.arange(0, 4.001, 0.005)
     x = -0.03 * np.sin(2 * np.pi * 0.5 * t)
@@ -127,8 +127,8 @@ def test_run_rig_mode_from_a_trace_compares_with_its_measured_force(built_fmus, 
     assert result.loc[result["time"] >= 2.5, "spring_state"].eq(1).all()  # the trace's valve signal was applied
     assert result.loc[result["time"] < 2.0, "spring_state"].eq(0).all()
     # until the valve closes the run is the reference: the 5 % gain shows as an RMS ratio of 1/1.05
-    from cosim.runner import compare_with
-    from cosim.traces import load_trace
+    from cosim.harness.runner import compare_with
+    from cosim.harness.traces import load_trace
 
     early = load_trace(trace).frame.query("time < 2.0")
     comparison = compare_with(early, result, "rig")["F"]
@@ -146,7 +146,7 @@ def test_run_sdof_mode_from_a_trace_with_a_controller_writes_parquet(built_fmus,
 
     import pandas as pd
 
-    from cosim.signals import to_frame
+    from cosim.inputs.signals import to_frame
 
     frame = to_frame(actuator_step(0.03), duration=2.0, dt=1e-3, column="z_road")
     frame["spring_cmd"] = (frame["time"] >= 1.0).astype(int)  # recorded: stiff from 1 s

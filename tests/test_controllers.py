@@ -5,7 +5,7 @@ import math
 import numpy as np
 import pytest
 
-from cosim.controllers import (Combined, Command, Estimator, HoelscherHuang, Karnopp, Measurement, Passive,
+from cosim.harness.controllers import (Combined, Command, Estimator, HoelscherHuang, Karnopp, Measurement, Passive,
                                RakhejaSankar, RideHeight, SpringAcceleration, SpringSkyhook, make_controller)
 
 

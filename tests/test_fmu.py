@@ -12,8 +12,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from cosim.fmus import RIG, STRUT, FmuError, FmuInstance, run_sdof
-from cosim.signals import actuator_step
+from cosim.fmu.hosting import RIG, STRUT, FmuError, FmuInstance, run_sdof
+from cosim.inputs.signals import actuator_step
 from hosting import EMIT, host_result
 from strut_fmi.table import RIG_VARIABLES, STRUT_VARIABLES
 from strut_physics import RigParameters, SprungMass, Strut, StrutParameters
@@ -73,7 +73,7 @@ def test_the_build_checks_catch_a_broken_model_description(built_fmus, tmp_path)
     """Both checkers the build relies on must be able to fail: break one attribute and see."""
     import zipfile
 
-    from cosim.build import _replace_in_zip, fmutool_check, validate
+    from cosim.fmu.build import _replace_in_zip, fmutool_check, validate
 
     broken = tmp_path / "HydroPneumaticStrut.fmu"
     broken.write_bytes(built_fmus[STRUT].read_bytes())
@@ -372,7 +372,7 @@ def test_slave_namespace_reference_count_stays_true_through_instantiations_and_t
     script = textwrap.dedent(f"""
         import sys
         sys.path[:0] = {[str(p) for p in (Path(__file__).parents[1], Path(__file__).parents[1] / "fmu_src")]!r}
-        from cosim.fmus import FmuInstance
+        from cosim.fmu.hosting import FmuInstance
         counts = []
         for cycle in range(15):
             with FmuInstance({str(built_fmus[RIG])!r}) as rig, FmuInstance({str(built_fmus[STRUT])!r}) as strut:
@@ -483,7 +483,7 @@ def test_a_percent_sign_in_a_message_cannot_upset_a_formatting_logger(built_fmus
 
 FUZZ_SCRIPT = textwrap.dedent("""
     import math, random, sys
-    from cosim.fmus import FmuError, FmuInstance
+    from cosim.fmu.hosting import FmuError, FmuInstance
     path, seed = sys.argv[1], int(sys.argv[2])
     rng = random.Random(seed)
     values = [0.0, 0.01, -0.05, 0.2, -0.2, 1e300, -1e300, float("nan"), float("inf"), 5.0, -3.0, 3e4]
@@ -542,7 +542,7 @@ def test_random_call_sequences_never_crash_the_host_nor_output_nan(built_fmus, t
 # -- a second master -------------------------------------------------------------------------
 def test_fmpy_and_libcosim_agree_on_the_30_mm_step(built_fmus):
     pytest.importorskip("libcosimpy")
-    from cosim.libcosim_master import run_sdof_libcosim
+    from cosim.fmu.libcosim import run_sdof_libcosim
 
     road = actuator_step(0.03)
     fmpy_run = run_sdof(built_fmus, road, 3.0, 1e-3, spring_cmd=0, damper_cmd=1)

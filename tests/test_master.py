@@ -5,11 +5,11 @@ import math
 import numpy as np
 import pytest
 
-from cosim.controllers import Controller, Command, Karnopp, make_controller
-from cosim.fmus import RIG, STRUT, run_sdof
-from cosim.master import CommandSchedule, SampledMotion, SignalMotion, drive_from_trace, simulate
-from cosim.signals import actuator_step
-from cosim.traces import load_trace
+from cosim.harness.controllers import Controller, Command, Karnopp, make_controller
+from cosim.fmu.hosting import RIG, STRUT, run_sdof
+from cosim.harness.master import CommandSchedule, SampledMotion, SignalMotion, drive_from_trace, simulate
+from cosim.inputs.signals import actuator_step
+from cosim.harness.traces import load_trace
 
 STRUT_OUT = ("F", "F_gas", "F_damper", "p1", "p2", "T1", "V1", "Q1")
 
@@ -169,7 +169,7 @@ def test_bad_run_settings_are_refused(built_fmus, kwargs, words):
 def test_results_sidecar_records_inputs_parameters_and_fmu_checksums(built_fmus, tmp_path):
     import json
 
-    from cosim.traces import sha256_of
+    from cosim.harness.traces import sha256_of
 
     road = actuator_step(0.03)
     result = simulate(built_fmus[STRUT], SignalMotion(road, "30 mm step"), 0.2, 1e-3, rig_fmu=built_fmus[RIG],

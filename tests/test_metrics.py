@@ -6,7 +6,7 @@ from decimal import ROUND_HALF_UP, Decimal
 import numpy as np
 import pytest
 
-from cosim.metrics import (
+from cosim.analysis.metrics import (
     compare,
     energy_per_cycle,
     peak,

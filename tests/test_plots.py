@@ -4,7 +4,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from cosim import metrics, plots
+from cosim.analysis import metrics, plots
 
 PNG = b"\x89PNG\r\n\x1a\n"
 

@@ -1,4 +1,4 @@
-"""The polytropic-exponent tool (cosim.polytropic; seed section 3.4, Figure 3-13, Table 3-1) against
+"""The polytropic-exponent tool (cosim.seed.polytropic; seed section 3.4, Figure 3-13, Table 3-1) against
 independent references: a known polytrope, the isothermal and adiabatic limits (CoolProp's ideal-gas
 c_p/c_v), the seed's range, the thermal-damping thresholds fixed in advance, the first law, and the
 anelastic model against the real gas."""
@@ -10,9 +10,9 @@ import pytest
 
 CP = pytest.importorskip("CoolProp.CoolProp")
 
-from cosim.polytropic import (SEED_N_BAND, anelastic_comparison, cycle_metrics, exponent_table, run_sine,
+from cosim.seed.polytropic import (SEED_N_BAND, anelastic_comparison, cycle_metrics, exponent_table, run_sine,
                               write_polytropic_report)
-from cosim.signals import sine
+from cosim.inputs.signals import sine
 
 STRUT = "HydroPneumaticStrut"
 # The tool settles for 4 tau_thermal = 24 s; these runs for 4 s (whole cycles), which is enough against
@@ -189,7 +189,7 @@ def test_report_writes_its_table_figures_and_markdown(strut_fmu, tmp_path):
 
 def test_tabulated_isentropic_exponents_are_coolprops():
     # The report quotes nitrogen's real-gas isentropic exponent at the two rigs' charges, 293 K.
-    from cosim.polytropic import N2_ISENTROPIC_EXPONENT
+    from cosim.seed.polytropic import N2_ISENTROPIC_EXPONENT
 
     for p_static, value in N2_ISENTROPIC_EXPONENT.items():
         assert CP.PropsSI("isentropic_expansion_coefficient", "P", p_static, "T", 293.0, "Nitrogen") == \

@@ -3,9 +3,9 @@
 import numpy as np
 import pytest
 
-from cosim.fmus import RIG, STRUT
-from cosim.master import simulate
-from cosim.protocols import PROTOCOLS, protocol
+from cosim.fmu.hosting import RIG, STRUT
+from cosim.harness.master import simulate
+from cosim.inputs.protocols import PROTOCOLS, protocol
 
 
 @pytest.mark.parametrize("name", list(PROTOCOLS))

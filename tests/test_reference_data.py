@@ -9,9 +9,9 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from cosim import programme
-from cosim.seed import SEED_RESULTS, seed_results_frame
-from cosim.traces import load_trace
+from cosim.validation import programme
+from cosim.seed.reported import SEED_RESULTS, seed_results_frame
+from cosim.harness.traces import load_trace
 
 FOLDER = Path(__file__).resolve().parents[1] / "reference_data"
 
@@ -67,7 +67,7 @@ def test_every_case_is_labelled_simulated_with_version_script_and_tolerances(spe
 
 def test_inputs_are_the_protocols_signals():
     # The stored inputs of a step are the protocol's actuator step, sampled.
-    from cosim.protocols import protocol
+    from cosim.inputs.protocols import protocol
 
     trace = load_trace(FOLDER / "cases" / "step-30_spring-off_damper-off.csv.gz")
     t = trace.frame["time"].to_numpy()

@@ -7,7 +7,7 @@ from __future__ import annotations
 
 import pytest
 
-from cosim import reproduce
+from cosim.seed import reproduce
 
 
 @pytest.fixture(scope="module")

@@ -7,7 +7,7 @@ import pandas as pd
 import pytest
 from scipy.signal import welch
 
-from cosim.signals import (ISO8608_GD_N0, SampledSignal, actuator_step, iso8608_coefficient, random_road,
+from cosim.inputs.signals import (ISO8608_GD_N0, SampledSignal, actuator_step, iso8608_coefficient, random_road,
                            sine_by_speed, sine_sweep, to_frame, workspace_test)
 
 

@@ -5,7 +5,7 @@ import math
 import numpy as np
 import pytest
 
-from cosim.signals import actuator_step
+from cosim.inputs.signals import actuator_step
 from drivers import drive, sine
 from strut_physics import (BottomingError, DamperTableError, default_tables, GasStateError, InvalidInputError,
                            InvalidParameterError, RigParameters, SprungMass, StrokeLimitError, Strut,

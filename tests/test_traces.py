@@ -6,7 +6,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from cosim.traces import KNOWN_COLUMNS, TraceError, load_trace, sha256_of, write_trace
+from cosim.harness.traces import KNOWN_COLUMNS, TraceError, load_trace, sha256_of, write_trace
 
 
 def _write(tmp_path, text, sidecar=None, name="run.csv", sidecar_suffix=".json"):

@@ -12,8 +12,9 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from cosim import cli, validate
-from cosim.traces import load_trace, write_trace
+from cosim import cli
+from cosim.validation import validate
+from cosim.harness.traces import load_trace, write_trace
 
 REFERENCE = Path(__file__).resolve().parents[1] / "reference_data"
 STEP_CASE = REFERENCE / "cases" / "step-30_spring-off_damper-on.csv.gz"

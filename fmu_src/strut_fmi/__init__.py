@@ -2,7 +2,7 @@
 base and the two slave scripts (:mod:`strut_fmi.slaves`).
 
 This package adapts :mod:`strut_physics` to FMI 2.0 co-simulation; the physics never imports
-it. The build (:mod:`cosim.build`) embeds both packages in each FMU.
+it. The build (:mod:`cosim.fmu.build`) embeds both packages in each FMU.
 """
 
 import strut_physics

@@ -2,19 +2,19 @@
 
 - Exact grid: communication points ``t_k = t0 + k h`` (never ``t += h``); every row of the
   results belongs to one ``t_k``.
-- Real inputs are linear between the samples of a trace (or a :data:`cosim.signals.Signal`
+- Real inputs are linear between the samples of a trace (or a :data:`cosim.inputs.signals.Signal`
   evaluated directly). A displacement without a recorded rate is given, over each step, the
   rate of the secant to the next point, so that the FMU's input hold (``x + v h``) lands on the
   next sample.
 - Valve commands are held and switched at their own times: a switch inside a communication step
   splits that step there (the FMUs take any step size), so the valve's delay starts at the
   recorded instant, not at the next grid point. Split points are not recorded.
-- A controller (:mod:`cosim.controllers`) runs at every grid point on the signals the rig
+- A controller (:mod:`cosim.harness.controllers`) runs at every grid point on the signals the rig
   measures; its commands are applied at that point.
 - If an FMU fails, the rows up to the last good point are kept and the failure is reported
   with the FMU's own message (:class:`RunResult`); nothing computed is lost.
 
-Coupling in SDOF mode (Gauss-Seidel, as ``cosim.fmus.run_sdof``): road into the rig; the rig's
+Coupling in SDOF mode (Gauss-Seidel, as ``cosim.fmu.hosting.run_sdof``): road into the rig; the rig's
 ``x``, ``v`` (states, no feedthrough) into the strut; the strut's ``F`` into the rig; both step.
 """
 
@@ -29,10 +29,10 @@ from pathlib import Path
 import numpy as np
 from fmpy.fmi1 import FMICallException
 
-from .controllers import MEASURED, Command, Controller, Estimator, Measurement, Passive
-from .fmus import FmuError, FmuInstance
-from .signals import Signal
-from .traces import Trace, sha256_of, write_trace
+from cosim.harness.controllers import MEASURED, Command, Controller, Estimator, Measurement, Passive
+from cosim.fmu.hosting import FmuError, FmuInstance
+from cosim.inputs.signals import Signal
+from cosim.harness.traces import Trace, sha256_of, write_trace
 
 VALVES = ("spring_cmd", "damper_cmd")
 STRUT_REAL_OUTPUTS = ("F", "F_gas", "F_damper", "F_friction", "F_stop", "p1", "p2", "T1", "T2", "V1", "V2",

@@ -20,8 +20,8 @@ from fmpy.fmi2 import (FMU2Slave, fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFr
 
 from strut_fmi.runtime import INITIALISATION_FAILED
 
-from .build import DEFAULT_OUT, FMUS, build_all
-from .signals import Signal
+from cosim.fmu.build import DEFAULT_OUT, FMUS, build_all
+from cosim.inputs.signals import Signal
 
 STRUT = "HydroPneumaticStrut"
 RIG = "SprungMassRig"

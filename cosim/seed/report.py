@@ -14,9 +14,9 @@ import traceback
 from datetime import datetime, timezone
 from pathlib import Path
 
-from . import reproduce
-from .machine import machine
-from .reproduce import Finding
+from cosim.seed import reproduce
+from cosim.common.machine import machine
+from cosim.seed.reproduce import Finding
 
 STAGES = (
     ("steps (43 mm, four passive states, and a near-isothermal check)", reproduce.step_findings),
@@ -30,8 +30,8 @@ STAGES = (
 def run_demo(out: Path = Path("out"), fmu_dir: Path | None = None, progress: bool = True,
              log=print) -> tuple[Path, list[Finding], list[str]]:
     """Run every stage, write ``<out>/report.md``; returns the report, the findings and the errors."""
-    from .build import DEFAULT_OUT  # noqa: PLC0415
-    from .fmus import ensure_built  # noqa: PLC0415
+    from cosim.fmu.build import DEFAULT_OUT  # noqa: PLC0415
+    from cosim.fmu.hosting import ensure_built  # noqa: PLC0415
 
     out = Path(out)
     fmu_dir = Path(fmu_dir or DEFAULT_OUT)
@@ -87,7 +87,7 @@ def _verdict(f: Finding) -> str:
 
 
 def write_report(path: Path, findings: list[Finding], errors: list[str], wall_s: float) -> Path:
-    from . import __version__  # noqa: PLC0415
+    from cosim import __version__  # noqa: PLC0415
 
     path = Path(path)
     judged = [f for f in findings if f.passed is not None]

@@ -10,13 +10,13 @@ from pathlib import Path
 
 import numpy as np
 
-from . import metrics
-from .build import DEFAULT_OUT
-from .controllers import make_controller
-from .fmus import RIG, STRUT, ensure_built
-from .master import RunResult, drive_from_trace, simulate
-from .protocols import protocol as named_protocol
-from .traces import load_trace, stem_of
+from cosim.analysis import metrics
+from cosim.fmu.build import DEFAULT_OUT
+from cosim.harness.controllers import make_controller
+from cosim.fmu.hosting import RIG, STRUT, ensure_built
+from cosim.harness.master import RunResult, drive_from_trace, simulate
+from cosim.inputs.protocols import protocol as named_protocol
+from cosim.harness.traces import load_trace, stem_of
 
 SPECTRUM_MIN_S = 20.0  # s: shorter SDOF runs get no transmissibility figure (too few Welch averages)
 
@@ -149,7 +149,7 @@ def compare_with(measured, sim, mode: str) -> dict[str, metrics.Comparison]:
 
 def _figures(result: RunResult, measured, stem: Path, mode: str, title: str) -> list[Path]:
     """Time histories; in rig mode also the force-displacement loop (the seed's Figures 5-1, 5-4)."""
-    from . import plots  # noqa: PLC0415
+    from cosim.analysis import plots  # noqa: PLC0415
 
     columns = (("z_road", "x", "a_body", "F", "damper_state", "spring_state") if mode == "sdof"
                else ("x", "F", "p1", "p2", "spring_state"))
@@ -198,7 +198,7 @@ def run_configurations(configurations: list[tuple[str, str]], trace: Path | None
         for o in outcomes.values():
             o.files.append(table)
     if plot and finished:
-        from . import plots  # noqa: PLC0415
+        from cosim.analysis import plots  # noqa: PLC0415
 
         out = Path(out)
         first = next(iter(finished.values())).result

@@ -38,7 +38,7 @@ from pathlib import Path
 
 import numpy as np
 
-from . import metrics
+from cosim.analysis import metrics
 
 TUBE_KEYS = ("abs", "rel", "time", "outside_max")
 STAT_KEYS = ("rms_ratio", "nrmse_max", "correlation_min")
@@ -219,7 +219,7 @@ def check_signal(case: str, name: str, t: np.ndarray, measured: np.ndarray, simu
 
 def find_cases(folder: Path) -> tuple[list[Path], list[Path]]:
     """Trace files under ``folder`` with a sidecar (the cases), and those without (skipped)."""
-    from .traces import sidecar_path, trace_suffix  # noqa: PLC0415
+    from cosim.harness.traces import sidecar_path, trace_suffix  # noqa: PLC0415
 
     folder = Path(folder)
     if not folder.exists():
@@ -234,9 +234,9 @@ def find_cases(folder: Path) -> tuple[list[Path], list[Path]]:
 def validate_case(path: Path, fmu_dir: Path, out: Path | None = None, progress: bool = False,
                   keep: bool = False) -> CaseResult:
     """Run one case and check it; never raises for a bad trace or a failed run (the result says so)."""
-    from .fmus import RIG, STRUT, ensure_built  # noqa: PLC0415
-    from .master import drive_from_trace, simulate  # noqa: PLC0415
-    from .traces import load_trace, sidecar_path, stem_of  # noqa: PLC0415
+    from cosim.fmu.hosting import RIG, STRUT, ensure_built  # noqa: PLC0415
+    from cosim.harness.master import drive_from_trace, simulate  # noqa: PLC0415
+    from cosim.harness.traces import load_trace, sidecar_path, stem_of  # noqa: PLC0415
 
     path = Path(path)
     name = stem_of(path)
@@ -304,7 +304,7 @@ def validate_case(path: Path, fmu_dir: Path, out: Path | None = None, progress: 
 
 
 def _write_diagnostics(run, measured, signals: list[str], out: Path, name: str, mode: str) -> list[Path]:
-    from . import plots  # noqa: PLC0415
+    from cosim.analysis import plots  # noqa: PLC0415
 
     files = [run.write(out / "runs" / f"{name}_sim.csv")]
     if len(run.frame) > 2:
@@ -321,7 +321,7 @@ def _run_one(args):
 def validate_folder(folder: Path, fmu_dir: Path, out: Path, jobs: int = 1, progress: bool = False,
                     keep: bool = False) -> tuple[list[CaseResult], list[Path]]:
     """Every case under ``folder`` (see :func:`find_cases`), with ``jobs`` worker processes."""
-    from .fmus import ensure_built  # noqa: PLC0415
+    from cosim.fmu.hosting import ensure_built  # noqa: PLC0415
 
     cases, skipped = find_cases(Path(folder))
     if not cases:

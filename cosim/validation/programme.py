@@ -1,7 +1,7 @@
 """The seed's test programme as trace files: one case per test and configuration it reports.
 
 Each case of :data:`CASES` is one run of the seed's programme (MODEL.md section 5): the
-protocol (:mod:`cosim.protocols`), the valve settings of the seed's configuration tables
+protocol (:mod:`cosim.inputs.protocols`), the valve settings of the seed's configuration tables
 (Table 5-1, Tables D-1 to D-3, E-1 to E-5) and where the seed shows it. :func:`write_case`
 turns one into a trace file of ``reference_data/``:
 
@@ -28,10 +28,10 @@ from pathlib import Path
 
 import numpy as np
 
-from .controllers import DAMPER_LAWS, PASSIVE, SPRING_LAWS, make_controller
-from .master import CommandSchedule, drive_from_trace, simulate
-from .protocols import protocol as named_protocol
-from .traces import Trace
+from cosim.harness.controllers import DAMPER_LAWS, PASSIVE, SPRING_LAWS, make_controller
+from cosim.harness.master import CommandSchedule, drive_from_trace, simulate
+from cosim.inputs.protocols import protocol as named_protocol
+from cosim.harness.traces import Trace
 
 SDOF_INPUTS = ("z_road", "v_road")
 RIG_INPUTS = ("x", "v")
@@ -58,7 +58,7 @@ REGRESSION_STATISTICS = {"rms_ratio": [0.99, 1.01], "nrmse_max": 0.01, "correlat
 @dataclass(frozen=True)
 class ProgrammeCase:
     name: str                 # file stem in reference_data/
-    protocol: str             # cosim.protocols name
+    protocol: str             # cosim.inputs.protocols name
     spring: str               # "off", "on" or a spring law; "trace" = the protocol's own signal
     damper: str               # "off", "on" or a damper law
     source: str               # where the seed shows this test
@@ -187,7 +187,7 @@ def input_frame(spec: ProgrammeCase, strut_fmu: Path, rig_fmu: Path, progress: b
 def replay(frame, mode: str, strut_fmu: Path, rig_fmu: Path, h: float, parameters: dict, progress: bool = False,
            description: str = ""):
     """Run a trace's inputs through the FMUs by the same path as ``strut-cosim validate``
-    (:func:`cosim.master.drive_from_trace`), so the reference is what a replay gives."""
+    (:func:`cosim.harness.master.drive_from_trace`), so the reference is what a replay gives."""
     drive = drive_from_trace(Trace(None, frame, {}, ""), mode)
     return simulate(strut_fmu, drive.motion, drive.t_end, h, t0=drive.t0,
                     rig_fmu=rig_fmu if mode == "sdof" else None, commands=drive.commands, strut_parameters=parameters,
@@ -196,8 +196,8 @@ def replay(frame, mode: str, strut_fmu: Path, rig_fmu: Path, h: float, parameter
 
 def write_case(spec: ProgrammeCase, folder: Path, strut_fmu: Path, rig_fmu: Path, progress: bool = False) -> Path:
     """Generate the case's inputs, simulate its reference outputs, write ``<folder>/<name>.csv`` and sidecar."""
-    from . import __version__  # noqa: PLC0415
-    from .traces import write_trace  # noqa: PLC0415
+    from cosim import __version__  # noqa: PLC0415
+    from cosim.harness.traces import write_trace  # noqa: PLC0415
 
     inputs, proto, closed_loop = input_frame(spec, strut_fmu, rig_fmu, progress)
     result = replay(inputs, proto.mode, strut_fmu, rig_fmu, spec.h, proto.parameters, progress,

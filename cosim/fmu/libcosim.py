@@ -12,8 +12,8 @@ from pathlib import Path
 
 import numpy as np
 
-from .fmus import RIG, STRUT
-from .signals import Signal
+from cosim.fmu.hosting import RIG, STRUT
+from cosim.inputs.signals import Signal
 
 NS_PER_S = 1_000_000_000
 
@@ -31,7 +31,7 @@ def run_sdof_libcosim(paths: dict[str, Path], road: Signal,
                       record: tuple[str, ...] = ("F",)) -> dict[str, np.ndarray]:
     """The 30 mm step and friends in libcosim: returns time, z_road, z_body, x and ``record``.
 
-    Samples are taken at the communication points t_k = k h, as in :func:`cosim.fmus.run_sdof`.
+    Samples are taken at the communication points t_k = k h, as in :func:`cosim.fmu.hosting.run_sdof`.
     libcosim initialises the slaves in its first step, so at t = 0 the body is at its start
     (rest at static equilibrium) and the recorded strut outputs are NaN.
     """

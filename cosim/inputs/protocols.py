@@ -15,8 +15,8 @@ from typing import Callable
 
 from strut_physics.parameters import StrutParameters, characterisation_rig
 
-from . import signals
-from .master import CommandSchedule, Motion, SampledMotion, SignalMotion
+from cosim.inputs import signals
+from cosim.harness.master import CommandSchedule, Motion, SampledMotion, SignalMotion
 
 STEP_SETTLE = 6.0  # s simulated after a step: five cycles of the soft spring's ~1 Hz
 

@@ -1,6 +1,6 @@
 """The seed's reported results, reproduced on the FMUs with default parameters: what ``demo`` reports.
 
-Each ``*_findings`` function runs its part of the programme (through :mod:`cosim.runner`, so
+Each ``*_findings`` function runs its part of the programme (through :mod:`cosim.harness.runner`, so
 every run is written with its sidecar and figures) and returns :class:`Finding` rows: the seed's
 number or words, ours, the criterion fixed in advance (issue 5), pass or fail, and, where the
 model and the seed part, the reason found. Nothing here tunes a parameter to meet a criterion.
@@ -15,10 +15,10 @@ from pathlib import Path
 
 import numpy as np
 
-from . import metrics
-from .protocols import protocol as named_protocol
-from .runner import RunOutcome, body_transmissibility, run_case, run_configurations
-from .seed import by_id
+from cosim.analysis import metrics
+from cosim.inputs.protocols import protocol as named_protocol
+from cosim.harness.runner import RunOutcome, body_transmissibility, run_case, run_configurations
+from cosim.seed.reported import by_id
 
 CRITERIA = {
     "fn_spring_off_Hz": (0.9, 1.3),
@@ -38,7 +38,7 @@ PASSIVE_PAIRS = [("off", "off"), ("on", "off"), ("off", "on"), ("on", "on")]
 
 @dataclass
 class Finding:
-    id: str                # the seed result (cosim.seed) it answers
+    id: str                # the seed result (cosim.seed.reported) it answers
     title: str
     seed: str              # what the seed reports
     ours: str              # what the model gives
@@ -390,8 +390,8 @@ def polytropic_findings(out: Path, progress: bool = False, fmu_dir: Path | None 
     """Figure 3-13 and Table 3-1 at the SDOF rig's charge, where the seed's Table 3-1 force axes put
     them (3.1-3.3e4 N at 10 mm: the 31.3 kN static force of 9.42 MPa; the characterisation rig's
     6.33 MPa gives 21 kN), and a check on the characterisation rig's charge beside it."""
-    from . import polytropic  # noqa: PLC0415
-    from .fmus import STRUT, ensure_built  # noqa: PLC0415
+    from cosim.seed import polytropic  # noqa: PLC0415
+    from cosim.fmu.hosting import STRUT, ensure_built  # noqa: PLC0415
 
     strut_fmu = ensure_built(fmu_dir)[STRUT] if fmu_dir is not None else None
     table, comparison, files = polytropic.study(out, parameters=sdof_charge(), progress=progress,

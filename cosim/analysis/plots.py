@@ -85,7 +85,7 @@ def force_displacement(frames: dict, path: Path | str, x: str = "x", force: str 
 def transmissibility(results: dict, path: Path | str, f_range: tuple[float, float] = (0.1, 15.0),
                      title: str = "", min_coherence: float = 0.5) -> Path:
     """|H1| (log) above, coherence below; ``results``: label -> object with ``frequency_Hz``,
-    ``magnitude`` and ``coherence`` arrays (:func:`cosim.metrics.transmissibility`).
+    ``magnitude`` and ``coherence`` arrays (:func:`cosim.analysis.metrics.transmissibility`).
 
     |H1| is drawn only where the coherence reaches ``min_coherence``: elsewhere the estimate
     says more about the input's lack of power (a sweep's first seconds) than about the system.

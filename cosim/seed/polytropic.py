@@ -10,7 +10,7 @@ with a series spring ``k1`` = 3e3 N/m and damper ``c`` = 2.5e3 N s/m in parallel
 - :func:`plot_exponents` (Figure 3-13), :func:`plot_loops` (Table 3-1);
 - :func:`study`: both, written as tables and figures; :func:`write_polytropic_report`: the same
   with a Markdown section;
-  ``python -m cosim.polytropic [--out DIR]`` runs it.
+  ``python -m cosim.seed.polytropic [--out DIR]`` runs it.
 
 The method is in :func:`exponent_table`'s docstring and ``docs/polytropic.md``.
 """
@@ -28,11 +28,11 @@ import numpy as np
 
 from strut_physics.parameters import StrutParameters
 
-from . import signals
-from .controllers import PASSIVE
-from .master import CommandSchedule, SignalMotion, simulate
-from .metrics import energy_per_cycle
-from .protocols import _characterisation_parameters
+from cosim.inputs import signals
+from cosim.harness.controllers import PASSIVE
+from cosim.harness.master import CommandSchedule, SignalMotion, simulate
+from cosim.analysis.metrics import energy_per_cycle
+from cosim.inputs.protocols import _characterisation_parameters
 
 FREQUENCIES = (0.25, 0.5, 1.0, 2.0, 4.0)  # Hz, the seed's Figure 3-13
 AMPLITUDES = (0.010, 0.020, 0.030)  # m
@@ -108,7 +108,7 @@ def run_parameters(parameters: dict | None = None) -> dict:
 
 
 def _default_strut_fmu() -> Path:
-    from .fmus import STRUT, ensure_built  # noqa: PLC0415 - builds the FMUs on first use
+    from cosim.fmu.hosting import STRUT, ensure_built  # noqa: PLC0415 - builds the FMUs on first use
 
     return ensure_built()[STRUT]
 
@@ -207,7 +207,7 @@ def exponent_table(frequencies=FREQUENCIES, amplitudes=AMPLITUDES, spring: str =
       n is the least-squares slope of ln p1 against ln V1 over the cycle, negated; ``n_r2`` is that
       fit's coefficient of determination (1 on a polytrope, lower as the hysteresis loop opens).
     - ``loss_per_cycle_J``: ``-closed integral F_gas dx`` over the cycle
-      (:func:`cosim.metrics.energy_per_cycle`); ``loss_factor`` = loss / (pi F_a X), F_a = half the
+      (:func:`cosim.analysis.metrics.energy_per_cycle`); ``loss_factor`` = loss / (pi F_a X), F_a = half the
       peak-to-peak of F_gas (``F_a_N``), X the amplitude: the standard loss factor.
     - The loss split: ``F_gas = A p_junction`` carries the pipes' flow loss as well as the gas, so
       ``thermal_loss_J`` = ``-closed integral (p1 dV1 + p2 dV2)`` (the heat the gas rejects per
@@ -308,7 +308,7 @@ def plot_exponents(table, path: Path | str) -> Path:
     """The seed's Figure 3-13: n against frequency, one line per amplitude, with linear and
     logarithmic frequency axes side by side; the seed's range (about 1.5-1.63) shaded and
     nitrogen's isentropic exponent at the runs' charge dotted (where it is tabulated)."""
-    from .plots import _pyplot, _save  # noqa: PLC0415
+    from cosim.analysis.plots import _pyplot, _save  # noqa: PLC0415
 
     plt = _pyplot()
     fig, axes = plt.subplots(1, 2, figsize=(11, 4.5), sharey=True)
@@ -339,7 +339,7 @@ def plot_exponents(table, path: Path | str) -> Path:
 def plot_loops(comparison, path: Path | str) -> Path:
     """The seed's Table 3-1: a grid of force-displacement loops (rows amplitudes, columns
     frequencies), x in mm and F_gas in kN, real gas and anelastic overlaid."""
-    from .plots import _pyplot, _save  # noqa: PLC0415
+    from cosim.analysis.plots import _pyplot, _save  # noqa: PLC0415
 
     loops = comparison.attrs.get("loops")
     if not loops:
@@ -479,7 +479,7 @@ def write_polytropic_report(out_dir: Path | str, progress: bool = False, frequen
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(prog="python -m cosim.polytropic",
+    parser = argparse.ArgumentParser(prog="python -m cosim.seed.polytropic",
                                      description="The seed's polytropic exponent (Figure 3-13) and real-gas "
                                                  "against anelastic loops (Table 3-1) on the strut FMU.")
     parser.add_argument("--out", default="out", help="folder for the CSV, figures and polytropic_report.md")
