@@ -28,8 +28,10 @@ sys.path.insert(0, str(ROOT / "fmu_src"))
 from cosim.common.machine import machine  # noqa: E402
 
 from cosim.harness.controllers import make_controller  # noqa: E402
-from cosim.fmu.hosting import RIG, STRUT, ensure_built, run_sdof  # noqa: E402
-from cosim.harness.master import STRUT_REAL_OUTPUTS, SignalMotion, simulate  # noqa: E402
+from cosim.fmu.hosting import ensure_built, run_sdof  # noqa: E402
+from cosim.harness.coupling import STRUT_SIGNALS  # noqa: E402
+from cosim.harness.master import simulate  # noqa: E402
+from cosim.inputs.motion import SignalMotion  # noqa: E402
 from cosim.inputs.signals import random_road  # noqa: E402
 
 
@@ -55,10 +57,10 @@ def main() -> None:
     cases = {
         "bare fmpy loop, F only": lambda: run_sdof(paths, road, t_end, h, 0, 1, strut_parameters=start),
         "bare fmpy loop, all outputs": lambda: run_sdof(paths, road, t_end, h, 0, 1, strut_parameters=start,
-                                                        record=STRUT_REAL_OUTPUTS),
-        "harness, passive": lambda: simulate(paths[STRUT], SignalMotion(road), t_end, h, rig_fmu=paths[RIG],
+                                                        record=STRUT_SIGNALS),
+        "harness, passive": lambda: simulate(paths, SignalMotion(road), t_end, h, mode="sdof",
                                              controller=make_controller("off", "on")),
-        "harness, Karnopp damper": lambda: simulate(paths[STRUT], SignalMotion(road), t_end, h, rig_fmu=paths[RIG],
+        "harness, Karnopp damper": lambda: simulate(paths, SignalMotion(road), t_end, h, mode="sdof",
                                                     controller=make_controller("off", "karnopp")),
     }
     print(f"machine: {machine()}")

@@ -7,13 +7,20 @@ import os
 import sys
 from pathlib import Path
 
+from cosim.common import interrupt
+from cosim.common.files import writable_folder
+
 
 def _demo(args: argparse.Namespace) -> int:
     from cosim.seed.report import exit_status, run_demo, summary_line  # noqa: PLC0415 - keeps --help fast
 
+    writable_folder(args.out)
     report, findings, errors = run_demo(Path(args.out), Path(args.fmu_dir),
                                         progress=not args.quiet and sys.stderr.isatty())
     print(f"{summary_line(findings, errors)}. Wrote {report}")
+    if interrupt.requested():
+        print("strut-cosim demo: interrupted: the report covers the stages that ran", file=sys.stderr)
+        return interrupt.EXIT_CODE
     return exit_status(findings, errors, strict=args.strict)
 
 
@@ -44,8 +51,9 @@ def _choices(text: str, known: list[str], option: str) -> list[str]:
 def _run(args: argparse.Namespace) -> int:
     import itertools  # noqa: PLC0415
 
-    from cosim.harness.runner import format_summary, run_case, run_configurations  # noqa: PLC0415 - pandas, fmpy load here
+    from cosim.harness.runner import format_summary, run_case, run_configurations  # noqa: PLC0415 - pandas, fmpy
 
+    writable_folder(args.out)
     settings = dict(mode=args.mode, h=args.step, t_end=args.t_end, parameters=dict(args.param), fmt=args.format,
                     progress=not args.quiet and sys.stderr.isatty(), fmu_dir=Path(args.fmu_dir))
     springs, dampers = args.spring or [None], args.damper or [None]
@@ -63,17 +71,26 @@ def _run(args: argparse.Namespace) -> int:
     written: list[Path] = []
     for label, outcome in outcomes.items():
         result = outcome.result
-        meta = result.metadata
-        print(f"{meta['mode']} run, {meta['description']}{': ' + label if label else ''}: {len(result.frame)} points "
-              f"at h = {meta['h']:g} s")
+        info = result.info
+        print(f"{info.mode} run, {info.description}{': ' + label if label else ''}: {len(result.frame)} points "
+              f"at h = {info.h:g} s")
+        for message in info.warnings:
+            print(f"strut-cosim run: warning: {message}", file=sys.stderr)
         print(format_summary(outcome))
         written += [p for p in outcome.files if p not in written]
-        if not result.ok:
+        if result.interrupted:
+            kept = "results up to that time are written" if outcome.files else "nothing ran, nothing is written"
+            print(f"strut-cosim run: {label + ': ' if label else ''}interrupted at t = {result.failure.time:.6g} s "
+                  f"({kept})", file=sys.stderr)
+        elif not result.ok:
             failed += 1
             f = result.failure
-            print(f"strut-cosim run: error: {label + ': ' if label else ''}{f['instance']} failed in {f['call']} at "
-                  f"t = {f['time']:.6g} s: {f['message']} (results up to that time are written)", file=sys.stderr)
-    print("wrote " + ", ".join(str(p) for p in written))
+            print(f"strut-cosim run: error: {label + ': ' if label else ''}{f.instance} failed in {f.call} at "
+                  f"t = {f.time:.6g} s: {f.message} (results up to that time are written)", file=sys.stderr)
+    if written:
+        print("wrote " + ", ".join(str(p) for p in written))
+    if interrupt.requested():
+        return interrupt.EXIT_CODE
     return 1 if failed else 0
 
 
@@ -82,19 +99,29 @@ def _validate(args: argparse.Namespace) -> int:
 
     if args.jobs < 1:
         raise ValueError(f"--jobs {args.jobs} must be >= 1")
-    folder, out = Path(args.folder), Path(args.out)
-    results, skipped = validate.validate_folder(folder, Path(args.fmu_dir), out, jobs=args.jobs,
-                                                progress=not args.quiet and sys.stderr.isatty(), keep=args.keep)
+    folder, out = Path(args.folder), writable_folder(args.out)
+    results, found = validate.validate_folder(folder, Path(args.fmu_dir), out, jobs=args.jobs,
+                                              progress=not args.quiet and sys.stderr.isatty(), keep=args.keep,
+                                              include_simulated=args.include_simulated)
+    simulated = [p for p, why in found.skipped if "simulated" in why]
+    if simulated:
+        print(f"strut-cosim validate: skipped {len(simulated)} trace(s) of simulated results (provenance.kind "
+              f"simulated, e.g. {simulated[0]}); --include-simulated runs them", file=sys.stderr)
     if not results:
+        if interrupt.requested():
+            return interrupt.EXIT_CODE
         print(f"strut-cosim validate: error: no cases in {folder}: a case is a trace file (.csv, .csv.gz, "
               f".parquet) with a sidecar (.json or .toml) of the same stem", file=sys.stderr)
         return 1
     print(validate.format_table(results))
     junit = validate.write_junit(results, out / "junit.xml")
-    summary = validate.write_markdown(results, out / "validation.md", folder, skipped)
+    summary = validate.write_markdown(results, out / "validation.md", folder, found.skipped)
     failing = validate.failing_cases(results)
     print(f"{len(results)} cases: {len(results) - failing} pass, {failing} fail. Wrote {junit}, {summary}"
           + (f" and the failing cases' results in {out / 'runs'}" if failing else ""))
+    if interrupt.requested():
+        print(f"strut-cosim validate: interrupted after {len(results)} of {len(found.cases)} cases", file=sys.stderr)
+        return interrupt.EXIT_CODE
     return validate.exit_code(results)
 
 
@@ -134,7 +161,8 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--step", type=float, default=1e-3, help="communication step [s] (default 0.001)")
     run.add_argument("--t-end", type=float, help="simulated time [s] (default: the whole trace or protocol)")
     run.add_argument("--param", type=_parameter, action="append", default=[], metavar="NAME=VALUE",
-                     help="strut FMU parameter, repeatable (e.g. --param gas_model=polytropic)")
+                     help="a parameter of whichever FMU has it, repeatable (e.g. --param gas_model=polytropic, "
+                     "--param m=2500); strut.NAME or rig.NAME where both have it")
     run.add_argument("--out", default="out", help="results folder (default: out/)")
     run.add_argument("--name", help="file stem of the results (default: the protocol or the trace's stem + _sim)")
     run.add_argument("--format", choices=["csv", "parquet"], default="csv", help="results file format")
@@ -155,6 +183,8 @@ def build_parser() -> argparse.ArgumentParser:
     check.add_argument("--fmu-dir", default=str(Path("build") / "fmu"), help="FMU folder; built there if missing")
     check.add_argument("--keep", action="store_true", help="write every case's simulated results, not only the "
                        "failing ones'")
+    check.add_argument("--include-simulated", action="store_true", help="also run traces whose sidecar says "
+                       "provenance.kind simulated (a harness run's results); skipped by default")
     check.add_argument("--quiet", action="store_true", help="no progress bar")
     check.set_defaults(func=_validate)
     demo = sub.add_parser("demo", help="the main job: the seed's test programme on the FMUs, and out/report.md "
@@ -171,16 +201,22 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: list[str] | None = None) -> int:
+    """Run one subcommand; Ctrl-C while it runs stops it at a safe point (exit code 130)."""
     args = build_parser().parse_args(argv)
-    try:
-        return args.func(args)
-    except Exception as exc:  # report, never a traceback for a user error
-        from strut_physics import StrutModelError  # noqa: PLC0415
+    interrupt.clear()
+    with interrupt.deferred():
+        try:
+            return args.func(args)
+        except interrupt.Interrupted:
+            print(f"strut-cosim {args.command}: interrupted before anything ran", file=sys.stderr)
+            return interrupt.EXIT_CODE
+        except Exception as exc:  # report, never a traceback for a user error
+            from strut_physics import StrutModelError  # noqa: PLC0415
 
-        if isinstance(exc, (StrutModelError, OSError, ValueError)):
-            print(f"strut-cosim {args.command}: error: {exc}", file=sys.stderr)
-            return 1
-        raise
+            if isinstance(exc, (StrutModelError, OSError, ValueError)):
+                print(f"strut-cosim {args.command}: error: {exc}", file=sys.stderr)
+                return 1
+            raise
 
 
 def entry_point() -> None:

@@ -17,7 +17,7 @@ import time
 from pathlib import Path
 
 from cosim.validation import programme
-from cosim.fmu.hosting import RIG, STRUT, ensure_built
+from cosim.fmu.hosting import ensure_built
 from cosim.seed.reported import seed_results_frame
 
 HERE = Path(__file__).resolve().parent
@@ -32,7 +32,7 @@ def main(argv: list[str] | None = None) -> int:
     paths = ensure_built(Path(args.fmu_dir))
     for i, spec in enumerate(specs, 1):
         started = time.perf_counter()
-        path = programme.write_case(spec, HERE / "cases", paths[STRUT], paths[RIG])
+        path = programme.write_case(spec, HERE / "cases", paths)
         print(f"[{i}/{len(specs)}] {path.relative_to(HERE)} ({time.perf_counter() - started:.1f} s)", flush=True)
     programme.write_index(HERE)
     seed_results_frame().to_csv(HERE / "seed_results.csv", index=False)

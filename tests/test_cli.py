@@ -102,12 +102,13 @@ def test_run_rig_mode_from_a_trace_compares_with_its_measured_force(built_fmus, 
     import numpy as np
     import pandas as pd
 
-    from cosim.harness.master import SampledMotion, simulate
+    from cosim.harness.master import simulate
+    from cosim.inputs.motion import SampledMotion
 
     t = np.arange(0, 4.001, 0.005)
     x = -0.03 * np.sin(2 * np.pi * 0.5 * t)
     spring = (t >= 2.0).astype(int)
-    reference = simulate(built_fmus["HydroPneumaticStrut"], SampledMotion(t, x), 4.0, 1e-3)
+    reference = simulate(built_fmus, SampledMotion(t, x), 4.0, 1e-3, mode="rig")
     F = np.interp(t, reference.frame["time"], reference.frame["F"])
     trace = tmp_path / "rig_trace.csv"
     # "measured" force: the spring-off simulation with a 5 % gain, in kN as a load cell might log it
@@ -235,3 +236,35 @@ def test_param_values_are_typed():
 
     with pytest.raises(argparse.ArgumentTypeError, match="expected NAME=VALUE"):
         _parameter("T_ambient")
+
+
+def test_out_that_cannot_be_written_fails_at_once_naming_out(tmp_path):
+    import time
+
+    blocker = tmp_path / "afile"
+    blocker.write_text("not a folder")
+    started = time.monotonic()
+    run = subprocess.run([sys.executable, "-m", "cosim.cli", "run", "--protocol", "belgian-25", "--out",
+                          str(blocker / "sub"), "--quiet"], capture_output=True, text=True)
+    assert time.monotonic() - started < 2.0
+    assert run.returncode == 1
+    assert f"--out {blocker / 'sub'}: cannot write there" in run.stderr
+
+
+def test_validate_skips_a_runs_own_results_unless_asked(fmu_dir, tmp_path, capsys):
+    import shutil
+
+    folder = tmp_path / "traces"
+    folder.mkdir()
+    case = Path(__file__).resolve().parents[1] / "reference_data" / "cases" / "step-30_spring-off_damper-off"
+    for suffix in (".csv.gz", ".json"):
+        shutil.copy(case.with_name(case.name + suffix), folder)
+    assert main(["run", "--protocol", "step-30", "--t-end", "0.5", "--out", str(folder), "--fmu-dir", str(fmu_dir),
+                 "--no-plot", "--quiet"]) == 0
+    capsys.readouterr()
+    assert main(["validate", str(folder), "--fmu-dir", str(fmu_dir), "--out", str(tmp_path / "v"), "--quiet"]) == 0
+    captured = capsys.readouterr()
+    assert "1 cases: 1 pass" in captured.out and "skipped 1 trace(s) of simulated results" in captured.err
+    code = main(["validate", str(folder), "--fmu-dir", str(fmu_dir), "--out", str(tmp_path / "w"), "--quiet",
+                 "--include-simulated"])
+    assert "2 cases" in capsys.readouterr().out and code in (0, 1)

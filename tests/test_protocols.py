@@ -3,7 +3,6 @@
 import numpy as np
 import pytest
 
-from cosim.fmu.hosting import RIG, STRUT
 from cosim.harness.master import simulate
 from cosim.inputs.protocols import PROTOCOLS, protocol
 
@@ -12,9 +11,8 @@ from cosim.inputs.protocols import PROTOCOLS, protocol
 def test_protocol_runs_its_first_second(built_fmus, name):
     case = protocol(name)
     assert case.name == name and case.mode in ("sdof", "rig") and case.t_end > 1.0
-    rig = built_fmus[RIG] if case.mode == "sdof" else None
-    result = simulate(built_fmus[STRUT], case.motion, 1.0, 1e-3, rig_fmu=rig, commands=case.commands,
-                      strut_parameters=case.parameters)
+    result = simulate(built_fmus, case.motion, 1.0, 1e-3, mode=case.mode, commands=case.commands,
+                      parameters=case.parameters)
     assert result.ok, result.failure
     assert np.isfinite(result.frame.drop(columns=["time"]).to_numpy()).all()
 

@@ -1,5 +1,5 @@
 """``reference_data/``: the seed's programme as traces, its reported results as a table, and the
-regression cases' labels (simulated, with the version and the script that made them)."""
+regression cases' labels (reference outputs, simulated, with the version and the script that made them)."""
 
 from __future__ import annotations
 
@@ -41,13 +41,14 @@ def test_programme_index_lists_every_case_and_each_file_exists():
 
 
 @pytest.mark.parametrize("spec", programme.CASES, ids=[c.name for c in programme.CASES])
-def test_every_case_is_labelled_simulated_with_version_script_and_tolerances(spec):
+def test_every_case_is_labelled_reference_with_version_script_and_tolerances(spec):
     trace = load_trace(FOLDER / "cases" / f"{spec.name}.csv.gz")
     side = trace.sidecar
-    assert side["provenance"]["kind"] == "simulated" and "NOT measured" in side["provenance"]["note"]
+    assert side["provenance"]["kind"] == "reference" and "NOT measured" in side["provenance"]["note"]
     assert side["provenance"]["version"] and side["provenance"]["script"] == "reference_data/regenerate.py"
     assert side["provenance"]["inputs"]["protocol"] == spec.protocol and side["provenance"]["seed_source"]
     assert side["rig"]["mode"] == spec.mode and side["rig"]["h"] == spec.h
+    assert side["rig"]["preset"] == ("sdof_rig" if spec.mode == "sdof" else "characterisation_rig")
     inputs = ("z_road", "v_road") if spec.mode == "sdof" else ("x", "v")
     assert set(inputs + ("spring_cmd", "damper_cmd")) <= set(trace.columns)
     outputs = programme.REFERENCE_OUTPUTS[spec.mode]

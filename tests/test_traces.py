@@ -6,7 +6,8 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from cosim.harness.traces import KNOWN_COLUMNS, TraceError, load_trace, sha256_of, write_trace
+from cosim.common.files import sha256_of
+from cosim.harness.traces import KNOWN_COLUMNS, TraceError, load_trace, write_trace
 
 
 def _write(tmp_path, text, sidecar=None, name="run.csv", sidecar_suffix=".json"):

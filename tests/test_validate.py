@@ -94,7 +94,7 @@ def _synthetic_measured(tmp_path: Path, name: str, force_gain: float, seed: int)
     frame = frame.drop(columns=["p2"])
     sidecar = {"provenance": {"kind": "generated", "note": f"synthetic measured trace: reference outputs with "
                               f"noise and a force gain error of {force_gain:+.0%}"},
-               "rig": {"mode": "sdof", "h": 0.001}, "parameters": trace.sidecar["parameters"],
+               "rig": {"mode": "sdof", "h": 0.001, "preset": trace.sidecar["rig"]["preset"]},
                "description": "validator self-test"}
     return write_trace(tmp_path / f"{name}.csv", frame, sidecar)
 
@@ -151,12 +151,12 @@ def test_a_bad_trace_is_a_failing_case_and_the_others_still_run(tmp_path, fmu_di
     (folder / "broken.csv").write_text("time,z_road,F\n0,0,1\n0.001,nan,2\n")
     (folder / "broken.json").write_text(json.dumps({"rig": {"mode": "sdof"}}))
     (folder / "index.csv").write_text("file,what\na,b\n")  # no sidecar: not a case
-    results, skipped = validate.validate_folder(folder, fmu_dir, tmp_path / "out")
+    results, found = validate.validate_folder(folder, fmu_dir, tmp_path / "out")
     by_name = {r.name: r for r in results}
     assert by_name["good"].passed
     assert by_name["broken"].error is not None and "broken.csv" in by_name["broken"].error \
         and "line 3" in by_name["broken"].error
-    assert skipped == [folder / "index.csv"]
+    assert found.skipped == [(folder / "index.csv", "no sidecar, not a case")]
     assert validate.exit_code(results) == 1
 
 

@@ -1,7 +1,10 @@
-"""The harness's co-simulation master: a fixed-step loop over the strut FMU, alone or on the rig.
+"""The harness's co-simulation master: a fixed-step loop over the strut FMU and what drives it.
 
 - Exact grid: communication points ``t_k = t0 + k h`` (never ``t += h``); every row of the
   results belongs to one ``t_k``.
+- The set-up is a :class:`~cosim.harness.coupling.Coupling` chosen by the :class:`Mode`: the
+  strut alone, driven by its extension (rig mode), or under a body FMU, driven by the road
+  (SDOF mode). The loop below is the same for every coupling.
 - Real inputs are linear between the samples of a trace (or a :data:`cosim.inputs.signals.Signal`
   evaluated directly). A displacement without a recorded rate is given, over each step, the
   rate of the secant to the next point, so that the FMU's input hold (``x + v h``) lands on the
@@ -12,136 +15,93 @@
 - A controller (:mod:`cosim.harness.controllers`) runs at every grid point on the signals the rig
   measures; its commands are applied at that point.
 - If an FMU fails, the rows up to the last good point are kept and the failure is reported
-  with the FMU's own message (:class:`RunResult`); nothing computed is lost.
-
-Coupling in SDOF mode (Gauss-Seidel, as ``cosim.fmu.hosting.run_sdof``): road into the rig; the rig's
-``x``, ``v`` (states, no feedthrough) into the strut; the strut's ``F`` into the rig; both step.
+  with the FMU's own message (:class:`Failure`); nothing computed is lost. Ctrl-C ends the run
+  at the next communication point the same way (:mod:`cosim.common.interrupt`).
 """
 
 from __future__ import annotations
 
 import math
 import time as wallclock
-from dataclasses import dataclass, field
+import warnings
+from dataclasses import asdict, dataclass, field
 from importlib import metadata
 from pathlib import Path
 
 import numpy as np
-from fmpy.fmi1 import FMICallException
 
-from cosim.harness.controllers import MEASURED, Command, Controller, Estimator, Measurement, Passive
+from cosim.common import interrupt
+from cosim.common.files import sha256_of
+from cosim.common.progress import Progress
 from cosim.fmu.hosting import FmuError, FmuInstance
-from cosim.inputs.signals import Signal
-from cosim.harness.traces import Trace, sha256_of, write_trace
+from cosim.harness.controllers import MEASURED, Command, Controller, Estimator, Measurement, Passive
+from cosim.harness.coupling import STRUT_STATES, VALVES, Coupling, coupling_for
+from cosim.harness.traces import Trace, write_trace
+from cosim.inputs.motion import CommandSchedule, Mode, Motion, SampledMotion
 
-VALVES = ("spring_cmd", "damper_cmd")
-STRUT_REAL_OUTPUTS = ("F", "F_gas", "F_damper", "F_friction", "F_stop", "p1", "p2", "T1", "T2", "V1", "V2",
-                      "Q1", "Q2", "p_junction")
-STATES = ("spring_state", "damper_state")
-RIG_OUTPUTS = ("z_body", "v_body", "a_body")
 _EVENT_TOLERANCE = 1e-9  # of h: an event this close to a grid point happens at the grid point
+_PROGRESS_EVERY = 250  # steps between progress-bar updates (cheap enough for the inner loop)
 
 
-class Motion:
-    """A displacement input: its value at t and the rate to hold over a step [ta, tb]."""
-
-    def at(self, t: float) -> float:
-        raise NotImplementedError
-
-    def rate(self, ta: float, tb: float) -> float:
-        raise NotImplementedError
-
-    def on_grid(self, times: np.ndarray) -> tuple[list[float], list[float]]:
-        """Displacement and rate at every grid point, at once (the step loop reads lists)."""
-        raise NotImplementedError
-
-    def describe(self) -> dict:
-        return {"kind": type(self).__name__}
-
-
-class SampledMotion(Motion):
-    """Samples, linear in between and held beyond the ends; the rate as recorded, or the secant."""
-
-    def __init__(self, time, displacement, rate=None, source: str = ""):
-        self.time = np.asarray(time, dtype=float)
-        self.d = np.asarray(displacement, dtype=float)
-        self.v = None if rate is None else np.asarray(rate, dtype=float)
-        self.source = source
-
-    def at(self, t: float) -> float:
-        return float(np.interp(t, self.time, self.d))
-
-    def rate(self, ta: float, tb: float) -> float:
-        if self.v is not None:
-            return float(np.interp(ta, self.time, self.v))
-        return (self.at(tb) - self.at(ta)) / (tb - ta)
-
-    def on_grid(self, times: np.ndarray) -> tuple[list[float], list[float]]:
-        d = np.interp(times, self.time, self.d)
-        if self.v is not None:
-            v = np.interp(times, self.time, self.v)
-        else:
-            v = np.empty_like(d)
-            v[:-1] = np.diff(d) / np.diff(times)
-            v[-1] = v[-2]  # a grid has two points at least
-        return d.tolist(), v.tolist()
-
-    def describe(self) -> dict:
-        return {"kind": "samples", "source": self.source, "rate": "recorded" if self.v is not None else "secant"}
-
-
-class SignalMotion(Motion):
-    """An analytic (or sampled) :data:`Signal`: displacement and rate straight from it."""
-
-    def __init__(self, signal: Signal, description: str = ""):
-        self.signal, self.description = signal, description
-
-    def at(self, t: float) -> float:
-        return self.signal(t)[0]
-
-    def rate(self, ta: float, tb: float) -> float:
-        return self.signal(ta)[1]
-
-    def on_grid(self, times: np.ndarray) -> tuple[list[float], list[float]]:
-        values = [self.signal(t) for t in times.tolist()]
-        return [s[0] for s in values], [s[1] for s in values]
-
-    def describe(self) -> dict:
-        return {"kind": "signal", "description": self.description}
+class EquilibriumWarning(UserWarning):
+    """The strut's charge does not carry the body's static force: the run starts off equilibrium."""
 
 
 @dataclass
-class CommandSchedule:
-    """A valve command held between switches: ``initial`` from t0, ``values[i]`` from ``times[i]``."""
+class Failure:
+    """Why a run ended early: the FMU (or the user) and its last messages."""
 
-    initial: int
-    times: tuple[float, ...] = ()
-    values: tuple[int, ...] = ()
+    time: float
+    instance: str
+    call: str
+    status: str | None
+    message: str
+    messages: list[str] = field(default_factory=list)
 
-    @classmethod
-    def constant(cls, value: int) -> "CommandSchedule":
-        return cls(int(value))
-
-    def from_start(self, t0: float) -> "CommandSchedule":
-        """The same schedule with every switch at or before t0 folded into its initial state."""
-        initial, times, values = self.initial, [], []
-        for t, value in zip(self.times, self.values):
-            if t <= t0:
-                initial = value
-            else:
-                times.append(t)
-                values.append(value)
-        return CommandSchedule(int(initial), tuple(times), tuple(values))
+    @property
+    def interrupted(self) -> bool:
+        return self.instance == "harness" and self.call == "interrupt"
 
     @classmethod
-    def from_samples(cls, time, values) -> "CommandSchedule":
-        """Zero-order hold of sampled commands: a change at sample i switches at ``time[i]``.
+    def from_fmu_error(cls, t: float, exc: FmuError) -> "Failure":
+        status = FmuError.STATUS[exc.status] if exc.status is not None and 0 <= exc.status < 6 else None
+        return cls(float(t), exc.instance, exc.call, status,
+                   exc.messages[-1] if exc.messages else str(exc), list(exc.messages[-10:]))
 
-        Switches before a run's start fold into its initial state (:meth:`from_start`)."""
-        time = np.asarray(time, dtype=float)
-        values = np.asarray(values, dtype=int)
-        changes = np.flatnonzero(np.diff(values)) + 1
-        return cls(int(values[0]), tuple(time[changes].tolist()), tuple(values[changes].tolist()))
+    @classmethod
+    def user_interrupt(cls, t: float) -> "Failure":
+        return cls(float(t), "harness", "interrupt", None, "interrupted by the user (Ctrl-C)")
+
+
+@dataclass
+class RunInfo:
+    """What made a run, for its sidecar: inputs, every parameter value used, the FMUs, the speed."""
+
+    mode: str
+    t0: float
+    t_end: float
+    h: float
+    steps: int
+    description: str = ""
+    split_steps: int = 0
+    motion: dict = field(default_factory=dict)
+    commands: dict = field(default_factory=dict)
+    controller: dict | None = None
+    parameters_set: dict = field(default_factory=dict)  # what the caller set, by FMU
+    parameters: dict = field(default_factory=dict)  # every value each FMU held, by FMU
+    preset: str | None = None  # the strut charge's name, where the run chose one
+    static_forces: dict = field(default_factory=dict)  # SDOF: p_static A and the rig's static force
+    fmus: dict = field(default_factory=dict)
+    harness: dict = field(default_factory=dict)
+    warnings: list[str] = field(default_factory=list)
+    wall_time_s: float = math.nan
+    speed_sim_s_per_s: float = math.nan
+    input_trace: dict | None = None
+    summary: dict = field(default_factory=dict)
+    comparison: dict = field(default_factory=dict)
+
+    def as_dict(self) -> dict:
+        return asdict(self)
 
 
 @dataclass
@@ -149,29 +109,45 @@ class RunResult:
     """Results of one run: the rows up to the end (or up to the failure), and what made them."""
 
     frame: object  # pandas.DataFrame
-    metadata: dict
-    failure: dict | None = None
+    info: RunInfo
+    failure: Failure | None = None
 
     @property
     def ok(self) -> bool:
         return self.failure is None
 
+    @property
+    def interrupted(self) -> bool:
+        return self.failure is not None and self.failure.interrupted
+
+    @property
+    def mode(self) -> Mode:
+        return Mode(self.info.mode)
+
+    def sidecar(self) -> dict:
+        """The results' sidecar: a harness run is ``simulated`` data; every parameter value it used."""
+        info = self.info
+        return {"provenance": {"kind": "simulated", "by": info.harness, "fmus": info.fmus,
+                               "interrupted": self.interrupted},
+                "rig": {"mode": info.mode, **({"preset": info.preset} if info.preset else {}),
+                        "parameters": info.parameters.get("rig", {})},
+                "parameters": info.parameters.get("strut", {}),
+                "description": info.description,
+                "run": {**info.as_dict(), "failure": asdict(self.failure) if self.failure else None}}
+
     def write(self, path: Path | str) -> Path:
         """Results as CSV or Parquet (by suffix) with a JSON sidecar of inputs, parameters, FMUs."""
-        meta = self.metadata
-        sidecar = {"provenance": {"kind": "simulated", "by": meta["harness"]},
-                   "rig": {"mode": meta["mode"]}, "parameters": meta["strut_parameters"],
-                   "description": meta.get("description", ""), "run": {**meta, "failure": self.failure}}
-        return write_trace(path, self.frame, sidecar)
+        return write_trace(path, self.frame, self.sidecar())
 
 
 def fmu_provenance(instance: FmuInstance) -> dict:
     md = instance.md
-    return {"file": str(instance.path), "sha256": sha256_of(instance.path), "guid": md.guid,
+    flavour = "python" if (md.generationTool or "").startswith("PythonFMU") else "native"
+    return {"file": str(instance.path), "sha256": sha256_of(instance.path), "flavour": flavour, "guid": md.guid,
             "generation_tool": md.generationTool, "fmi_version": md.fmiVersion}
 
 
-def _harness_version() -> dict:
+def harness_versions() -> dict:
     def version(dist: str) -> str:
         try:
             return metadata.version(dist)
@@ -214,28 +190,6 @@ def _events(schedules: dict[str, CommandSchedule], t0: float, h: float, n: int):
     return at_point, inside
 
 
-class _Progress:
-    """A tqdm bar updated every few hundred steps (cheap enough for the inner loop)."""
-
-    EVERY = 250
-
-    def __init__(self, total: int, enabled: bool, label: str):
-        self.bar = None
-        if enabled:
-            from tqdm import tqdm  # noqa: PLC0415
-
-            self.bar = tqdm(total=total, unit="step", desc=label, mininterval=0.5, leave=False)
-
-    def update(self, k: int) -> None:
-        if self.bar is not None and k % self.EVERY == 0:
-            self.bar.n = k
-            self.bar.refresh()
-
-    def close(self) -> None:
-        if self.bar is not None:
-            self.bar.close()
-
-
 def _check_controller(controller: Controller | None, available: frozenset[str]) -> None:
     if controller is None:
         return
@@ -249,7 +203,7 @@ def _check_controller(controller: Controller | None, available: frozenset[str]) 
 
 
 def _commands_setup(schedules: dict[str, CommandSchedule] | None, controller: Controller | None,
-                    strut_parameters: dict, t0: float) -> tuple[dict[str, CommandSchedule], Controller | None, dict]:
+                    t0: float) -> tuple[dict[str, CommandSchedule], Controller | None]:
     unknown = sorted(set(schedules or {}) - set(VALVES))
     if unknown:
         raise ValueError(f"commands for {unknown}: the valves are {list(VALVES)}")
@@ -263,196 +217,151 @@ def _commands_setup(schedules: dict[str, CommandSchedule] | None, controller: Co
             controller = None
     for name in VALVES:
         schedules.setdefault(name, CommandSchedule.constant(0))
-    # The valves start in the state first commanded, not switching through their delay at t0.
-    parameters = {f"{name}_start": schedules[name].initial for name in VALVES}
-    parameters.update(strut_parameters)
-    return schedules, controller, parameters
+    return schedules, controller
 
 
-def simulate(strut_fmu: Path, motion: Motion, t_end: float, h: float = 1e-3, t0: float = 0.0,
-             rig_fmu: Path | None = None, commands: dict[str, CommandSchedule] | None = None,
-             controller: Controller | None = None, strut_parameters: dict | None = None,
-             rig_parameters: dict | None = None, progress: bool = False, description: str = "") -> RunResult:
+class _Loop:
+    """The step loop of one run over a coupling: valve commands, the controller, the rows."""
+
+    def __init__(self, coupling: Coupling, motion: Motion, times: np.ndarray, schedules: dict[str, CommandSchedule],
+                 controller: Controller | None):
+        self.coupling, self.motion, self.times = coupling, motion, times
+        self.controller = controller
+        self.estimator = Estimator(float(times[1] - times[0])) if controller is not None else None
+        self.cmd = {name: schedules[name].initial for name in VALVES}
+        self.override: dict[str, int] = {}  # valves the controller has taken over
+        self.rows: list[tuple] = []
+        i_out = {name: i for i, name in enumerate(coupling.columns[len(coupling.leading) + 2:])}
+        self.i_p1, self.i_p2 = i_out["p1"], i_out["p2"]
+        self.i_a = coupling.leading.index("a_body") if "a_body" in coupling.leading else None
+
+    def switch(self, name: str, value: int) -> None:
+        if self.cmd[name] != value:
+            self.coupling.set_command(name, value)
+            self.cmd[name] = value
+
+    def point(self, k: int, d: float, rate: float, due: list[tuple[str, int]]) -> None:
+        """Communication point k: exchange, switches due, the controller, the row."""
+        t = self.times[k]
+        x, v, out, lead = self.coupling.exchange(d, rate)
+        for name, value in due:
+            if name not in self.override:
+                self.switch(name, value)
+        if self.controller is not None:
+            self._control(t, x, out, lead)
+        cmd = self.cmd
+        self.rows.append((t, *lead, x, v, *out, cmd["spring_cmd"], cmd["damper_cmd"], *self.coupling.states()))
+
+    def _control(self, t: float, x: float, out: list[float], lead: tuple) -> None:
+        a_body = lead[self.i_a] if self.i_a is not None else math.nan
+        v_body_est, v_rel_est = self.estimator.update(a_body, x)
+        command: Command = self.controller.update(Measurement(
+            t, a_body, x, out[self.i_p1], out[self.i_p2], v_body_est, v_rel_est, self.cmd["spring_cmd"],
+            self.cmd["damper_cmd"]))
+        for name, value in (("spring_cmd", command.spring_cmd), ("damper_cmd", command.damper_cmd)):
+            if value is not None:
+                self.override[name] = value
+                self.switch(name, int(value))
+
+    def step(self, k: int, inside: list[tuple[float, str, int]]) -> None:
+        """From t_k to t_k+1, split at the valve switches that fall inside."""
+        ta, t_next = self.times[k], self.times[k + 1]
+        for te, name, value in inside:
+            if name in self.override:
+                continue
+            self.coupling.advance(ta, te - ta)
+            self.coupling.exchange(self.motion.at(te), self.motion.rate(te, t_next))
+            self.switch(name, value)
+            ta = te
+        self.coupling.advance(ta, t_next - ta)
+
+
+def simulate(fmus: dict[str, Path], motion: Motion, t_end: float, h: float = 1e-3, t0: float = 0.0, *,
+             mode: Mode | str, commands: dict[str, CommandSchedule] | None = None,
+             controller: Controller | None = None, parameters: dict | list[dict] | None = None,
+             preset: str | None = None,
+             progress: bool = False, description: str = "") -> RunResult:
     """One co-simulation on the grid ``t0 + k h`` up to ``t_end``.
 
-    With ``rig_fmu`` (SDOF mode) ``motion`` is the road (actuator) displacement under the rig;
-    without it (rig mode) it is the strut extension ``x`` itself, as on the characterisation rig.
-    ``commands`` gives recorded valve signals; a ``controller`` overrides the valves it commands.
+    ``fmus`` maps model identifiers to FMU files (``cosim.fmu.hosting.fmu_paths``); ``mode`` picks
+    the coupling: in SDOF mode ``motion`` is the road (actuator) displacement under the rig, in
+    rig mode the strut extension ``x`` itself. ``commands`` gives recorded valve signals; a
+    ``controller`` overrides the valves it commands. ``parameters`` go to the FMU that has each
+    (``strut.NAME``/``rig.NAME`` where both do), one mapping or several layered in order;
+    ``preset`` only names the charge for the record.
     """
     import pandas as pd  # noqa: PLC0415
 
     times = _grid(t0, t_end, h)
     n = len(times) - 1
-    sdof = rig_fmu is not None
-    _check_controller(controller, frozenset({"a_body", "x", "p1", "p2"} if sdof else {"x", "p1", "p2"}))
-    schedules, controller, parameters = _commands_setup(commands, controller, dict(strut_parameters or {}), t0)
+    coupling = coupling_for(mode, fmus)
+    _check_controller(controller, coupling.measured)
+    schedules, controller = _commands_setup(commands, controller, t0)
     at_point, inside = _events(schedules, t0, h, n)
     d_grid, v_grid = motion.on_grid(times)
-
-    columns = (("time", "z_road", "v_road", "z_body", "v_body", "a_body", "x", "v") if sdof else ("time", "x", "v"))
-    columns += STRUT_REAL_OUTPUTS + VALVES + STATES
-    rows: list[tuple] = []
-    failure = None
-    started = wallclock.perf_counter()
-    estimator = Estimator(h) if controller is not None else None
     if controller is not None:
         controller.reset(t0, h)
 
-    strut = rig = None
-    bar = _Progress(n, progress, description or ("SDOF" if sdof else "rig"))
-    try:
-        strut = FmuInstance(strut_fmu, "strut")
-        rig = FmuInstance(rig_fmu, "rig") if sdof else None
-        _check_parameters(strut, parameters)
-        if rig is not None:
-            _check_parameters(rig, rig_parameters or {})
+    failure = None
+    info = RunInfo(mode=coupling.mode.value, t0=t0, t_end=float(times[-1]), h=h, steps=n, description=description,
+                   split_steps=sum(len(e) for e in inside.values()), motion=motion.describe(),
+                   commands={name: {"initial": c.initial, "switches": len(c.times)} for name, c in schedules.items()},
+                   controller=controller.describe() if controller is not None else None, preset=preset,
+                   harness=harness_versions())
+    started = wallclock.perf_counter()
+    loop = None
+    with interrupt.deferred(), Progress(n, progress, description or coupling.mode.value,
+                                        every=_PROGRESS_EVERY) as bar, coupling:
+        routed = coupling.route(parameters or {})
+        # The valves start in the state first commanded, not switching through their delay at t0.
+        routed.strut = {**{f"{name}_start": schedules[name].initial for name in VALVES}, **routed.strut}
+        info.parameters_set = routed.as_dict()
+        info.fmus = {role: fmu_provenance(instance) for role, instance in coupling.instances.items()}
         try:
-            # On the rig the body starts at rest at z = 0, so the strut starts at x = -z_road(t0).
-            sign = -1.0 if sdof else 1.0
-            strut.initialize(t0, x=sign * d_grid[0], v=sign * v_grid[0], **parameters)
-            if rig is not None:
-                rig.initialize(t0, z_road=d_grid[0], v_road=v_grid[0], **(rig_parameters or {}))
+            coupling.initialise(t0, d_grid[0], v_grid[0], routed)
+            info.parameters = coupling.parameters_used()
+            info.static_forces, info.warnings = coupling.start_check(info.parameters)
+            loop = _Loop(coupling, motion, times, schedules, controller)
+            for name in VALVES:
+                coupling.set_command(name, loop.cmd[name])
         except FmuError as exc:
-            failure = _fmu_failure(t0, exc)
-            raise _Stop from exc
-
-        sf = strut.fmu
-        vr_strut_xv = [strut.vr("x"), strut.vr("v")]
-        vr_out = [strut.vr(name) for name in STRUT_REAL_OUTPUTS]
-        vr_states = [strut.vr(name) for name in STATES]
-        vr_cmd = {name: [strut.vr(name)] for name in VALVES}
-        i_F, i_p1, i_p2 = (STRUT_REAL_OUTPUTS.index(name) for name in ("F", "p1", "p2"))
-        cmd = {name: schedules[name].initial for name in VALVES}
-        for name in VALVES:
-            sf.setInteger(vr_cmd[name], [cmd[name]])
-        if sdof:
-            rf = rig.fmu
-            vr_road = [rig.vr("z_road"), rig.vr("v_road")]
-            vr_rig_xv = [rig.vr("x"), rig.vr("v")]
-            vr_rig_motion = [rig.vr(name) for name in RIG_OUTPUTS]
-            vr_F_strut = [rig.vr("F_strut")]
-
-        def exchange(d: float, rate: float):
-            """Inputs at one communication point; returns the strut outputs (and the rig's)."""
-            if sdof:
-                rf.setReal(vr_road, [d, rate])
-                x, v = rf.getReal(vr_rig_xv)
-            else:
-                x, v = d, rate
-            sf.setReal(vr_strut_xv, [x, v])
-            out = sf.getReal(vr_out)
-            if sdof:
-                rf.setReal(vr_F_strut, [out[i_F]])
-                return x, v, out, rf.getReal(vr_rig_motion)
-            return x, v, out, None
-
-        def switch(name: str, value: int) -> None:
-            if cmd[name] != value:
-                sf.setInteger(vr_cmd[name], [value])
-                cmd[name] = value
-
-        def advance(ta: float, dt: float) -> None:
-            strut.do_step(ta, dt)
-            if rig is not None:
-                rig.do_step(ta, dt)
-
-        override: dict[str, int] = {}  # valves the controller has taken over
-        for k in range(n + 1):
-            t = times[k]
-            try:
-                x, v, out, body = exchange(d_grid[k], v_grid[k])
-                for name, value in at_point.get(k, ()):
-                    if name not in override:
-                        switch(name, value)
-                if controller is not None:
-                    a_body = body[2] if body is not None else math.nan
-                    v_body_est, v_rel_est = estimator.update(a_body, x)
-                    command: Command = controller.update(Measurement(
-                        t, a_body, x, out[i_p1], out[i_p2], v_body_est, v_rel_est, cmd["spring_cmd"],
-                        cmd["damper_cmd"]))
-                    for name, value in (("spring_cmd", command.spring_cmd), ("damper_cmd", command.damper_cmd)):
-                        if value is not None:
-                            override[name] = value
-                            switch(name, int(value))
-                states = sf.getInteger(vr_states)
-                if sdof:
-                    rows.append((t, d_grid[k], v_grid[k], *body, x, v, *out, cmd["spring_cmd"],
-                                 cmd["damper_cmd"], *states))
-                else:
-                    rows.append((t, x, v, *out, cmd["spring_cmd"], cmd["damper_cmd"], *states))
-                if k == n:
-                    break
-                ta = t
-                for te, name, value in inside.get(k, ()):
-                    if name in override:
-                        continue
-                    advance(ta, te - ta)
-                    exchange(motion.at(te), motion.rate(te, times[k + 1]))
-                    switch(name, value)
-                    ta = te
-                advance(ta, times[k + 1] - ta)
-            except FmuError as exc:
-                failure = _fmu_failure(t, exc)
-                break
-            except FMICallException as exc:  # a raw get/set refused (the FMUs never do this, but a host must cope)
-                messages = strut.messages + (rig.messages if rig is not None else [])
-                failure = _failure(t, "strut or rig", "get/set", exc.status, messages, str(exc))
-                break
-            except KeyboardInterrupt:
-                failure = _failure(t, "harness", "run", None, [], "interrupted by the user")
-                break
-            bar.update(k)
-    except _Stop:
-        pass
-    finally:
-        bar.close()
-        provenance = {role: fmu_provenance(instance) for role, instance in (("strut", strut), ("rig", rig))
-                      if instance is not None}
-        for instance in (strut, rig):
-            if instance is not None:
-                try:
-                    instance.free()
-                except Exception:  # noqa: BLE001 - a failed FMU may refuse to terminate; the results stand
-                    pass
+            failure = Failure.from_fmu_error(t0, exc)
+        if loop is not None:
+            failure = _run_loop(loop, coupling, d_grid, v_grid, at_point, inside, bar)
     wall = wallclock.perf_counter() - started
-    frame = pd.DataFrame(rows, columns=list(columns))
-    for name in VALVES + STATES:
-        frame[name] = frame[name].astype(int)
+    frame = _frame(loop.rows if loop is not None else [], coupling, pd)
     simulated = float(frame["time"].iloc[-1] - t0) if len(frame) else 0.0
-    meta = {"mode": "sdof" if sdof else "rig", "t0": t0, "t_end": float(times[-1]), "h": h, "steps": n,
-            "split_steps": sum(len(e) for e in inside.values()),
-            "motion": motion.describe(),
-            "commands": {name: {"initial": c.initial, "switches": len(c.times)} for name, c in schedules.items()},
-            "controller": controller.describe() if controller is not None else None,
-            "strut_parameters": parameters, "rig_parameters": dict(rig_parameters or {}),
-            "fmus": provenance, "harness": _harness_version(), "description": description,
-            "wall_time_s": wall, "speed_sim_s_per_s": simulated / wall if wall > 0 else math.nan}
-    return RunResult(frame, meta, failure)
+    info.wall_time_s, info.speed_sim_s_per_s = wall, simulated / wall if wall > 0 else math.nan
+    for message in info.warnings:
+        warnings.warn(EquilibriumWarning(message), stacklevel=2)
+    return RunResult(frame, info, failure)
 
 
-def _check_parameters(instance: FmuInstance, values: dict) -> None:
-    known = [name for name, var in instance.variables.items() if var.causality == "parameter"]
-    unknown = sorted(set(values) - set(known))
-    if unknown:
-        raise ValueError(f"{instance.md.coSimulation.modelIdentifier} has no parameter(s) {unknown}; "
-                         f"its parameters are {known}")
+def _run_loop(loop: _Loop, coupling: Coupling, d_grid: list, v_grid: list, at_point: dict, inside: dict,
+              bar: Progress) -> Failure | None:
+    """Every communication point; the failure that ended the run early, if one did."""
+    times, n = loop.times, len(loop.times) - 1
+    k = 0
+    try:
+        for k in range(n + 1):
+            loop.point(k, d_grid[k], v_grid[k], at_point.get(k, ()))
+            if k == n:
+                break
+            if interrupt.requested():
+                return Failure.user_interrupt(times[k])
+            loop.step(k, inside.get(k, ()))
+            bar.update(k)
+    except FmuError as exc:
+        return Failure.from_fmu_error(times[k], exc)
+    return None
 
 
-class _Stop(Exception):
-    """Initialisation failed: skip the loop, keep the failure."""
-
-
-def _fmu_failure(t: float, exc: FmuError) -> dict:
-    return _failure(t, exc.instance, exc.call, exc.status, exc.messages, None if exc.messages else str(exc))
-
-
-def _failure(t: float, instance: str, call: str, status: int | None, messages: list[str],
-             message: str | None = None) -> dict:
-    """What went wrong, for RunResult.failure: the last message is the FMU's own unless given."""
-    return {"time": float(t), "instance": instance, "call": call,
-            "status": FmuError.STATUS[status] if status is not None and 0 <= status < 6 else None,
-            "message": message or (messages[-1] if messages else "no message logged"),
-            "messages": list(messages[-10:])}
+def _frame(rows: list[tuple], coupling: Coupling, pd):
+    columns = ["time", *coupling.columns, *VALVES, *STRUT_STATES]
+    frame = pd.DataFrame(rows, columns=columns)
+    for name in (*VALVES, *STRUT_STATES):
+        frame[name] = frame[name].astype(int)
+    return frame
 
 
 # -- convenience: from trace files ------------------------------------------------------------------
@@ -466,8 +375,8 @@ class TraceDrive:
     t_end: float = 0.0
 
 
-def drive_from_trace(trace: Trace, mode: str) -> TraceDrive:
-    """Motion and commands of a trace for ``mode`` "sdof" (``z_road``) or "rig" (``x``).
+def drive_from_trace(trace: Trace, mode: Mode | str) -> TraceDrive:
+    """Motion and commands of a trace for ``mode`` SDOF (``z_road``) or rig (``x``).
 
     In rig mode a trace with only ``z_road`` (the actuator's LVDT) drives ``x = -z_road``: the
     actuator pushes the strut's lower end up against the fixed frame, compressing it.
@@ -475,11 +384,12 @@ def drive_from_trace(trace: Trace, mode: str) -> TraceDrive:
     frame = trace.frame
     time = frame["time"].to_numpy()
     source = str(trace.path) if trace.path else "trace"
-    if mode == "sdof":
+    mode = Mode.parse(mode)
+    if mode is Mode.SDOF:
         if "z_road" not in frame:
             raise ValueError(f"{source}: an SDOF run needs a 'z_road' column (actuator displacement)")
         motion = SampledMotion(time, frame["z_road"], frame["v_road"] if "v_road" in frame else None, source)
-    elif mode == "rig":
+    else:
         if "x" in frame:
             motion = SampledMotion(time, frame["x"], frame["v"] if "v" in frame else None, source)
         elif "z_road" in frame:
@@ -487,7 +397,5 @@ def drive_from_trace(trace: Trace, mode: str) -> TraceDrive:
                                    -frame["v_road"].to_numpy() if "v_road" in frame else None, source)
         else:
             raise ValueError(f"{source}: a rig run needs an 'x' (strut) or 'z_road' (actuator) column")
-    else:
-        raise ValueError(f"mode = {mode!r} must be 'sdof' or 'rig'")
     commands = {name: CommandSchedule.from_samples(time, frame[name]) for name in VALVES if name in frame}
     return TraceDrive(motion, commands, float(time[0]), float(time[-1]))

@@ -11,18 +11,50 @@ from pathlib import Path
 import numpy as np
 
 from cosim.analysis import metrics
+from cosim.common import interrupt
+from cosim.common.files import atomic_path, writable_folder
 from cosim.fmu.build import DEFAULT_OUT
+from cosim.fmu.hosting import ensure_built
 from cosim.harness.controllers import make_controller
-from cosim.fmu.hosting import RIG, STRUT, ensure_built
+from cosim.harness.coupling import COUPLINGS, STRUT_SIGNALS
 from cosim.harness.master import RunResult, drive_from_trace, simulate
+from cosim.harness.traces import Trace, load_trace, stem_of
+from cosim.inputs.motion import Mode
+from cosim.inputs.presets import DEFAULT_PRESET, preset as preset_values
 from cosim.inputs.protocols import protocol as named_protocol
-from cosim.harness.traces import load_trace, stem_of
 
 SPECTRUM_MIN_S = 20.0  # s: shorter SDOF runs get no transmissibility figure (too few Welch averages)
 
-# Channels a trace may carry as measurements to compare with the simulation, by mode.
-COMPARED = {"sdof": ("x", "z_body", "a_body", "F", "p1", "p2", "T1", "T2"),
-            "rig": ("F", "p1", "p2", "T1", "T2", "Q1", "Q2")}
+
+def comparable(mode: Mode | str) -> tuple[str, ...]:
+    """The channels a run records that a trace may carry as measurements: what the coupling of
+    ``mode`` records, less the inputs that drive it."""
+    coupling = COUPLINGS[Mode.parse(mode)]
+    inputs = {"z_road", "v_road"} if coupling.mode is Mode.SDOF else {"x", "v"}
+    columns = (*coupling.leading, "x", "v", *STRUT_SIGNALS, "spring_state", "damper_state")
+    return tuple(c for c in columns if c not in inputs)
+
+
+@dataclass(frozen=True)
+class TraceSetup:
+    """What a trace's sidecar says about the set-up: the mode, the strut charge, the parameters."""
+
+    mode: Mode
+    preset: str
+    parameters: list[dict]  # layers, later ones win: the preset's, the sidecar's strut and rig values
+
+
+def trace_setup(trace: Trace, mode: Mode | str | None = None) -> TraceSetup:
+    """The set-up of a trace: ``rig.mode`` (else SDOF if it has ``z_road``, else rig), ``rig.preset``
+    (default sdof_rig, the FMU's defaults), ``parameters`` (either FMU's, qualified where both have
+    the name) and ``rig.parameters`` (the body FMU's)."""
+    rig = trace.sidecar.get("rig", {})
+    chosen = mode or rig.get("mode") or (Mode.SDOF if trace.has("z_road") else Mode.RIG)
+    name = rig.get("preset", DEFAULT_PRESET)
+    layers = [{f"strut.{k}": v for k, v in preset_values(name, "rig.preset").items()},
+              dict(trace.sidecar.get("parameters", {})),
+              {f"rig.{k}": v for k, v in rig.get("parameters", {}).items()}]
+    return TraceSetup(Mode.parse(chosen, "mode"), name, layers)
 
 
 @dataclass
@@ -33,7 +65,7 @@ class RunOutcome:
     comparisons: dict[str, metrics.Comparison] = field(default_factory=dict)
 
 
-def run_case(trace: Path | None = None, protocol: str | None = None, mode: str | None = None,
+def run_case(trace: Path | None = None, protocol: str | None = None, mode: Mode | str | None = None,
              spring: str | None = None, damper: str | None = None, h: float = 1e-3, t_end: float | None = None,
              parameters: dict | None = None, out: Path = Path("out"), name: str | None = None, fmt: str = "csv",
              plot: bool = True, progress: bool = True, fmu_dir: Path = DEFAULT_OUT) -> RunOutcome:
@@ -41,35 +73,34 @@ def run_case(trace: Path | None = None, protocol: str | None = None, mode: str |
 
     Valves: ``spring``/``damper`` ("off", "on" or a law's name) override the trace's
     ``spring_cmd``/``damper_cmd`` columns; a valve given neither keeps the trace's signal, or
-    stays "off" if the trace has none.
+    stays "off" if the trace has none. ``parameters`` (``--param``) go to the FMU that has each
+    and win over the trace's sidecar and the protocol's charge. A run interrupted (Ctrl-C) before
+    its first step writes nothing.
     """
     if (trace is None) == (protocol is None):
         raise ValueError("give either a trace file or a protocol name, not both or neither")
     if fmt not in ("csv", "parquet"):
         raise ValueError(f"format = {fmt!r} must be 'csv' or 'parquet'")
+    out = writable_folder(out)
     measured = None
     step_time = None
-    parameters = dict(parameters or {})
     if trace is not None:
         loaded = load_trace(trace)
-        mode = mode or (loaded.sidecar.get("rig", {}).get("mode") or ("sdof" if loaded.has("z_road") else "rig"))
+        setup = trace_setup(loaded, mode)
+        mode, charge, layers = setup.mode, setup.preset, setup.parameters
         drive = drive_from_trace(loaded, mode)
         motion, commands, t0 = drive.motion, dict(drive.commands), drive.t0
         t_stop = drive.t_end
-        parameters = {**loaded.sidecar.get("parameters", {}), **parameters}
         measured = loaded.frame
         description = f"trace {Path(trace).name} ({loaded.provenance})"
-        name = name or default_name(trace, protocol)
     else:
         case = named_protocol(protocol)
-        if mode is not None and mode != case.mode:
-            raise ValueError(f"protocol {protocol!r} runs in {case.mode} mode, not {mode!r}")
+        if mode is not None and Mode.parse(mode) is not case.mode:
+            raise ValueError(f"protocol {protocol!r} runs in {case.mode} mode, not {mode}")
         mode, motion, commands, t0, t_stop = case.mode, case.motion, dict(case.commands), 0.0, case.t_end
-        description, step_time = case.description, case.step_time
-        parameters = {**case.parameters, **parameters}
-        name = name or default_name(trace, protocol)
-    if mode not in ("sdof", "rig"):
-        raise ValueError(f"mode = {mode!r} must be 'sdof' or 'rig'")
+        description, step_time, charge = case.description, case.step_time, case.preset
+        layers = [{f"strut.{k}": v for k, v in case.parameters.items()}]
+    name = name or default_name(trace, protocol)
     if t_end is not None:
         t_stop = min(t_stop, t0 + t_end) if trace is not None else t0 + t_end
 
@@ -77,22 +108,24 @@ def run_case(trace: Path | None = None, protocol: str | None = None, mode: str |
     # (the master does both); a valve given neither keeps the trace's signal (or stays off).
     controller = make_controller(spring, damper)
     paths = ensure_built(fmu_dir)
-    result = simulate(paths[STRUT], motion, t_stop, h, t0=t0, rig_fmu=paths[RIG] if mode == "sdof" else None,
-                      commands=commands, controller=controller, strut_parameters=parameters, progress=progress,
+    interrupt.check()
+    result = simulate(paths, motion, t_stop, h, t0=t0, mode=mode, commands=commands, controller=controller,
+                      parameters=[*layers, dict(parameters or {})], preset=charge, progress=progress,
                       description=description)
     if trace is not None:
-        result.metadata["input_trace"] = {"file": str(trace), "sha256": loaded.sha256, "provenance": loaded.provenance}
+        result.info.input_trace = {"file": str(trace), "sha256": loaded.sha256, "provenance": loaded.provenance}
     outcome = RunOutcome(result)
-    out = Path(out)
+    if result.interrupted and len(result.frame) <= 1:
+        return outcome  # stopped before the first step: nothing ran, nothing to keep
     if len(result.frame) > 2:
         outcome.summary = summarise(result, step_time)
         if measured is not None:
             outcome.comparisons = compare_with(measured, result.frame, mode)
     # The numbers go into the sidecar too, for scripts that check a run without parsing stdout.
-    result.metadata["summary"] = outcome.summary
-    result.metadata["comparison"] = {column: asdict(c) for column, c in outcome.comparisons.items()}
+    result.info.summary = outcome.summary
+    result.info.comparison = {column: asdict(c) for column, c in outcome.comparisons.items()}
     outcome.files.append(result.write(out / f"{name}.{fmt}"))
-    if plot and len(result.frame) > 2:
+    if plot and len(result.frame) > 2 and not result.interrupted:
         outcome.files.extend(_figures(result, measured, out / name, mode, description))
     return outcome
 
@@ -105,11 +138,11 @@ def default_name(trace: Path | None, protocol: str | None) -> str:
 def summarise(result: RunResult, step_time: float | None = None) -> dict[str, float]:
     """The numbers an engineer looks at first, in SI."""
     frame = result.frame
-    fs = 1.0 / result.metadata["h"]
+    fs = 1.0 / result.info.h
     summary = {"simulated_s": float(frame["time"].iloc[-1] - frame["time"].iloc[0]),
                "peak_F_N": metrics.peak(frame["F"]), "peak_abs_x_m": metrics.peak(frame["x"]),
                "rms_x_m": metrics.rms(frame["x"] - frame["x"].mean())}
-    if result.metadata["mode"] == "sdof":
+    if result.mode is Mode.SDOF:
         a = frame["a_body"].to_numpy()
         summary.update(rms_a_body=metrics.rms(a), peak_a_body=metrics.peak(a))
         if len(a) * (1.0 / fs) >= 1.0 and fs >= 250.0:
@@ -128,17 +161,17 @@ def summarise(result: RunResult, step_time: float | None = None) -> dict[str, fl
             summary["energy_per_cycle_J"] = metrics.energy_per_cycle(frame["x"].to_numpy(), frame["F"].to_numpy())
         except ValueError:  # no full cycle in the record
             pass
-    summary["speed_sim_s_per_s"] = result.metadata["speed_sim_s_per_s"]
+    summary["speed_sim_s_per_s"] = result.info.speed_sim_s_per_s
     return summary
 
 
-def compare_with(measured, sim, mode: str) -> dict[str, metrics.Comparison]:
+def compare_with(measured, sim, mode: Mode | str) -> dict[str, metrics.Comparison]:
     """Measured-versus-simulated statistics on the trace's own samples, where both exist
     (``measured`` a trace's frame, ``sim`` the results' frame)."""
     t = measured["time"].to_numpy()
     inside = (t >= sim["time"].iloc[0]) & (t <= sim["time"].iloc[-1])
     comparisons = {}
-    for column in COMPARED[mode]:
+    for column in comparable(mode):
         if column in measured and column in sim and inside.sum() >= 2:
             simulated = np.interp(t[inside], sim["time"], sim[column])
             observed = measured[column].to_numpy()[inside]
@@ -147,18 +180,18 @@ def compare_with(measured, sim, mode: str) -> dict[str, metrics.Comparison]:
     return comparisons
 
 
-def _figures(result: RunResult, measured, stem: Path, mode: str, title: str) -> list[Path]:
+def _figures(result: RunResult, measured, stem: Path, mode: Mode, title: str) -> list[Path]:
     """Time histories; in rig mode also the force-displacement loop (the seed's Figures 5-1, 5-4)."""
     from cosim.analysis import plots  # noqa: PLC0415
 
-    columns = (("z_road", "x", "a_body", "F", "damper_state", "spring_state") if mode == "sdof"
+    columns = (("z_road", "x", "a_body", "F", "damper_state", "spring_state") if mode is Mode.SDOF
                else ("x", "F", "p1", "p2", "spring_state"))
     figure = stem.with_name(stem.name + ".png")
     files = [plots.time_history({"simulated": result.frame}, figure, columns, measured=measured, title=title)]
-    if mode == "sdof" and _long_enough_for_spectra(result):
+    if mode is Mode.SDOF and _long_enough_for_spectra(result):
         files.append(plots.transmissibility({"simulated": body_transmissibility(result)},
                                             stem.with_name(stem.name + "_transmissibility.png"), title=title))
-    if mode == "rig":
+    if mode is Mode.RIG:
         loop_measured = measured if measured is not None and {"x", "F"} <= set(measured.columns) else None
         files.append(plots.force_displacement({"simulated": result.frame}, stem.with_name(stem.name + "_loop.png"),
                                               measured=loop_measured, title=title))
@@ -173,7 +206,7 @@ def _long_enough_for_spectra(result: RunResult) -> bool:
 def body_transmissibility(result: RunResult) -> metrics.Transmissibility:
     """Body displacement per actuator displacement (the seed's Figure 4-15, D-32)."""
     frame = result.frame
-    return metrics.transmissibility(1.0 / result.metadata["h"], frame["z_road"].to_numpy(), frame["z_body"].to_numpy())
+    return metrics.transmissibility(1.0 / result.info.h, frame["z_road"].to_numpy(), frame["z_body"].to_numpy())
 
 
 def run_configurations(configurations: list[tuple[str, str]], trace: Path | None = None, protocol: str | None = None,
@@ -190,11 +223,13 @@ def run_configurations(configurations: list[tuple[str, str]], trace: Path | None
         label = f"spring {spring}, damper {damper}"
         outcomes[label] = run_case(trace=trace, protocol=protocol, spring=spring, damper=damper, out=out,
                                    name=f"{base}_spring-{spring}_damper-{damper}", plot=False, **settings)
-    finished = {label: o for label, o in outcomes.items() if len(o.result.frame) > 2}
+        if interrupt.requested():  # Ctrl-C: the configurations after this one do not run
+            break
+    finished = {label: o for label, o in outcomes.items() if len(o.result.frame) > 2 and not o.result.interrupted}
     if finished:
         table = Path(out) / f"{base}_summary.md"
-        table.parent.mkdir(parents=True, exist_ok=True)
-        table.write_text(summary_table(finished))
+        with atomic_path(table) as partial:
+            partial.write_text(summary_table(finished))
         for o in outcomes.values():
             o.files.append(table)
     if plot and finished:
@@ -202,17 +237,17 @@ def run_configurations(configurations: list[tuple[str, str]], trace: Path | None
 
         out = Path(out)
         first = next(iter(finished.values())).result
-        sdof = first.metadata["mode"] == "sdof"
+        sdof = first.mode is Mode.SDOF
         columns = ("z_road", "x", "a_body", "F") if sdof else ("x", "F", "p1", "p2")
         frames = {label: o.result.frame for label, o in finished.items()}
-        files = [plots.time_history(frames, out / f"{base}_overlay.png", columns, title=first.metadata["description"])]
+        files = [plots.time_history(frames, out / f"{base}_overlay.png", columns, title=first.info.description)]
         key, ylabel = ("rms_a_body", "RMS body acceleration [m/s²]") if sdof else ("peak_F_N", "peak strut force [N]")
         files.append(plots.summary_bars({label: o.summary.get(key, float("nan")) for label, o in finished.items()},
-                                        out / f"{base}_summary.png", ylabel, title=first.metadata["description"]))
+                                        out / f"{base}_summary.png", ylabel, title=first.info.description))
         if sdof and all(_long_enough_for_spectra(o.result) for o in finished.values()):
             spectra = {label: body_transmissibility(o.result) for label, o in finished.items()}
             files.append(plots.transmissibility(spectra, out / f"{base}_transmissibility.png",
-                                                title=first.metadata["description"]))
+                                                title=first.info.description))
         for o in finished.values():
             o.files.extend(files)
     return outcomes
@@ -229,7 +264,7 @@ def summary_table(outcomes: dict[str, RunOutcome]) -> str:
             value = outcomes[label].summary.get(key, math.nan)
             cells.append(f"{value:.5g}" if math.isfinite(value) else "-")
         lines.append(f"| {key} | " + " | ".join(cells) + " |")
-    failed = [f"- {label}: stopped at t = {o.result.failure['time']:.6g} s: {o.result.failure['message']}"
+    failed = [f"- {label}: stopped at t = {o.result.failure.time:.6g} s: {o.result.failure.message}"
               for label, o in outcomes.items() if not o.result.ok]
     return "\n".join(lines + ([""] + failed if failed else [])) + "\n"
 

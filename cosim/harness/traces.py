@@ -11,10 +11,13 @@ line 1), so a user can open the file at the right place.
 Sidecar keys (all optional)::
 
     {"format": "strut-trace 1",
-     "provenance": {"kind": "measured" | "generated" | "simulated", ...free text...},
+     "provenance": {"kind": "measured" | "generated" | "reference" | "simulated", ...free text...},
      "units": {"z_road": "mm", "p1": "bar"},
-     "rig": {"mode": "sdof" | "rig", ...},          # the test set-up
-     "parameters": {"T_ambient": 293.15, ...},      # strut FMU parameters of the run
+     "rig": {"mode": "sdof" | "rig",                # the test set-up
+             "preset": "sdof_rig" | "characterisation_rig",   # the strut's charge (default sdof_rig)
+             "parameters": {"m": 2500.0, ...},      # the body FMU's parameters (SDOF mode)
+             "h": 0.001, "configuration": {...}, "description": "..."},
+     "parameters": {"T_ambient": 293.15, ...},      # strut FMU parameters (rig.NAME for the body's)
      "tolerances": {...},                           # validation criteria (``strut-cosim validate``)
      "description": "...", "run": {...}}            # written by the harness
 
@@ -24,7 +27,6 @@ Unknown keys are refused (a typo such as ``"unit"`` would otherwise lose the con
 from __future__ import annotations
 
 import csv
-import hashlib
 import json
 import math
 from dataclasses import dataclass, field
@@ -33,9 +35,17 @@ from typing import Any
 
 from strut_fmi.table import RIG_VARIABLES, STRUT_VARIABLES
 
+from cosim.common.checks import number
+from cosim.common.files import atomic_path, sha256_of
+from cosim.inputs.motion import Mode
+from cosim.inputs.presets import PRESETS
+
 FORMAT = "strut-trace 1"
 SIDECAR_KEYS = ("format", "provenance", "units", "rig", "parameters", "tolerances", "description", "run")
-PROVENANCE_KINDS = ("measured", "generated", "simulated", "unknown")
+# measured: from a rig; generated: inputs made by a program, no outputs; reference: outputs simulated
+# for regression, with tolerances; simulated: a harness run's results (validate skips these unless asked).
+PROVENANCE_KINDS = ("measured", "generated", "reference", "simulated", "unknown")
+RIG_KEYS = ("mode", "preset", "parameters", "h", "configuration", "description")
 COMMAND_COLUMNS = ("spring_cmd", "damper_cmd", "spring_state", "damper_state")
 
 
@@ -97,14 +107,6 @@ class Trace:
         return name in self.frame.columns
 
 
-def sha256_of(path: Path) -> str:
-    digest = hashlib.sha256()
-    with open(path, "rb") as f:
-        for block in iter(lambda: f.read(1 << 20), b""):
-            digest.update(block)
-    return digest.hexdigest()
-
-
 TRACE_SUFFIXES = (".csv", ".csv.gz", ".parquet")
 
 
@@ -156,7 +158,25 @@ def read_sidecar(path: Path) -> dict:
     units = data.get("units", {})
     if not isinstance(units, dict):
         raise TraceError(path, "'units' must map column names to unit strings")
+    _check_rig_table(path, data.get("rig", {}))
+    if not isinstance(data.get("parameters", {}), dict):
+        raise TraceError(path, "'parameters' must map parameter names to values")
     return data
+
+
+def _check_rig_table(path: Path, rig) -> None:
+    """The sidecar's ``rig`` table: the set-up (mode, strut preset, the body FMU's parameters)."""
+    if not isinstance(rig, dict):
+        raise TraceError(path, "'rig' must be a table (mode, preset, parameters, ...)")
+    unknown = sorted(set(rig) - set(RIG_KEYS))
+    if unknown:
+        raise TraceError(path, f"unknown key(s) {unknown} in 'rig'; known: {list(RIG_KEYS)}")
+    if "mode" in rig and rig["mode"] not in [m.value for m in Mode]:
+        raise TraceError(path, f"rig.mode {rig['mode']!r} is not one of {[m.value for m in Mode]}")
+    if "preset" in rig and rig["preset"] not in PRESETS:
+        raise TraceError(path, f"rig.preset {rig['preset']!r} is not one of {list(PRESETS)}")
+    if not isinstance(rig.get("parameters", {}), dict):
+        raise TraceError(path, "'rig.parameters' must map the body FMU's parameter names to values")
 
 
 def load_trace(path: Path | str, required: tuple[str, ...] = ("time",)) -> Trace:
@@ -222,13 +242,13 @@ def load_trace(path: Path | str, required: tuple[str, ...] = ("time",)) -> Trace
     bad = np.flatnonzero(steps <= 0.0)
     if len(bad):
         i = int(bad[0]) + 1
-        raise TraceError(path, f"time must increase: {time[i]!r} s follows {time[i - 1]!r} s", column="time",
-                         line=i + 2)
+        raise TraceError(path, f"time must increase: {number(time[i])} s follows {number(time[i - 1])} s",
+                         column="time", line=i + 2)
     for name in COMMAND_COLUMNS:
         if name in data:
             bad = np.flatnonzero((data[name] != 0.0) & (data[name] != 1.0))
             if len(bad):
-                raise TraceError(path, f"a valve signal is 0 or 1, not {data[name][bad[0]]!r}", column=name,
+                raise TraceError(path, f"a valve signal is 0 or 1, not {number(data[name][bad[0]])}", column=name,
                                  line=int(bad[0]) + 2)
             data[name] = data[name].astype(int)
     result = pd.DataFrame(data, columns=columns)
@@ -287,24 +307,37 @@ def write_trace(path: Path | str, frame, sidecar: dict, float_format: str = "%.1
     unknown = [c for c in frame.columns if c not in KNOWN_COLUMNS]
     if unknown:
         raise ValueError(f"write_trace: columns {unknown} are not trace columns (INTERFACE.md)")
-    path.parent.mkdir(parents=True, exist_ok=True)
     suffix = trace_suffix(path)
-    if suffix == ".parquet":
-        frame.to_parquet(path, index=False)
-    elif suffix == ".csv":
-        frame.to_csv(path, index=False, float_format=float_format)
-    elif suffix == ".csv.gz":  # mtime 0: the same data gives the same bytes, so the SHA-256 means something
-        frame.to_csv(path, index=False, float_format=float_format,
-                     compression={"method": "gzip", "compresslevel": 9, "mtime": 0})
-    else:
+    if suffix is None:
         raise ValueError(f"write_trace: {path} must end in {', '.join(TRACE_SUFFIXES)}")
+    # Each file goes to a temporary name and is renamed when complete: no reader ever sees part of one.
+    with atomic_path(path) as partial:
+        if suffix == ".parquet":
+            frame.to_parquet(partial, index=False)
+        elif suffix == ".csv":
+            frame.to_csv(partial, index=False, float_format=float_format)
+        else:  # .csv.gz: the same data gives the same bytes, so the SHA-256 means something
+            _write_csv_gz(frame, partial, path.name, float_format)
+        digest = sha256_of(partial)
     data = {"format": FORMAT, **sidecar}
     data.setdefault("provenance", {"kind": "unknown"})
-    data["provenance"] = {**data["provenance"], "file": path.name, "sha256": sha256_of(path)}
-    with open(path.with_name(stem_of(path) + ".json"), "w", encoding="utf-8") as f:
-        json.dump(_json_safe(data), f, indent=2)
-        f.write("\n")
+    data["provenance"] = {**data["provenance"], "file": path.name, "sha256": digest}
+    with atomic_path(path.with_name(stem_of(path) + ".json")) as partial:
+        with open(partial, "w", encoding="utf-8") as f:
+            json.dump(_json_safe(data), f, indent=2)
+            f.write("\n")
     return path
+
+
+def _write_csv_gz(frame, partial: Path, name: str, float_format: str) -> None:
+    """gzip with mtime 0 and the final file's name in its header (not the temporary one's)."""
+    import gzip  # noqa: PLC0415
+    import io  # noqa: PLC0415
+
+    with open(partial, "wb") as raw, gzip.GzipFile(filename=name, mode="wb", compresslevel=9, fileobj=raw,
+                                                    mtime=0) as zipped:
+        with io.TextIOWrapper(zipped, encoding="utf-8", newline="") as text:
+            frame.to_csv(text, index=False, float_format=float_format)
 
 
 def _json_safe(value):

@@ -10,41 +10,38 @@ ran them on ``hidropsim.m``'s 6.33 MPa, 0.33 l + 0.70 l, without a damper), the 
 
 from __future__ import annotations
 
-from dataclasses import asdict, dataclass, field
+from dataclasses import dataclass, field
 from typing import Callable
 
-from strut_physics.parameters import StrutParameters, characterisation_rig
-
 from cosim.inputs import signals
-from cosim.harness.master import CommandSchedule, Motion, SampledMotion, SignalMotion
+from cosim.inputs.presets import DEFAULT_PRESET, preset
+from cosim.inputs.motion import CommandSchedule, Mode, Motion, SampledMotion, SignalMotion
 
 STEP_SETTLE = 6.0  # s simulated after a step: five cycles of the soft spring's ~1 Hz
-
-
-def _characterisation_parameters() -> dict:
-    """The strut parameters where the characterisation rig (hidropsim.m) differs from the default
-    SDOF rig: 6.33 MPa, 0.33 l + 0.70 l, no damper."""
-    rig, default = asdict(characterisation_rig()), asdict(StrutParameters())
-    return {name: value for name, value in rig.items() if value != default[name]}
 
 
 @dataclass
 class Protocol:
     name: str
-    mode: str  # "sdof" or "rig"
+    mode: Mode
     description: str
     motion: Motion
     t_end: float
     commands: dict[str, CommandSchedule] = field(default_factory=dict)
     step_time: float | None = None  # for step responses: when the step starts
-    parameters: dict = field(default_factory=dict)  # strut parameters of the protocol's rig
+    preset: str = DEFAULT_PRESET  # the strut charge of the protocol's rig (cosim.inputs.presets)
+
+    @property
+    def parameters(self) -> dict:
+        """The strut parameter values of the protocol's charge."""
+        return preset(self.preset)
 
 
 def _step(amplitude_mm: int) -> Callable[[], Protocol]:
     def make() -> Protocol:
         road = signals.actuator_step(amplitude_mm * 1e-3)
         description = f"{amplitude_mm} mm actuator step (servo overshoot), seed section 4.6.1"
-        return Protocol(f"step-{amplitude_mm}", "sdof", description, SignalMotion(road, description),
+        return Protocol(f"step-{amplitude_mm}", Mode.SDOF, description, SignalMotion(road, description),
                         0.1 + STEP_SETTLE, step_time=0.1)
     return make
 
@@ -54,14 +51,14 @@ def _belgian(speed_kmh: int) -> Callable[[], Protocol]:
         road = signals.random_road(speed_kmh=float(speed_kmh))
         description = (f"Belgian paving at {speed_kmh} km/h: 100 m, S(n) = 2e-5 n^-2 (our reading of the seed), "
                        "seed 0")
-        return Protocol(f"belgian-{speed_kmh}", "sdof", description, SignalMotion(road, description), road.duration)
+        return Protocol(f"belgian-{speed_kmh}", Mode.SDOF, description, SignalMotion(road, description), road.duration)
     return make
 
 
 def _sweep() -> Protocol:
     road = signals.sine_sweep()
     description = "sine sweep, 15 mm, 0.1-15 Hz linear over 78 s (seed D.3)"
-    return Protocol("sweep", "sdof", description, SignalMotion(road, description), road.duration)
+    return Protocol("sweep", Mode.SDOF, description, SignalMotion(road, description), road.duration)
 
 
 def _sine(speed: float, amplitude_mm: int = 95) -> Callable[[], Protocol]:
@@ -73,8 +70,8 @@ def _sine(speed: float, amplitude_mm: int = 95) -> Callable[[], Protocol]:
         x = signals.sine_by_speed(speed, amplitude=amplitude_mm * 1e-3, cycles=1)
         description = (f"passive spring characteristic: {amplitude_mm} mm sine at {speed} m/s through static, "
                        f"characterisation rig (seed 4.3; {why})")
-        return Protocol(name, "rig", description, SignalMotion(x, description), x.duration,
-                        parameters=_characterisation_parameters())
+        return Protocol(name, Mode.RIG, description, SignalMotion(x, description), x.duration,
+                        preset="characterisation_rig")
     return make
 
 
@@ -88,8 +85,8 @@ def _workspace(speed: float) -> Callable[[], Protocol]:
         # x is piecewise linear on its samples, so the secant rate is exact: no rate column needed.
         motion = SampledMotion(time, frame["x"].to_numpy(), source=description)
         commands = {name: CommandSchedule.from_samples(time, frame[name]) for name in ("spring_cmd", "damper_cmd")}
-        return Protocol(f"workspace-{speed}", "rig", description, motion, float(time[-1]), commands,
-                        parameters=_characterisation_parameters())
+        return Protocol(f"workspace-{speed}", Mode.RIG, description, motion, float(time[-1]), commands,
+                        preset="characterisation_rig")
     return make
 
 

@@ -28,11 +28,13 @@ import numpy as np
 
 from strut_physics.parameters import StrutParameters
 
-from cosim.inputs import signals
-from cosim.harness.controllers import PASSIVE
-from cosim.harness.master import CommandSchedule, SignalMotion, simulate
 from cosim.analysis.metrics import energy_per_cycle
-from cosim.inputs.protocols import _characterisation_parameters
+from cosim.fmu.hosting import STRUT, ensure_built
+from cosim.harness.controllers import PASSIVE
+from cosim.harness.master import simulate
+from cosim.inputs import signals
+from cosim.inputs.motion import CommandSchedule, Mode, SignalMotion
+from cosim.inputs.presets import preset
 
 FREQUENCIES = (0.25, 0.5, 1.0, 2.0, 4.0)  # Hz, the seed's Figure 3-13
 AMPLITUDES = (0.010, 0.020, 0.030)  # m
@@ -104,12 +106,10 @@ def step_for(frequency: float, h: float | None = None) -> float:
 def run_parameters(parameters: dict | None = None) -> dict:
     """Strut parameters of the runs: the characterisation rig's (``hidropsim.m``: 6.33 MPa,
     0.33 l + 0.70 l, no damper) where they differ from the defaults, ``parameters`` on top."""
-    return {**_characterisation_parameters(), **dict(parameters or {})}
+    return {**preset("characterisation_rig"), **dict(parameters or {})}
 
 
 def _default_strut_fmu() -> Path:
-    from cosim.fmu.hosting import STRUT, ensure_built  # noqa: PLC0415 - builds the FMUs on first use
-
     return ensure_built()[STRUT]
 
 
@@ -144,12 +144,12 @@ def run_sine(frequency: float, amplitude: float, parameters: dict | None = None,
     description = f"{amplitude * 1e3:g} mm sine at {frequency:g} Hz, compression first"
     motion = SignalMotion(signals.sine(amplitude, frequency, cycles), description)
     commands = {"spring_cmd": CommandSchedule.constant(PASSIVE[spring]), "damper_cmd": CommandSchedule.constant(0)}
-    result = simulate(strut_fmu or _default_strut_fmu(), motion, cycles / frequency, h, commands=commands,
-                      strut_parameters=params, description=description)
+    result = simulate({STRUT: strut_fmu or _default_strut_fmu()}, motion, cycles / frequency, h, mode=Mode.RIG,
+                      commands=commands, parameters=params, description=description)
     if not result.ok:
         failure = result.failure
         raise RuntimeError(f"{description} ({params.get('gas_model', 'bwr')}): the strut FMU failed at "
-                           f"t = {failure['time']} s in {failure['call']}: {failure['message']}")
+                           f"t = {failure.time} s in {failure.call}: {failure.message}")
     frame = result.frame
     if len(frame) != cycles * steps + 1:  # the grid must end on the last cycle's end
         raise RuntimeError(f"{description}: {len(frame)} rows, expected {cycles} cycles of {steps} steps + 1")

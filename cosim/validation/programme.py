@@ -28,15 +28,18 @@ from pathlib import Path
 
 import numpy as np
 
+from cosim import __version__
 from cosim.harness.controllers import DAMPER_LAWS, PASSIVE, SPRING_LAWS, make_controller
-from cosim.harness.master import CommandSchedule, drive_from_trace, simulate
+from cosim.harness.master import drive_from_trace, simulate
+from cosim.harness.runner import trace_setup
+from cosim.harness.traces import Trace, write_trace
+from cosim.inputs.motion import CommandSchedule, Mode
 from cosim.inputs.protocols import protocol as named_protocol
-from cosim.harness.traces import Trace
 
 SDOF_INPUTS = ("z_road", "v_road")
 RIG_INPUTS = ("x", "v")
 FLOAT_FORMAT = "%.7g"  # 7 digits: 1e-9 m, 0.01 N, 1 Pa, 1e-4 K; far inside the tolerances
-REFERENCE_OUTPUTS = {"sdof": ("x", "a_body", "F", "p1", "p2"), "rig": ("F", "p1", "p2", "T1", "T2")}
+REFERENCE_OUTPUTS = {Mode.SDOF: ("x", "a_body", "F", "p1", "p2"), Mode.RIG: ("F", "p1", "p2", "T1", "T2")}
 
 # Regression tolerances: what a replay of a reference trace on another machine or after a change
 # that should not alter the physics must meet. Float results of the same code agree to round-off;
@@ -67,7 +70,7 @@ class ProgrammeCase:
     configuration: int | None = None  # Table 5-1 number (random input tests)
 
     @property
-    def mode(self) -> str:
+    def mode(self) -> Mode:
         return named_protocol(self.protocol).mode
 
 
@@ -150,7 +153,7 @@ def _sample_schedule(schedule: CommandSchedule, times: np.ndarray) -> np.ndarray
     return values
 
 
-def input_frame(spec: ProgrammeCase, strut_fmu: Path, rig_fmu: Path, progress: bool = False):
+def input_frame(spec: ProgrammeCase, fmus: dict[str, Path], progress: bool = False):
     """The case's inputs on its stored grid (a DataFrame), its protocol, and the closed-loop run
     that gave the valve signals of a control law (None for fixed valves)."""
     import pandas as pd  # noqa: PLC0415
@@ -159,19 +162,18 @@ def input_frame(spec: ProgrammeCase, strut_fmu: Path, rig_fmu: Path, progress: b
     n = int(math.floor(proto.t_end / spec.dt + 1e-9))
     times = np.round(np.arange(n + 1) * spec.dt, 12)
     d, v = (np.asarray(a, dtype=float) for a in proto.motion.on_grid(times))
-    names = SDOF_INPUTS if proto.mode == "sdof" else RIG_INPUTS
+    names = SDOF_INPUTS if proto.mode is Mode.SDOF else RIG_INPUTS
     data = {"time": times, names[0]: d, names[1]: v}
     laws = spec.spring in SPRING_LAWS or spec.damper in DAMPER_LAWS
     closed_loop = None
     if laws:
         controller = make_controller(None if spec.spring == "trace" else spec.spring, spec.damper)
-        closed_loop = simulate(strut_fmu, proto.motion, proto.t_end, spec.h, rig_fmu=rig_fmu if proto.mode == "sdof"
-                               else None, commands=proto.commands, controller=controller,
-                               strut_parameters=proto.parameters, progress=progress,
-                               description=f"{spec.name}: closed loop for the valve signals")
+        closed_loop = simulate(fmus, proto.motion, proto.t_end, spec.h, mode=proto.mode, commands=proto.commands,
+                               controller=controller, parameters=proto.parameters, preset=proto.preset,
+                               progress=progress, description=f"{spec.name}: closed loop for the valve signals")
         if not closed_loop.ok:
-            raise RuntimeError(f"{spec.name}: the closed-loop run failed at t = {closed_loop.failure['time']:.6g} s: "
-                               f"{closed_loop.failure['message']}")
+            raise RuntimeError(f"{spec.name}: the closed-loop run failed at t = {closed_loop.failure.time:.6g} s: "
+                               f"{closed_loop.failure.message}")
         grid = closed_loop.frame["time"].to_numpy()
         index = np.searchsorted(grid, times - 1e-9)
     for valve, setting in (("spring_cmd", spec.spring), ("damper_cmd", spec.damper)):
@@ -184,27 +186,25 @@ def input_frame(spec: ProgrammeCase, strut_fmu: Path, rig_fmu: Path, progress: b
     return pd.DataFrame(data), proto, closed_loop
 
 
-def replay(frame, mode: str, strut_fmu: Path, rig_fmu: Path, h: float, parameters: dict, progress: bool = False,
-           description: str = ""):
+def replay(frame, sidecar: dict, fmus: dict[str, Path], h: float, progress: bool = False, description: str = ""):
     """Run a trace's inputs through the FMUs by the same path as ``strut-cosim validate``
-    (:func:`cosim.harness.master.drive_from_trace`), so the reference is what a replay gives."""
-    drive = drive_from_trace(Trace(None, frame, {}, ""), mode)
-    return simulate(strut_fmu, drive.motion, drive.t_end, h, t0=drive.t0,
-                    rig_fmu=rig_fmu if mode == "sdof" else None, commands=drive.commands, strut_parameters=parameters,
-                    progress=progress, description=description)
+    (:func:`cosim.harness.runner.trace_setup`, :func:`cosim.harness.master.drive_from_trace`),
+    so the reference is what a replay gives."""
+    trace = Trace(None, frame, sidecar, "")
+    setup = trace_setup(trace)
+    drive = drive_from_trace(trace, setup.mode)
+    return simulate(fmus, drive.motion, drive.t_end, h, t0=drive.t0, mode=setup.mode, commands=drive.commands,
+                    parameters=setup.parameters, preset=setup.preset, progress=progress, description=description)
 
 
-def write_case(spec: ProgrammeCase, folder: Path, strut_fmu: Path, rig_fmu: Path, progress: bool = False) -> Path:
+def write_case(spec: ProgrammeCase, folder: Path, fmus: dict[str, Path], progress: bool = False) -> Path:
     """Generate the case's inputs, simulate its reference outputs, write ``<folder>/<name>.csv`` and sidecar."""
-    from cosim import __version__  # noqa: PLC0415
-    from cosim.harness.traces import write_trace  # noqa: PLC0415
-
-    inputs, proto, closed_loop = input_frame(spec, strut_fmu, rig_fmu, progress)
-    result = replay(inputs, proto.mode, strut_fmu, rig_fmu, spec.h, proto.parameters, progress,
-                    f"{spec.name}: reference replay")
+    inputs, proto, closed_loop = input_frame(spec, fmus, progress)
+    rig = {"mode": proto.mode.value, "preset": proto.preset}
+    result = replay(inputs, {"rig": rig}, fmus, spec.h, progress, f"{spec.name}: reference replay")
     if not result.ok:
-        raise RuntimeError(f"{spec.name}: the reference run failed at t = {result.failure['time']:.6g} s: "
-                           f"{result.failure['message']}")
+        raise RuntimeError(f"{spec.name}: the reference run failed at t = {result.failure.time:.6g} s: "
+                           f"{result.failure.message}")
     sim = result.frame
     index = np.searchsorted(sim["time"].to_numpy(), inputs["time"].to_numpy() - 1e-9)
     frame = inputs.copy()
@@ -215,10 +215,10 @@ def write_case(spec: ProgrammeCase, folder: Path, strut_fmu: Path, rig_fmu: Path
                 "damper": spec.damper}
     sidecar = {
         "provenance": {
-            "kind": "simulated",
+            "kind": "reference",
             "note": ("reference outputs simulated by this project's FMUs for regression: NOT measured data; "
                      "the inputs are generated from the seed's protocol"),
-            "version": __version__, "by": result.metadata["harness"], "fmus": result.metadata["fmus"],
+            "version": __version__, "by": result.info.harness, "fmus": result.info.fmus,
             "script": "reference_data/regenerate.py", "regenerate": f"python reference_data/regenerate.py {spec.name}",
             "inputs": {"kind": "generated", "protocol": spec.protocol, "description": proto.description,
                        "valve_signals": ("recorded from a closed-loop run of the law at h = "
@@ -226,9 +226,8 @@ def write_case(spec: ProgrammeCase, folder: Path, strut_fmu: Path, rig_fmu: Path
                        else "fixed settings" if spec.spring != "trace" else "the protocol's valve schedule"},
             "seed_source": spec.source,
         },
-        "rig": {"mode": proto.mode, "h": spec.h, "configuration": {**settings, "number": spec.configuration},
-                "rig": "SDOF rig, 3186 kg" if proto.mode == "sdof" else "characterisation rig (no damper)"},
-        "parameters": proto.parameters,
+        "rig": {**rig, "h": spec.h, "configuration": {**settings, "number": spec.configuration},
+                "description": "SDOF rig, 3186 kg" if proto.mode is Mode.SDOF else "characterisation rig (no damper)"},
         # The whole record is compared: the reference starts from the same static state as any replay.
         "tolerances": {"window": [float(frame["time"].iloc[0]), float(frame["time"].iloc[-1])],
                        "signals": {name: _criteria(name, frame[name].to_numpy()) for name in outputs}},
@@ -248,7 +247,7 @@ def write_index(folder: Path) -> Path:
     """``programme.csv``: one row per case (file, protocol, mode, settings, the seed's place)."""
     import pandas as pd  # noqa: PLC0415
 
-    rows = [{"file": f"{c.name}.csv.gz", "protocol": c.protocol, "mode": c.mode, "configuration": c.configuration,
+    rows = [{"file": f"{c.name}.csv.gz", "protocol": c.protocol, "mode": str(c.mode), "configuration": c.configuration,
              "spring": c.spring, "damper": c.damper, "stored_dt_s": c.dt, "h_s": c.h, "seed_source": c.source}
             for c in CASES]
     path = Path(folder) / "programme.csv"

@@ -4,7 +4,9 @@ A *case* is a trace file (``.csv``, ``.csv.gz`` or ``.parquet``) with a sidecar,
 the folder. The trace drives the FMUs as ``strut-cosim run`` would (mode, communication step
 and parameters from the sidecar's ``rig`` and ``parameters``; the recorded valve signals
 replayed); every other channel the simulation also produces is a measurement to compare.
-Files without a sidecar are not cases (they are listed as skipped).
+Files without a sidecar are not cases, and nor are a harness run's own results (sidecar
+``provenance.kind`` ``simulated``) unless ``include_simulated``: both are listed as skipped, so
+results written under a folder of traces do not become cases of themselves.
 
 Criteria per signal (the sidecar's ``tolerances.signals.<name>``; a sidecar without a
 ``tolerances`` table gets :data:`MEASURED_DEFAULTS` on every compared channel)::
@@ -39,18 +41,21 @@ from pathlib import Path
 import numpy as np
 
 from cosim.analysis import metrics
+from cosim.common import interrupt
+from cosim.common.checks import number
+from cosim.common.files import atomic_path
+from cosim.common.progress import iterate
+from cosim.fmu.hosting import ensure_built
+from cosim.harness.master import drive_from_trace, simulate
+from cosim.harness.runner import comparable, trace_setup
+from cosim.harness.traces import TraceError, load_trace, read_sidecar, sidecar_path, stem_of, trace_suffix
+from cosim.inputs.motion import Mode
 
 TUBE_KEYS = ("abs", "rel", "time", "outside_max")
 STAT_KEYS = ("rms_ratio", "nrmse_max", "correlation_min")
 SIGNAL_KEYS = (*TUBE_KEYS, "window", *STAT_KEYS)
 CASE_KEYS = ("signals", "window")
 EXIT_CAP = 100
-
-# Channels an SDOF / rig run can be compared on (what the simulation produces and is not an input).
-COMPARABLE = {"sdof": ("x", "z_body", "v_body", "a_body", "v", "F", "F_gas", "F_damper", "F_friction", "F_stop",
-                       "p1", "p2", "T1", "T2", "V1", "V2", "Q1", "Q2", "p_junction", "spring_state", "damper_state"),
-              "rig": ("F", "F_gas", "F_damper", "F_friction", "F_stop", "p1", "p2", "T1", "T2", "V1", "V2", "Q1",
-                      "Q2", "p_junction", "spring_state", "damper_state")}
 
 # Starting points for a measured trace whose sidecar gives no tolerances: loose enough for a
 # model with illustrative damper tables against a real rig, tight enough to catch a wrong
@@ -217,45 +222,57 @@ def check_signal(case: str, name: str, t: np.ndarray, measured: np.ndarray, simu
     return checks
 
 
-def find_cases(folder: Path) -> tuple[list[Path], list[Path]]:
-    """Trace files under ``folder`` with a sidecar (the cases), and those without (skipped)."""
-    from cosim.harness.traces import sidecar_path, trace_suffix  # noqa: PLC0415
+@dataclass
+class Found:
+    """The cases under a folder, and the trace files that are not cases, each with why."""
 
+    cases: list[Path] = field(default_factory=list)
+    skipped: list[tuple[Path, str]] = field(default_factory=list)
+
+
+def find_cases(folder: Path, include_simulated: bool = False) -> Found:
+    """Trace files under ``folder`` with a sidecar (the cases); without one, or a harness run's
+    results (``provenance.kind`` simulated, unless ``include_simulated``), skipped."""
     folder = Path(folder)
     if not folder.exists():
         raise FileNotFoundError(f"validate: folder {folder} does not exist")
-    if folder.is_file():
-        return ([folder], []) if sidecar_path(folder) else ([], [folder])
-    files = sorted(p for p in folder.rglob("*") if p.is_file() and trace_suffix(p))
-    cases = [p for p in files if sidecar_path(p) is not None]
-    return cases, [p for p in files if p not in cases]
+    files = [folder] if folder.is_file() else sorted(p for p in folder.rglob("*") if p.is_file() and trace_suffix(p))
+    found = Found()
+    for path in files:
+        side = sidecar_path(path)
+        if side is None:
+            found.skipped.append((path, "no sidecar, not a case"))
+            continue
+        try:
+            kind = read_sidecar(side).get("provenance", {}).get("kind", "unknown")
+        except TraceError:
+            kind = "unknown"  # the case reports its own sidecar error when it runs
+        if kind == "simulated" and not include_simulated:
+            found.skipped.append((path, "a harness run's simulated results, not a case (--include-simulated "
+                                        "runs them)"))
+            continue
+        found.cases.append(path)
+    return found
 
 
 def validate_case(path: Path, fmu_dir: Path, out: Path | None = None, progress: bool = False,
                   keep: bool = False) -> CaseResult:
     """Run one case and check it; never raises for a bad trace or a failed run (the result says so)."""
-    from cosim.fmu.hosting import RIG, STRUT, ensure_built  # noqa: PLC0415
-    from cosim.harness.master import drive_from_trace, simulate  # noqa: PLC0415
-    from cosim.harness.traces import load_trace, sidecar_path, stem_of  # noqa: PLC0415
-
     path = Path(path)
     name = stem_of(path)
     result = CaseResult(name, str(path))
     started = wallclock.perf_counter()
     try:
         trace = load_trace(path)
-        rig = trace.sidecar.get("rig", {})
-        mode = rig.get("mode") or ("sdof" if trace.has("z_road") else "rig")
-        if mode not in ("sdof", "rig"):
-            raise ValueError(f"{path}: rig.mode = {mode!r} must be 'sdof' or 'rig'")
-        h = _number(f"{path}: rig", "h", rig.get("h", 1e-3))
+        setup = trace_setup(trace)
+        mode = setup.mode
+        h = _number(f"{path}: rig", "h", trace.sidecar.get("rig", {}).get("h", 1e-3))
         if h <= 0.0:
-            raise ValueError(f"{path}: rig.h = {h!r} s must be > 0")
-        inputs = {"sdof": ("z_road", "v_road", "spring_cmd", "damper_cmd"),
-                  "rig": ("x", "v", "spring_cmd", "damper_cmd") if trace.has("x")
-                  else ("z_road", "v_road", "spring_cmd", "damper_cmd")}[mode]
+            raise ValueError(f"{path}: rig.h = {number(h)} s must be > 0")
+        driven = ("z_road", "v_road") if mode is Mode.SDOF or not trace.has("x") else ("x", "v")
+        inputs = (*driven, "spring_cmd", "damper_cmd")
         measured_channels = [c for c in trace.columns[1:] if c not in inputs]
-        compared = [c for c in measured_channels if c in COMPARABLE[mode]]
+        compared = [c for c in measured_channels if c in comparable(mode)]
         result.skipped = [f"{c}: not simulated in {mode} mode" for c in measured_channels if c not in compared]
         side = sidecar_path(path)  # the tolerances live there: errors name that file
         case_window, criteria = parse_tolerances(trace.sidecar.get("tolerances"), str(side), compared)
@@ -269,9 +286,8 @@ def validate_case(path: Path, fmu_dir: Path, out: Path | None = None, progress: 
                              f"(columns {trace.columns})")
         paths = ensure_built(fmu_dir)
         drive = drive_from_trace(trace, mode)
-        run = simulate(paths[STRUT], drive.motion, drive.t_end, h, t0=drive.t0,
-                       rig_fmu=paths[RIG] if mode == "sdof" else None, commands=drive.commands,
-                       strut_parameters=trace.sidecar.get("parameters", {}), progress=progress,
+        run = simulate(paths, drive.motion, drive.t_end, h, t0=drive.t0, mode=mode, commands=drive.commands,
+                       parameters=setup.parameters, preset=setup.preset, progress=progress,
                        description=f"validate {name}")
     except Exception as exc:  # noqa: BLE001 - a bad case is reported, and the other cases still run
         result.error = f"{type(exc).__name__}: {exc}"
@@ -281,8 +297,8 @@ def validate_case(path: Path, fmu_dir: Path, out: Path | None = None, progress: 
     result.simulated_s = float(sim["time"].iloc[-1] - sim["time"].iloc[0]) if len(sim) else 0.0
     if not run.ok:
         f = run.failure
-        result.checks.append(Check(name, "run", "completed to [s]", f["time"], f"{drive.t_end:g}", False,
-                                   f"{f['instance']} failed in {f['call']}: {f['message']}"))
+        result.checks.append(Check(name, "run", "completed to [s]", f.time, f"{drive.t_end:g}", False,
+                                   f"{f.instance} failed in {f.call}: {f.message}"))
     measured = trace.frame
     t = measured["time"].to_numpy()
     for signal, spec in criteria.items():
@@ -303,7 +319,7 @@ def validate_case(path: Path, fmu_dir: Path, out: Path | None = None, progress: 
     return result
 
 
-def _write_diagnostics(run, measured, signals: list[str], out: Path, name: str, mode: str) -> list[Path]:
+def _write_diagnostics(run, measured, signals: list[str], out: Path, name: str, mode: Mode) -> list[Path]:
     from cosim.analysis import plots  # noqa: PLC0415
 
     files = [run.write(out / "runs" / f"{name}_sim.csv")]
@@ -318,36 +334,52 @@ def _run_one(args):
     return validate_case(*args)
 
 
+def _worker_ignores_sigint() -> None:
+    # Ctrl-C reaches the whole process group; the parent decides, a worker finishes its case.
+    import signal  # noqa: PLC0415
+
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
 def validate_folder(folder: Path, fmu_dir: Path, out: Path, jobs: int = 1, progress: bool = False,
-                    keep: bool = False) -> tuple[list[CaseResult], list[Path]]:
-    """Every case under ``folder`` (see :func:`find_cases`), with ``jobs`` worker processes."""
-    from cosim.fmu.hosting import ensure_built  # noqa: PLC0415
+                    keep: bool = False, include_simulated: bool = False) -> tuple[list[CaseResult], Found]:
+    """Every case under ``folder`` (see :func:`find_cases`), with ``jobs`` worker processes.
 
-    cases, skipped = find_cases(Path(folder))
-    if not cases:
-        return [], skipped
+    After Ctrl-C the cases running finish, no new one starts, and the results so far come back."""
+    found = find_cases(Path(folder), include_simulated)
+    if not found.cases:
+        return [], found
     ensure_built(fmu_dir)  # once, before any worker looks for the FMUs
-    work = [(path, fmu_dir, out, False, keep) for path in cases]
-    if jobs <= 1 or len(cases) == 1:
-        results = []
-        for item in _bar(work, progress, len(work)):
-            results.append(_run_one(item))
-        return results, skipped
-    import multiprocessing  # noqa: PLC0415
-    from concurrent.futures import ProcessPoolExecutor  # noqa: PLC0415
+    work = [(path, fmu_dir, out, False, keep) for path in found.cases]
+    results: list[CaseResult] = []
+    with interrupt.deferred():
+        if jobs <= 1 or len(work) == 1:
+            for item in iterate(work, progress, "validate", len(work)):
+                if interrupt.requested():
+                    break
+                results.append(_run_one(item))
+            return results, found
+        import multiprocessing  # noqa: PLC0415
+        from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait  # noqa: PLC0415
 
-    # spawn: a fresh interpreter per worker; the FMUs' native libraries are not fork-safe.
-    with ProcessPoolExecutor(max_workers=jobs, mp_context=multiprocessing.get_context("spawn")) as pool:
-        results = list(_bar(pool.map(_run_one, work), progress, len(work)))
-    return results, skipped
-
-
-def _bar(iterable, enabled: bool, total: int):
-    if not enabled:
-        return iterable
-    from tqdm import tqdm  # noqa: PLC0415
-
-    return tqdm(iterable, total=total, unit="case", desc="validate", leave=False)
+        # spawn: a fresh interpreter per worker; the FMUs' native libraries are not fork-safe.
+        with ProcessPoolExecutor(max_workers=jobs, mp_context=multiprocessing.get_context("spawn"),
+                                 initializer=_worker_ignores_sigint) as pool:
+            pending = {pool.submit(_run_one, item): i for i, item in enumerate(work)}
+            done_by_index: dict[int, CaseResult] = {}
+            bar = iterate(range(len(work)), progress, "validate", len(work))
+            ticks = iter(bar)
+            while pending and not interrupt.requested():
+                finished, _ = wait(pending, timeout=0.5, return_when=FIRST_COMPLETED)
+                for future in finished:
+                    done_by_index[pending.pop(future)] = future.result()
+                    next(ticks, None)
+            for future in pending:
+                future.cancel()
+            if hasattr(bar, "close"):
+                bar.close()
+        results = [done_by_index[i] for i in sorted(done_by_index)]
+    return results, found
 
 
 # -- reporting ---------------------------------------------------------------------------------------
@@ -411,13 +443,13 @@ def write_junit(results: list[CaseResult], path: Path, suite: str = "strut-cosim
         ET.SubElement(case, "system-out").text = "\n".join(
             f"{c.signal} {c.metric} = {_fmt(c.value)} (limit {c.limit}): {'pass' if c.passed else 'FAIL'}"
             for c in r.checks) + ("\n" + "\n".join(f"not compared: {s}" for s in r.skipped) if r.skipped else "")
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    ET.ElementTree(root).write(path, encoding="utf-8", xml_declaration=True)
-    return path
+    with atomic_path(path) as partial:
+        ET.ElementTree(root).write(partial, encoding="utf-8", xml_declaration=True)
+    return Path(path)
 
 
-def write_markdown(results: list[CaseResult], path: Path, folder: Path, skipped: list[Path] = ()) -> Path:
+def write_markdown(results: list[CaseResult], path: Path, folder: Path,
+                   skipped: list[tuple[Path, str]] = ()) -> Path:
     """A summary for people: one line per case, then the failing criteria, then every criterion."""
     failing = failing_cases(results)
     lines = [f"# Validation of `{folder}`", "",
@@ -442,11 +474,9 @@ def write_markdown(results: list[CaseResult], path: Path, folder: Path, skipped:
     lines += ["", "## Every criterion", "", "| case | signal | metric | value | limit | pass |",
               "|---|---|---|---|---|---|"]
     lines += [f"| {' | '.join(row)} |" for row in table_rows(results)]
-    notes = [f"- {r.name}: {s}" for r in results for s in r.skipped] + [f"- `{p}`: no sidecar, not a case"
-                                                                          for p in skipped]
+    notes = [f"- {r.name}: {s}" for r in results for s in r.skipped] + [f"- `{p}`: {why}" for p, why in skipped]
     if notes:
         lines += ["", "## Not compared", ""] + notes
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    path.write_text("\n".join(lines) + "\n", encoding="utf-8")
-    return path
+    with atomic_path(path) as partial:
+        partial.write_text("\n".join(lines) + "\n", encoding="utf-8")
+    return Path(path)

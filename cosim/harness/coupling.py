@@ -1,0 +1,213 @@
+"""Couplings: how the master wires the strut FMU to what drives it, one class per set-up.
+
+The master (:func:`cosim.harness.master.simulate`) writes the loop, the valve schedules, the
+controller and the run information once; a coupling supplies the set-up behind four calls:
+
+- :meth:`Coupling.initialise` at the start time, with the parameters routed to each FMU;
+- :meth:`Coupling.exchange` at a communication point: the motion's value and rate in, the
+  strut's inputs set, and the recorded values out (``x, v``, the strut outputs, the row);
+- :meth:`Coupling.advance` over a step (or the part of one up to a valve switch);
+- :attr:`Coupling.columns`, the recorded columns that the row carries, in order.
+
+:class:`StrutAlone` is the strut driven by its extension (rig mode); :class:`StrutOnBody` is the
+strut under a body FMU driven by the road (the seed's ``SprungMassRig``: SDOF mode). A body model
+with the same wiring names (``F_strut``, ``z_road``, ``v_road`` in; ``x``, ``v``, ``z_body``,
+``v_body``, ``a_body`` out) is a new :data:`COUPLINGS` entry, not a new branch.
+
+Exchange order (Gauss-Seidel, as ``cosim.fmu.hosting.run_sdof``): road into the body; the body's
+``x``, ``v`` (states: no feedthrough) into the strut; the strut's ``F`` into the body; the body's
+acceleration, which depends on that force, read last.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+from strut_fmi.table import RIG_VARIABLES, STRUT_VARIABLES
+
+from cosim.fmu.hosting import RIG, STRUT, FmuInstance
+from cosim.fmu.ports import Port, Stepper
+from cosim.harness.parameters import ParameterSet, route_parameters
+from cosim.inputs.motion import Mode
+
+# The strut's recorded signals, from the variable table: its Real outputs that vary in time
+# (m_added is a constant of the valve state), and the valve positions after their delays.
+STRUT_SIGNALS = tuple(v.name for v in STRUT_VARIABLES
+                      if v.causality == "output" and v.type == "Real" and v.name != "m_added")
+STRUT_STATES = tuple(v.name for v in STRUT_VARIABLES if v.causality == "output" and v.type == "Integer")
+VALVES = tuple(v.name for v in STRUT_VARIABLES if v.causality == "input" and v.type == "Integer")
+BODY_SIGNALS = tuple(v.name for v in RIG_VARIABLES if v.causality == "output" and v.name not in ("x", "v"))
+
+# A strut force this far from the body's static force (relative) moves the body off x = 0.
+EQUILIBRIUM_TOLERANCE = 0.005
+
+
+class Coupling:
+    """The strut FMU and whatever drives it; subclasses fill in the set-up."""
+
+    mode: Mode
+    roles: tuple[str, ...] = ("strut",)
+    leading: tuple[str, ...] = ()  # recorded columns before x, v (after time)
+
+    def __init__(self, fmus: dict[str, Path]):
+        self.paths = {role: Path(fmus[self.model_of(role)]) for role in self.roles}
+        self.instances: dict[str, FmuInstance] = {}
+
+    @staticmethod
+    def model_of(role: str) -> str:
+        return {"strut": STRUT, "rig": RIG}[role]
+
+    @property
+    def columns(self) -> tuple[str, ...]:
+        """Recorded columns after ``time`` and before the valve commands and states."""
+        return (*self.leading, "x", "v", *STRUT_SIGNALS)
+
+    @property
+    def measured(self) -> frozenset[str]:
+        """The signals a controller can see in this set-up (a subset of controllers.MEASURED)."""
+        return frozenset({"x", "p1", "p2"})
+
+    # -- life cycle ------------------------------------------------------------------------------
+    def open(self) -> None:
+        for role in self.roles:
+            self.instances[role] = FmuInstance(self.paths[role], role)
+
+    def close(self) -> None:
+        for instance in self.instances.values():
+            try:
+                instance.free()
+            except Exception:  # noqa: BLE001 - a failed FMU may refuse to terminate; the results stand
+                pass
+
+    def __enter__(self):
+        self.open()
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
+
+    def route(self, parameters: dict | list[dict]) -> ParameterSet:
+        """``--param`` values to the FMU that has each (``strut.NAME``/``rig.NAME`` to choose)."""
+        return route_parameters(parameters, {role: self.instances[role] for role in self.roles})
+
+    def _ports(self) -> None:
+        strut = self.instances["strut"]
+        self.strut_xv = Port(strut, ("x", "v"))
+        self.strut_out = Port(strut, STRUT_SIGNALS)
+        self.strut_states = Port(strut, STRUT_STATES, "Integer")
+        self.strut_cmd = {name: Port(strut, (name,), "Integer") for name in VALVES}
+        self.steppers = [Stepper(self.instances[role]) for role in self.roles]
+
+    def set_command(self, name: str, value: int) -> None:
+        self.strut_cmd[name].set(value)
+
+    def states(self) -> list[int]:
+        return self.strut_states.get()
+
+    def advance(self, t: float, dt: float) -> None:
+        for step in self.steppers:
+            step(t, dt)
+
+    def parameters_used(self) -> dict[str, dict]:
+        """Every parameter value each FMU holds, read back after initialisation."""
+        used = {}
+        for role, instance in self.instances.items():
+            used[role] = {name: bool(instance.get(name)) if var.type == "Boolean" else instance.get(name)
+                          for name, var in instance.variables.items() if var.causality == "parameter"}
+        return used
+
+    def start_check(self, used: dict[str, dict]) -> tuple[dict, list[str]]:
+        """Numbers worth recording about the start, and warnings about it (none by default)."""
+        return {}, []
+
+    # -- the set-up ------------------------------------------------------------------------------
+    def initialise(self, t0: float, d0: float, rate0: float, parameters: ParameterSet) -> None:
+        raise NotImplementedError
+
+    def exchange(self, d: float, rate: float) -> tuple[float, float, list[float], tuple]:
+        """Inputs at one communication point: ``(x, v, strut outputs, leading row values)``."""
+        raise NotImplementedError
+
+
+class StrutAlone(Coupling):
+    """Rig mode: the strut driven by its extension, the motion being ``x`` itself."""
+
+    mode = Mode.RIG
+
+    def initialise(self, t0: float, d0: float, rate0: float, parameters: ParameterSet) -> None:
+        self.instances["strut"].initialize(t0, x=d0, v=rate0, **parameters.strut)
+        self._ports()
+
+    def exchange(self, d: float, rate: float) -> tuple[float, float, list[float], tuple]:
+        self.strut_xv.set(d, rate)
+        return d, rate, self.strut_out.get(), ()
+
+
+class StrutOnBody(Coupling):
+    """SDOF mode: the strut under a body FMU on an actuator, the motion being the road ``z_road``."""
+
+    mode = Mode.SDOF
+    roles = ("strut", "rig")
+    leading = ("z_road", "v_road", *BODY_SIGNALS)
+
+    @property
+    def measured(self) -> frozenset[str]:
+        return frozenset({"a_body", "x", "p1", "p2"})
+
+    def initialise(self, t0: float, d0: float, rate0: float, parameters: ParameterSet) -> None:
+        # The body starts at rest at z = 0, so the strut starts at x = -z_road(t0).
+        self.instances["strut"].initialize(t0, x=-d0, v=-rate0, **parameters.strut)
+        self.instances["rig"].initialize(t0, z_road=d0, v_road=rate0, **parameters.rig)
+        self._ports()
+        body = self.instances["rig"]
+        self.road = Port(body, ("z_road", "v_road"))
+        self.body_xv = Port(body, ("x", "v"))
+        self.body_force = Port(body, ("F_strut",))
+        self.body_out = Port(body, BODY_SIGNALS)
+        self.body_accel = Port(body, ("a_body",))
+        self.i_F = STRUT_SIGNALS.index("F")
+
+    def exchange(self, d: float, rate: float) -> tuple[float, float, list[float], tuple]:
+        self.road.set(d, rate)
+        x, v = self.body_xv.get()
+        self.strut_xv.set(x, v)
+        out = self.strut_out.get()
+        self.body_force.set(out[self.i_F])
+        return x, v, out, (d, rate, *self.body_out.get())
+
+    def start_check(self, used: dict[str, dict]) -> tuple[dict, list[str]]:
+        """The static forces at the start, and a warning if the strut's charge does not carry the
+        body: ``p_static A`` against the body's static force, measured by the body's acceleration
+        under that force (``F_static`` follows ``m g`` unless set, so it is not read back as is)."""
+        strut, body = used["strut"], used["rig"]
+        A = math.pi / 4.0 * strut["d_piston"] ** 2
+        F_charge = strut["p_static"] * A
+        self.body_force.set(F_charge)
+        a0 = self.body_accel.get()[0]
+        m, g = body["m"], body["g"]
+        F_static = F_charge - m * a0
+        forces = {"strut_charge_N": F_charge, "rig_static_N": F_static}
+        imbalance = F_charge - F_static
+        if abs(imbalance) <= EQUILIBRIUM_TOLERANCE * abs(F_static):
+            return forces, []
+        stiff = strut["spring_cmd_start"] == 1
+        volume = strut["V1_static"] + (0.0 if stiff else strut["V2_static"])
+        # Gas stiffness n p A^2 / V: adiabatic at first (n = 1.4), isothermal once the gas has cooled.
+        k_isothermal = strut["p_static"] * A * A / volume
+        settled, first = imbalance / k_isothermal, imbalance / (1.4 * k_isothermal)  # + = extends
+        direction = "sag" if settled < 0 else "rise"
+        return forces, [
+            f"the strut's static force p_static A = {F_charge:.6g} N is out of equilibrium with the rig's static "
+            f"force {F_static:.6g} N ({imbalance:+.4g} N, {100 * imbalance / F_static:+.2g} %): the body will "
+            f"{direction} from x = 0 by about {abs(first) * 1e3:.2g} mm at first and {abs(settled) * 1e3:.2g} mm "
+            f"once the gas has cooled (linear estimate). To start in equilibrium set rig.F_static={F_charge:.6g} (the "
+            f"load this charge carries), or strut.p_static={F_static / A:.6g} (the charge that carries the rig; "
+            f"m = {m:g} kg, g = {g:g} m/s2)"]
+
+
+COUPLINGS: dict[Mode, type[Coupling]] = {Mode.RIG: StrutAlone, Mode.SDOF: StrutOnBody}
+
+
+def coupling_for(mode: Mode | str, fmus: dict[str, Path]) -> Coupling:
+    return COUPLINGS[Mode.parse(mode)](fmus)
