@@ -1,4 +1,4 @@
-"""Import the packages embedded in an FMU under private names.
+"""Start-up of the slave scripts, and importing the packages embedded in an FMU under private names.
 
 pythonfmu runs an FMU's Python code in the host's interpreter, so a plain ``import
 strut_physics`` inside the FMU would return whatever copy the host imported first (an installed
@@ -13,10 +13,29 @@ resolve to the host's copy. This file itself is loaded by path, so it needs no p
 
 from __future__ import annotations
 
+import ctypes
 import hashlib
 import importlib
 import sys
 from pathlib import Path
+
+PACKAGES = ("strut_physics", "strut_fmi")
+
+
+def bootstrap(namespace: dict, model_identifier: str, resources: Path):
+    """What each slave script does when pythonfmu runs it: returns the FMU's private ``strut_fmi``.
+
+    pythonfmu 0.7 runs the script again at every instantiation and then releases a reference to
+    the script's namespace that it never took (findClass decrefs the borrowed PyModule_GetDict).
+    Unbalanced, that frees the namespace and the next instantiation fails, so each run gives it
+    that reference: a bare incref that nobody owns. (Holding it in a container instead leaves the
+    count one short per run; releasing the container at interpreter exit then frees the namespace
+    while it is in use.) The packages are imported on the first run only; later runs reuse them.
+    """
+    ctypes.pythonapi.Py_IncRef(ctypes.py_object(namespace))
+    if "_fmi" not in namespace:
+        namespace["_fmi"] = import_private(PACKAGES, resources, model_identifier)["strut_fmi"]
+    return namespace["_fmi"]
 
 
 def _owned(name: str, packages: tuple[str, ...]) -> bool:

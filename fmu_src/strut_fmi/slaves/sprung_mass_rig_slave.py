@@ -2,31 +2,24 @@
 strut, over an actuator) as an FMI 2.0 co-simulation slave.
 
 Wiring: SprungMassRig.x -> HydroPneumaticStrut.x, .v -> .v, HydroPneumaticStrut.F ->
-SprungMassRig.F_strut. The embedded packages are imported under private names (see
-``strut_fmi/private_import.py``).
+SprungMassRig.F_strut. The embedded packages are imported under private names
+(``strut_fmi/private_import.py``).
 """
 
-import ctypes
 import runpy
 from pathlib import Path
 
 from pythonfmu.default_experiment import DefaultExperiment
 
-# pythonfmu 0.7 runs this script again at every instantiation and then releases a reference to
-# the module's namespace that it never took (findClass decrefs the borrowed PyModule_GetDict).
-# Unbalanced, that frees the namespace and the next instantiation fails. So each run gives it that
-# reference: a bare incref that nobody owns. (Keeping it in a container, as 0.1 did, left the count
-# one short per run; releasing the container at interpreter exit then freed the namespace while in
-# use: the rare "corrupted double-linked list" abort at exit.)
-ctypes.pythonapi.Py_IncRef(ctypes.py_object(globals()))
-
-if "_fmi" not in globals():  # the first run only: later runs reuse the module's packages
+# pythonfmu runs this script again at each instantiation, in the namespace of the first run, whose
+# __file__ may be gone by then (another copy of the FMU, since freed): load the bootstrap once.
+if "_bootstrap" not in globals():
     _resources = Path(__file__).resolve().parent
-    _import_private = runpy.run_path(str(_resources / "strut_fmi" / "private_import.py"))["import_private"]
-    _fmi = _import_private(("strut_physics", "strut_fmi"), _resources, "SprungMassRig")["strut_fmi"]
-    # pythonfmu's loader looks for the literal base name "Fmi2Slave": this is pythonfmu's
-    # Fmi2Slave with the table-driven values, modes, state and errors both FMUs share.
-    Fmi2Slave = _fmi.runtime.TableDrivenSlave
+    _bootstrap = runpy.run_path(str(_resources / "strut_fmi" / "private_import.py"))["bootstrap"]
+_fmi = _bootstrap(globals(), "SprungMassRig", _resources)
+# pythonfmu's loader looks for the literal base name "Fmi2Slave": this is pythonfmu's Fmi2Slave
+# with the table-driven values, modes, state and errors the FMUs share.
+Fmi2Slave = _fmi.runtime.TableDrivenSlave
 
 
 class SprungMassRig(Fmi2Slave):
