@@ -10,6 +10,7 @@
 - ``cosim.cli``: the ``strut-cosim`` command line.
 """
 
+import importlib
 from importlib import metadata as _metadata
 
 try:
@@ -23,7 +24,5 @@ _LAZY = {"simulate": "cosim.harness.master", "run_case": "cosim.harness.runner"}
 def __getattr__(name: str):
     # cosim.simulate and cosim.run_case, without importing pandas and fmpy for `import cosim`.
     if name in _LAZY:
-        import importlib  # noqa: PLC0415
-
         return getattr(importlib.import_module(_LAZY[name]), name)
     raise AttributeError(f"module 'cosim' has no attribute {name!r}")

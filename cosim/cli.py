@@ -3,12 +3,17 @@
 from __future__ import annotations
 
 import argparse
+import itertools
 import os
 import sys
 from pathlib import Path
 
+from strut_physics import StrutModelError
+
 from cosim.common import interrupt
 from cosim.common.files import writable_folder
+from cosim.harness.controllers import DAMPER_SETTINGS, SPRING_SETTINGS
+from cosim.inputs.protocols import PROTOCOLS
 
 
 def _demo(args: argparse.Namespace) -> int:
@@ -24,7 +29,7 @@ def _demo(args: argparse.Namespace) -> int:
     return exit_status(findings, errors, strict=args.strict)
 
 
-def _parameter(text: str) -> tuple[str, object]:
+def parse_parameter(text: str) -> tuple[str, object]:
     """NAME=VALUE on the command line: an integer, a number, true/false, or else a string."""
     name, sep, value = text.partition("=")
     if not sep or not name:
@@ -49,8 +54,6 @@ def _choices(text: str, known: list[str], option: str) -> list[str]:
 
 
 def _run(args: argparse.Namespace) -> int:
-    import itertools  # noqa: PLC0415
-
     from cosim.harness.runner import format_summary, run_case, run_configurations  # noqa: PLC0415 - pandas, fmpy
 
     writable_folder(args.out)
@@ -145,9 +148,6 @@ def build_parser() -> argparse.ArgumentParser:
                          "test programme, with recorded valve signals, a passive setting or a control law.")
     source = run.add_mutually_exclusive_group(required=True)
     source.add_argument("trace", nargs="?", type=Path, help="trace file (CSV or Parquet, with its sidecar)")
-    from cosim.inputs.protocols import PROTOCOLS  # noqa: PLC0415 - light: no pandas or fmpy
-    from cosim.harness.controllers import DAMPER_SETTINGS, SPRING_SETTINGS  # noqa: PLC0415
-
     source.add_argument("--protocol", choices=list(PROTOCOLS), help="a protocol of the seed's test programme")
     run.add_argument("--mode", choices=["sdof", "rig"], help="default: from the sidecar, else sdof if the trace "
                      "has z_road, else rig")
@@ -160,7 +160,7 @@ def build_parser() -> argparse.ArgumentParser:
                      "damper_cmd, else off")
     run.add_argument("--step", type=float, default=1e-3, help="communication step [s] (default 0.001)")
     run.add_argument("--t-end", type=float, help="simulated time [s] (default: the whole trace or protocol)")
-    run.add_argument("--param", type=_parameter, action="append", default=[], metavar="NAME=VALUE",
+    run.add_argument("--param", type=parse_parameter, action="append", default=[], metavar="NAME=VALUE",
                      help="a parameter of whichever FMU has it, repeatable (e.g. --param gas_model=polytropic, "
                      "--param m=2500); strut.NAME or rig.NAME where both have it")
     run.add_argument("--out", default="out", help="results folder (default: out/)")
@@ -211,8 +211,6 @@ def main(argv: list[str] | None = None) -> int:
             print(f"strut-cosim {args.command}: interrupted before anything ran", file=sys.stderr)
             return interrupt.EXIT_CODE
         except Exception as exc:  # report, never a traceback for a user error
-            from strut_physics import StrutModelError  # noqa: PLC0415
-
             if isinstance(exc, (StrutModelError, OSError, ValueError)):
                 print(f"strut-cosim {args.command}: error: {exc}", file=sys.stderr)
                 return 1

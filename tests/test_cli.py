@@ -226,16 +226,16 @@ def test_run_refuses_an_unknown_valve_setting(capsys):
 
 
 def test_param_values_are_typed():
-    from cosim.cli import _parameter
+    from cosim.cli import parse_parameter
 
-    assert _parameter("T_ambient=300") == ("T_ambient", 300)
-    assert _parameter("p_static=9.42e6") == ("p_static", 9.42e6)
-    assert _parameter("damper_fitted=False") == ("damper_fitted", False)
-    assert _parameter("gas_model=polytropic") == ("gas_model", "polytropic")
+    assert parse_parameter("T_ambient=300") == ("T_ambient", 300)
+    assert parse_parameter("p_static=9.42e6") == ("p_static", 9.42e6)
+    assert parse_parameter("damper_fitted=False") == ("damper_fitted", False)
+    assert parse_parameter("gas_model=polytropic") == ("gas_model", "polytropic")
     import argparse
 
     with pytest.raises(argparse.ArgumentTypeError, match="expected NAME=VALUE"):
-        _parameter("T_ambient")
+        parse_parameter("T_ambient")
 
 
 def test_out_that_cannot_be_written_fails_at_once_naming_out(tmp_path):

@@ -7,6 +7,10 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import numpy as np
+
+from cosim.common.files import atomic_path
+
 # Column -> (axis label, factor from SI).
 DISPLAY = {
     "z_road": ("actuator displacement [mm]", 1e3), "z_body": ("body displacement [mm]", 1e3),
@@ -20,11 +24,12 @@ DISPLAY = {
 }
 
 
-def _pyplot():
-    import matplotlib  # noqa: PLC0415
+def pyplot():
+    """matplotlib's pyplot on the file-only Agg backend (matplotlib loads on the first figure)."""
+    import matplotlib  # noqa: PLC0415 - heavy: only when a figure is drawn
 
     matplotlib.use("Agg")  # files only: no screen on CI machines
-    import matplotlib.pyplot as plt  # noqa: PLC0415
+    import matplotlib.pyplot as plt  # noqa: PLC0415 - after the backend is chosen
 
     return plt
 
@@ -39,7 +44,7 @@ def time_history(frames: dict, path: Path | str, columns=("z_road", "x", "a_body
 
     ``measured`` (a DataFrame) is drawn in black underneath, as in the seed's correlation plots.
     """
-    plt = _pyplot()
+    plt = pyplot()
     columns = [c for c in columns if any(c in f for f in frames.values()) or (measured is not None and c in measured)]
     if not columns:
         raise ValueError(f"time_history: none of the columns {columns} is in the results")
@@ -59,13 +64,13 @@ def time_history(frames: dict, path: Path | str, columns=("z_road", "x", "a_body
     axes[0, 0].legend(fontsize=7, loc="best")
     if title:
         fig.suptitle(title, fontsize=10)
-    return _save(fig, path)
+    return save(fig, path)
 
 
 def force_displacement(frames: dict, path: Path | str, x: str = "x", force: str = "F", measured=None,
                        title: str = "") -> Path:
     """Force against displacement: the loop whose area is the energy dissipated per cycle."""
-    plt = _pyplot()
+    plt = pyplot()
     fig, ax = plt.subplots(figsize=(6.5, 5))
     xl, xf = _label(x)
     fl, ff = _label(force)
@@ -79,7 +84,7 @@ def force_displacement(frames: dict, path: Path | str, x: str = "x", force: str 
     ax.legend(fontsize=7)
     if title:
         ax.set_title(title, fontsize=10)
-    return _save(fig, path)
+    return save(fig, path)
 
 
 def transmissibility(results: dict, path: Path | str, f_range: tuple[float, float] = (0.1, 15.0),
@@ -90,9 +95,7 @@ def transmissibility(results: dict, path: Path | str, f_range: tuple[float, floa
     |H1| is drawn only where the coherence reaches ``min_coherence``: elsewhere the estimate
     says more about the input's lack of power (a sweep's first seconds) than about the system.
     """
-    import numpy as np  # noqa: PLC0415
-
-    plt = _pyplot()
+    plt = pyplot()
     fig, (top, bottom) = plt.subplots(2, 1, sharex=True, figsize=(8, 6), gridspec_kw={"height_ratios": [3, 1]})
     for name, result in results.items():
         keep = (result.frequency_Hz >= f_range[0]) & (result.frequency_Hz <= f_range[1])
@@ -108,13 +111,13 @@ def transmissibility(results: dict, path: Path | str, f_range: tuple[float, floa
     bottom.grid(True, alpha=0.3)
     if title:
         fig.suptitle(title, fontsize=10)
-    return _save(fig, path)
+    return save(fig, path)
 
 
 def summary_bars(values: dict[str, float], path: Path | str, ylabel: str, reference: dict[str, float] | None = None,
                  title: str = "") -> Path:
     """One bar per configuration; ``reference`` (e.g. the seed's numbers) as hatched bars beside."""
-    plt = _pyplot()
+    plt = pyplot()
     labels = list(values)
     fig, ax = plt.subplots(figsize=(max(6.0, 0.9 * len(labels) + 2), 4.5))
     positions = range(len(labels))
@@ -131,13 +134,14 @@ def summary_bars(values: dict[str, float], path: Path | str, ylabel: str, refere
     ax.grid(True, axis="y", alpha=0.3)
     if title:
         ax.set_title(title, fontsize=10)
-    return _save(fig, path)
+    return save(fig, path)
 
 
-def _save(fig, path: Path | str) -> Path:
+def save(fig, path: Path | str) -> Path:
+    """Write a figure as PNG (under a temporary name, then renamed) and close it."""
     path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    _pyplot().close(fig)
+    with atomic_path(path) as partial:
+        fig.savefig(partial, dpi=110, format="png")
+    pyplot().close(fig)
     return path

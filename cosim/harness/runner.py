@@ -10,7 +10,7 @@ from pathlib import Path
 
 import numpy as np
 
-from cosim.analysis import metrics
+from cosim.analysis import metrics, plots
 from cosim.common import interrupt
 from cosim.common.files import atomic_path, writable_folder
 from cosim.fmu.build import DEFAULT_OUT
@@ -182,8 +182,6 @@ def compare_with(measured, sim, mode: Mode | str) -> dict[str, metrics.Compariso
 
 def _figures(result: RunResult, measured, stem: Path, mode: Mode, title: str) -> list[Path]:
     """Time histories; in rig mode also the force-displacement loop (the seed's Figures 5-1, 5-4)."""
-    from cosim.analysis import plots  # noqa: PLC0415
-
     columns = (("z_road", "x", "a_body", "F", "damper_state", "spring_state") if mode is Mode.SDOF
                else ("x", "F", "p1", "p2", "spring_state"))
     figure = stem.with_name(stem.name + ".png")
@@ -233,8 +231,6 @@ def run_configurations(configurations: list[tuple[str, str]], trace: Path | None
         for o in outcomes.values():
             o.files.append(table)
     if plot and finished:
-        from cosim.analysis import plots  # noqa: PLC0415
-
         out = Path(out)
         first = next(iter(finished.values())).result
         sdof = first.mode is Mode.SDOF

@@ -27,12 +27,16 @@ Unknown keys are refused (a typo such as ``"unit"`` would otherwise lose the con
 from __future__ import annotations
 
 import csv
+import gzip
+import io
 import json
 import math
+import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 from strut_fmi.table import RIG_VARIABLES, STRUT_VARIABLES
 
 from cosim.common.checks import number
@@ -136,8 +140,6 @@ def read_sidecar(path: Path) -> dict:
     path = Path(path)
     try:
         if path.suffix == ".toml":
-            import tomllib  # noqa: PLC0415
-
             with open(path, "rb") as f:
                 data = tomllib.load(f)
         else:
@@ -185,8 +187,7 @@ def load_trace(path: Path | str, required: tuple[str, ...] = ("time",)) -> Trace
     ``required`` names columns the caller needs (``time`` always); ``z_road`` for an SDOF run,
     ``x`` for a rig run. Raises :class:`TraceError` on the first problem found.
     """
-    import numpy as np  # noqa: PLC0415
-    import pandas as pd  # noqa: PLC0415
+    import pandas as pd  # noqa: PLC0415 - heavy; the module stays light for the CLI
 
     path = Path(path)
     if not path.exists():
@@ -257,16 +258,13 @@ def load_trace(path: Path | str, required: tuple[str, ...] = ("time",)) -> Trace
 
 def _open_text(path: Path):
     if trace_suffix(path) == ".csv.gz":
-        import gzip  # noqa: PLC0415
-
         return gzip.open(path, "rt", encoding="utf-8", errors="replace")
     return open(path, encoding="utf-8", errors="replace")
 
 
 def _raise_first_bad_cell(path: Path, frame, index: int, name: str) -> None:
     """Name the first cell of a column that is empty, not a number, or not finite."""
-    import numpy as np  # noqa: PLC0415
-    import pandas as pd  # noqa: PLC0415
+    import pandas as pd  # noqa: PLC0415 - heavy; the module stays light for the CLI
 
     if trace_suffix(path) == ".parquet":
         text = frame.iloc[:, index].astype(str)
@@ -331,9 +329,6 @@ def write_trace(path: Path | str, frame, sidecar: dict, float_format: str = "%.1
 
 def _write_csv_gz(frame, partial: Path, name: str, float_format: str) -> None:
     """gzip with mtime 0 and the final file's name in its header (not the temporary one's)."""
-    import gzip  # noqa: PLC0415
-    import io  # noqa: PLC0415
-
     with open(partial, "wb") as raw, gzip.GzipFile(filename=name, mode="wb", compresslevel=9, fileobj=raw,
                                                     mtime=0) as zipped:
         with io.TextIOWrapper(zipped, encoding="utf-8", newline="") as text:

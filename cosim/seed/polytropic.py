@@ -308,9 +308,9 @@ def plot_exponents(table, path: Path | str) -> Path:
     """The seed's Figure 3-13: n against frequency, one line per amplitude, with linear and
     logarithmic frequency axes side by side; the seed's range (about 1.5-1.63) shaded and
     nitrogen's isentropic exponent at the runs' charge dotted (where it is tabulated)."""
-    from cosim.analysis.plots import _pyplot, _save  # noqa: PLC0415
+    from cosim.analysis.plots import pyplot, save  # noqa: PLC0415
 
-    plt = _pyplot()
+    plt = pyplot()
     fig, axes = plt.subplots(1, 2, figsize=(11, 4.5), sharey=True)
     for ax in axes:
         ax.axhspan(1.50, 1.63, color="0.85", label="seed, Figure 3-13: about 1.5-1.63")
@@ -333,18 +333,18 @@ def plot_exponents(table, path: Path | str) -> Path:
     axes[0].legend(fontsize=8, loc="best")
     fig.suptitle(f"Polytropic exponent of accumulator 1 (real-gas BWR, {_charge_words(table)}, "
                  f"spring {table.attrs.get('spring', 'off')})", fontsize=10)
-    return _save(fig, path)
+    return save(fig, path)
 
 
 def plot_loops(comparison, path: Path | str) -> Path:
     """The seed's Table 3-1: a grid of force-displacement loops (rows amplitudes, columns
     frequencies), x in mm and F_gas in kN, real gas and anelastic overlaid."""
-    from cosim.analysis.plots import _pyplot, _save  # noqa: PLC0415
+    from cosim.analysis.plots import pyplot, save  # noqa: PLC0415
 
     loops = comparison.attrs.get("loops")
     if not loops:
         raise ValueError("plot_loops: the comparison has no loops in attrs['loops'] (use anelastic_comparison)")
-    plt = _pyplot()
+    plt = pyplot()
     frequencies = sorted(set(comparison["frequency_Hz"]))
     amplitudes = sorted(set(comparison["amplitude_m"]))
     fig, axes = plt.subplots(len(amplitudes), len(frequencies), figsize=(3.7 * len(frequencies),
@@ -369,7 +369,7 @@ def plot_loops(comparison, path: Path | str) -> Path:
         if j == 0:
             ax.set_ylabel("gas force F_gas [kN]", fontsize=8)
     fig.suptitle(f"Real gas against anelastic model (seed Table 3-1), {_charge_words(comparison)}", fontsize=10)
-    return _save(fig, path)
+    return save(fig, path)
 
 
 def _grid_markdown(table, cell) -> list[str]:

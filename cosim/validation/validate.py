@@ -34,13 +34,17 @@ a criterion fails, the run stops early, or its trace cannot be read.
 from __future__ import annotations
 
 import math
+import multiprocessing
+import signal as os_signal
 import time as wallclock
+import xml.etree.ElementTree as ET
+from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
-from cosim.analysis import metrics
+from cosim.analysis import metrics, plots
 from cosim.common import interrupt
 from cosim.common.checks import number
 from cosim.common.files import atomic_path
@@ -169,7 +173,7 @@ def parse_tolerances(tolerances: dict | None, where: str, channels: list[str]) -
 # -- the checks --------------------------------------------------------------------------------------
 def tube_bounds(t: np.ndarray, measured: np.ndarray, abs_tol: float, rel_tol: float, time_tol: float):
     """Lower and upper edge of the value-and-time tube around ``measured`` (see the module doc)."""
-    from scipy.ndimage import maximum_filter1d, minimum_filter1d  # noqa: PLC0415
+    from scipy.ndimage import maximum_filter1d, minimum_filter1d  # noqa: PLC0415 - scipy loads only for a tube check
 
     d = np.maximum(abs_tol, rel_tol * np.abs(measured))
     upper, lower = measured + d, measured - d
@@ -320,8 +324,6 @@ def validate_case(path: Path, fmu_dir: Path, out: Path | None = None, progress: 
 
 
 def _write_diagnostics(run, measured, signals: list[str], out: Path, name: str, mode: Mode) -> list[Path]:
-    from cosim.analysis import plots  # noqa: PLC0415
-
     files = [run.write(out / "runs" / f"{name}_sim.csv")]
     if len(run.frame) > 2:
         columns = [c for c in ("z_road", "x") if c in run.frame] + [s for s in signals if s != "x"]
@@ -336,9 +338,7 @@ def _run_one(args):
 
 def _worker_ignores_sigint() -> None:
     # Ctrl-C reaches the whole process group; the parent decides, a worker finishes its case.
-    import signal  # noqa: PLC0415
-
-    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    os_signal.signal(os_signal.SIGINT, os_signal.SIG_IGN)
 
 
 def validate_folder(folder: Path, fmu_dir: Path, out: Path, jobs: int = 1, progress: bool = False,
@@ -359,9 +359,6 @@ def validate_folder(folder: Path, fmu_dir: Path, out: Path, jobs: int = 1, progr
                     break
                 results.append(_run_one(item))
             return results, found
-        import multiprocessing  # noqa: PLC0415
-        from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait  # noqa: PLC0415
-
         # spawn: a fresh interpreter per worker; the FMUs' native libraries are not fork-safe.
         with ProcessPoolExecutor(max_workers=jobs, mp_context=multiprocessing.get_context("spawn"),
                                  initializer=_worker_ignores_sigint) as pool:
@@ -423,8 +420,6 @@ def format_table(results: list[CaseResult]) -> str:
 
 def write_junit(results: list[CaseResult], path: Path, suite: str = "strut-cosim validate") -> Path:
     """JUnit XML, one testcase per case (what CI systems show as a test report)."""
-    import xml.etree.ElementTree as ET  # noqa: PLC0415
-
     failures = sum(1 for r in results if r.error is None and not r.passed)
     errors = sum(1 for r in results if r.error is not None)
     root = ET.Element("testsuite", name=suite, tests=str(len(results)), failures=str(failures), errors=str(errors),
