@@ -1,10 +1,12 @@
 """Batched, preallocated FMI calls for a step loop: one ``fmi2SetReal``/``fmi2GetReal`` per group
-of variables, straight into the FMU's functions with ctypes arrays made once.
+of variables, straight into the FMU's functions, reading and writing memory the caller owns.
 
 fmpy's ``setReal(vrs, values)`` builds two ctypes arrays and goes through a Python wrapper on
 every call; at 1 ms steps with nine calls per step that costs more than a native FMU's physics.
-A port holds the value-reference array and a value buffer, and checks the status itself, raising
-:class:`~cosim.fmu.hosting.FmuError` with the FMU's last log messages as
+A port holds its value-reference array and calls the function through a prototype that takes
+plain addresses, so the master can pass a row of its recording array and the values go there
+(and come from there) without a Python object per value. The port checks the status itself and
+raises :class:`~cosim.fmu.hosting.FmuError` with the FMU's last log messages, as
 :class:`~cosim.fmu.hosting.FmuInstance` does.
 """
 
@@ -16,6 +18,13 @@ from cosim.fmu.hosting import FmuError, FmuInstance
 
 _WARNING = 1  # fmi2Warning: the last status that is not a failure
 _C_TYPES = {"Real": ctypes.c_double, "Integer": ctypes.c_int}
+# fmi2Status f(fmi2Component, const fmi2ValueReference*, size_t, value*), addresses as integers.
+_BY_ADDRESS = ctypes.CFUNCTYPE(ctypes.c_int, ctypes.c_void_p, ctypes.c_void_p, ctypes.c_size_t, ctypes.c_void_p)
+_DO_STEP = ctypes.CFUNCTYPE(ctypes.c_int, ctypes.c_void_p, ctypes.c_double, ctypes.c_double, ctypes.c_int)
+
+
+def _function(dll, name: str, prototype):
+    return prototype(ctypes.cast(getattr(dll, name), ctypes.c_void_p).value)
 
 
 class Port:
@@ -29,27 +38,36 @@ class Port:
             declared = instance.variables[name].type if name in instance.variables else None
             if declared != kind:
                 raise ValueError(f"{instance.name}: {name!r} is {declared or 'no variable'}, not {kind}")
-        n = len(self.names)
-        self.vr = (ctypes.c_uint * n)(*(instance.vr(name) for name in self.names))
-        self.values = (_C_TYPES[kind] * n)()
-        self.n = n
-        dll, self._component = instance.fmu.dll, instance.fmu.component
-        self._get = getattr(dll, f"fmi2Get{kind}")
-        self._set = getattr(dll, f"fmi2Set{kind}")
+        self.n = len(self.names)
+        self._vr = (ctypes.c_uint * self.n)(*(instance.vr(name) for name in self.names))
+        self.vr = ctypes.addressof(self._vr)
+        self.values = (_C_TYPES[kind] * self.n)()  # the port's own buffer, for get() and set()
+        self._buffer = ctypes.addressof(self.values)
+        self.component = instance.fmu.component
+        self._get = _function(instance.fmu.dll, f"fmi2Get{kind}", _BY_ADDRESS)
+        self._set = _function(instance.fmu.dll, f"fmi2Set{kind}", _BY_ADDRESS)
 
-    def get(self) -> list:
-        status = self._get(self._component, self.vr, self.n, self.values)
+    def get_at(self, address: int) -> None:
+        """Write the values to memory at ``address`` (n doubles or ints)."""
+        status = self._get(self.component, self.vr, self.n, address)
         if status > _WARNING:
             self._fail(f"get{self.kind}", status)
+
+    def set_at(self, address: int) -> None:
+        """Set the values from memory at ``address``."""
+        status = self._set(self.component, self.vr, self.n, address)
+        if status > _WARNING:
+            self._fail(f"set{self.kind}", status)
+
+    def get(self) -> list:
+        self.get_at(self._buffer)
         return self.values[:]
 
     def set(self, *values) -> None:
         buffer = self.values
         for i, value in enumerate(values):
             buffer[i] = value
-        status = self._set(self._component, self.vr, self.n, buffer)
-        if status > _WARNING:
-            self._fail(f"set{self.kind}", status)
+        self.set_at(self._buffer)
 
     def _fail(self, call: str, status: int) -> None:
         raise FmuError(self.instance.name, f"{call}({', '.join(self.names)})", self.instance.t,
@@ -61,11 +79,11 @@ class Stepper:
 
     def __init__(self, instance: FmuInstance):
         self.instance = instance
-        self._do_step = instance.fmu.dll.fmi2DoStep
+        self._do_step = _function(instance.fmu.dll, "fmi2DoStep", _DO_STEP)
         self._component = instance.fmu.component
 
     def __call__(self, t: float, h: float) -> None:
-        self.instance.t = t
         status = self._do_step(self._component, t, h, 1)
         if status > _WARNING:
+            self.instance.t = t
             raise FmuError(self.instance.name, "doStep", t, list(self.instance.messages), status)

@@ -4,10 +4,12 @@ The master (:func:`cosim.harness.master.simulate`) writes the loop, the valve sc
 controller and the run information once; a coupling supplies the set-up behind four calls:
 
 - :meth:`Coupling.initialise` at the start time, with the parameters routed to each FMU;
-- :meth:`Coupling.exchange` at a communication point: the motion's value and rate in, the
-  strut's inputs set, and the recorded values out (``x, v``, the strut outputs, the row);
+- :meth:`Coupling.exchange` at a communication point: one row of the recording array in memory,
+  whose motion columns the master has filled; the coupling sets the FMUs' inputs from the row and
+  writes their outputs into it (``x, v``, the strut outputs, the body's), by address, so no value
+  becomes a Python object on the way (:mod:`cosim.fmu.ports`);
 - :meth:`Coupling.advance` over a step (or the part of one up to a valve switch);
-- :attr:`Coupling.columns`, the recorded columns that the row carries, in order.
+- :attr:`Coupling.columns`, the recorded columns of the row after ``time``, in order.
 
 :class:`StrutAlone` is the strut driven by its extension (rig mode); :class:`StrutOnBody` is the
 strut under a body FMU driven by the road (the seed's ``SprungMassRig``: SDOF mode). A body model
@@ -49,6 +51,7 @@ class Coupling:
     mode: Mode
     roles: tuple[str, ...] = ("strut",)
     leading: tuple[str, ...] = ()  # recorded columns before x, v (after time)
+    drives: tuple[str, str] = ("x", "v")  # the row's columns the motion fills: value and rate
 
     def __init__(self, fmus: dict[str, Path]):
         self.paths = {role: Path(fmus[self.model_of(role)]) for role in self.roles}
@@ -62,6 +65,10 @@ class Coupling:
     def columns(self) -> tuple[str, ...]:
         """Recorded columns after ``time`` and before the valve commands and states."""
         return (*self.leading, "x", "v", *STRUT_SIGNALS)
+
+    def offset(self, column: str) -> int:
+        """Byte offset of a column in a row of float64 ``time, *columns``."""
+        return 8 * (1 + self.columns.index(column))
 
     @property
     def measured(self) -> frozenset[str]:
@@ -102,8 +109,9 @@ class Coupling:
     def set_command(self, name: str, value: int) -> None:
         self.strut_cmd[name].set(value)
 
-    def states(self) -> list[int]:
-        return self.strut_states.get()
+    def states_into(self, address: int) -> None:
+        """The valve states (int32, spring then damper) into memory at ``address``."""
+        self.strut_states.get_at(address)
 
     def advance(self, t: float, dt: float) -> None:
         for step in self.steppers:
@@ -125,8 +133,8 @@ class Coupling:
     def initialise(self, t0: float, d0: float, rate0: float, parameters: ParameterSet) -> None:
         raise NotImplementedError
 
-    def exchange(self, d: float, rate: float) -> tuple[float, float, list[float], tuple]:
-        """Inputs at one communication point: ``(x, v, strut outputs, leading row values)``."""
+    def exchange(self, row: int) -> None:
+        """One communication point, on the row of the recording array at address ``row``."""
         raise NotImplementedError
 
 
@@ -138,10 +146,11 @@ class StrutAlone(Coupling):
     def initialise(self, t0: float, d0: float, rate0: float, parameters: ParameterSet) -> None:
         self.instances["strut"].initialize(t0, x=d0, v=rate0, **parameters.strut)
         self._ports()
+        self.at_x, self.at_F = self.offset("x"), self.offset("F")
 
-    def exchange(self, d: float, rate: float) -> tuple[float, float, list[float], tuple]:
-        self.strut_xv.set(d, rate)
-        return d, rate, self.strut_out.get(), ()
+    def exchange(self, row: int) -> None:
+        self.strut_xv.set_at(row + self.at_x)
+        self.strut_out.get_at(row + self.at_F)
 
 
 class StrutOnBody(Coupling):
@@ -150,6 +159,7 @@ class StrutOnBody(Coupling):
     mode = Mode.SDOF
     roles = ("strut", "rig")
     leading = ("z_road", "v_road", *BODY_SIGNALS)
+    drives = ("z_road", "v_road")
 
     @property
     def measured(self) -> frozenset[str]:
@@ -166,15 +176,18 @@ class StrutOnBody(Coupling):
         self.body_force = Port(body, ("F_strut",))
         self.body_out = Port(body, BODY_SIGNALS)
         self.body_accel = Port(body, ("a_body",))
-        self.i_F = STRUT_SIGNALS.index("F")
+        if STRUT_SIGNALS[0] != "F":  # the strut's F is read into the row and set on the body from there
+            raise AssertionError("F must be the first strut signal")
+        self.at_road, self.at_x, self.at_F = self.offset("z_road"), self.offset("x"), self.offset("F")
+        self.at_body = self.offset(BODY_SIGNALS[0])
 
-    def exchange(self, d: float, rate: float) -> tuple[float, float, list[float], tuple]:
-        self.road.set(d, rate)
-        x, v = self.body_xv.get()
-        self.strut_xv.set(x, v)
-        out = self.strut_out.get()
-        self.body_force.set(out[self.i_F])
-        return x, v, out, (d, rate, *self.body_out.get())
+    def exchange(self, row: int) -> None:
+        self.road.set_at(row + self.at_road)
+        self.body_xv.get_at(row + self.at_x)
+        self.strut_xv.set_at(row + self.at_x)
+        self.strut_out.get_at(row + self.at_F)
+        self.body_force.set_at(row + self.at_F)
+        self.body_out.get_at(row + self.at_body)
 
     def start_check(self, used: dict[str, dict]) -> tuple[dict, list[str]]:
         """The static forces at the start, and a warning if the strut's charge does not carry the

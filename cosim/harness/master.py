@@ -221,59 +221,93 @@ def _commands_setup(schedules: dict[str, CommandSchedule] | None, controller: Co
 
 
 class _Loop:
-    """The step loop of one run over a coupling: valve commands, the controller, the rows."""
+    """The step loop of one run over a coupling, recording into preallocated arrays: a float64 row
+    ``time, *coupling.columns`` and an int32 row ``spring_state, damper_state`` per grid point, the
+    valve commands as a log of switches (the columns are filled from it afterwards)."""
 
-    def __init__(self, coupling: Coupling, motion: Motion, times: np.ndarray, schedules: dict[str, CommandSchedule],
-                 controller: Controller | None):
-        self.coupling, self.motion, self.times = coupling, motion, times
+    def __init__(self, coupling: Coupling, motion: Motion, times: np.ndarray, d_grid: list, v_grid: list,
+                 schedules: dict[str, CommandSchedule], controller: Controller | None):
+        self.coupling, self.motion, self.times = coupling, motion, times.tolist()
         self.controller = controller
         self.estimator = Estimator(float(times[1] - times[0])) if controller is not None else None
         self.cmd = {name: schedules[name].initial for name in VALVES}
+        self.switches: list[tuple[int, str, int]] = []  # (first row, valve, command) of each switch
         self.override: dict[str, int] = {}  # valves the controller has taken over
-        self.rows: list[tuple] = []
-        i_out = {name: i for i, name in enumerate(coupling.columns[len(coupling.leading) + 2:])}
-        self.i_p1, self.i_p2 = i_out["p1"], i_out["p2"]
-        self.i_a = coupling.leading.index("a_body") if "a_body" in coupling.leading else None
+        n_rows, columns = len(times), ("time", *coupling.columns)
+        self.real = np.empty((n_rows, len(columns)))
+        self.real[:, 0] = times
+        self.real[:, columns.index(coupling.drives[0])] = d_grid
+        self.real[:, columns.index(coupling.drives[1])] = v_grid
+        self.states = np.zeros((n_rows, len(STRUT_STATES)), dtype=np.int32)
+        self.scratch = np.empty(len(columns))  # the row of an exchange inside a step (not recorded)
+        self.recorded = 0  # rows complete
+        # Row k of each array is at base + k * stride: addresses for the coupling's FMI calls.
+        self.real_at, self.real_stride = self.real.ctypes.data, self.real.strides[0]
+        self.states_at, self.states_stride = self.states.ctypes.data, self.states.strides[0]
+        self.exchange, self.states_into = coupling.exchange, coupling.states_into
+        self.index = {name: i for i, name in enumerate(columns)}
 
-    def switch(self, name: str, value: int) -> None:
+    def switch(self, name: str, value: int, row: int) -> None:
         if self.cmd[name] != value:
             self.coupling.set_command(name, value)
             self.cmd[name] = value
+            self.switches.append((row, name, value))
 
-    def point(self, k: int, d: float, rate: float, due: list[tuple[str, int]]) -> None:
-        """Communication point k: exchange, switches due, the controller, the row."""
-        t = self.times[k]
-        x, v, out, lead = self.coupling.exchange(d, rate)
+    def point(self, k: int, due: list[tuple[str, int]]) -> None:
+        """Communication point k: exchange, switches due, the controller, the valve states."""
+        self.exchange(self.real_at + k * self.real_stride)
         for name, value in due:
             if name not in self.override:
-                self.switch(name, value)
+                self.switch(name, value, k)
         if self.controller is not None:
-            self._control(t, x, out, lead)
-        cmd = self.cmd
-        self.rows.append((t, *lead, x, v, *out, cmd["spring_cmd"], cmd["damper_cmd"], *self.coupling.states()))
+            self._control(k)
+        self.states_into(self.states_at + k * self.states_stride)
+        self.recorded = k + 1
 
-    def _control(self, t: float, x: float, out: list[float], lead: tuple) -> None:
-        a_body = lead[self.i_a] if self.i_a is not None else math.nan
+    def _control(self, k: int) -> None:
+        row, i = self.real[k], self.index
+        a_body = float(row[i["a_body"]]) if "a_body" in i else math.nan
+        x = float(row[i["x"]])
         v_body_est, v_rel_est = self.estimator.update(a_body, x)
         command: Command = self.controller.update(Measurement(
-            t, a_body, x, out[self.i_p1], out[self.i_p2], v_body_est, v_rel_est, self.cmd["spring_cmd"],
-            self.cmd["damper_cmd"]))
+            self.times[k], a_body, x, float(row[i["p1"]]), float(row[i["p2"]]), v_body_est, v_rel_est,
+            self.cmd["spring_cmd"], self.cmd["damper_cmd"]))
         for name, value in (("spring_cmd", command.spring_cmd), ("damper_cmd", command.damper_cmd)):
             if value is not None:
                 self.override[name] = value
-                self.switch(name, int(value))
+                self.switch(name, int(value), k)
 
     def step(self, k: int, inside: list[tuple[float, str, int]]) -> None:
         """From t_k to t_k+1, split at the valve switches that fall inside."""
         ta, t_next = self.times[k], self.times[k + 1]
+        drive = self.index[self.coupling.drives[0]]
         for te, name, value in inside:
             if name in self.override:
                 continue
             self.coupling.advance(ta, te - ta)
-            self.coupling.exchange(self.motion.at(te), self.motion.rate(te, t_next))
-            self.switch(name, value)
+            self.scratch[drive], self.scratch[drive + 1] = self.motion.at(te), self.motion.rate(te, t_next)
+            self.coupling.exchange(self.scratch.ctypes.data)
+            self.switch(name, value, k + 1)
             ta = te
         self.coupling.advance(ta, t_next - ta)
+
+    def frame(self, pd):
+        """The recorded rows as a DataFrame: the floats, the valve commands, the valve states."""
+        n = self.recorded
+        frame = pd.DataFrame(self.real[:n], columns=list(self.index))
+        for name in VALVES:
+            frame[name] = self._commands(name, n)
+        for j, name in enumerate(STRUT_STATES):
+            frame[name] = self.states[:n, j].astype(int)
+        return frame
+
+    def _commands(self, name: str, n: int) -> np.ndarray:
+        initial = self.initial[name]
+        changes = [(row, value) for row, valve, value in self.switches if valve == name]
+        rows = np.array([row for row, _ in changes], dtype=int)
+        values = np.array([initial] + [value for _, value in changes], dtype=int)
+        # The command of row k: the last switch at or before row k (the initial one before any).
+        return values[np.searchsorted(rows, np.arange(n), side="right")]
 
 
 def simulate(fmus: dict[str, Path], motion: Motion, t_end: float, h: float = 1e-3, t0: float = 0.0, *,
@@ -317,19 +351,20 @@ def simulate(fmus: dict[str, Path], motion: Motion, t_end: float, h: float = 1e-
         routed.strut = {**{f"{name}_start": schedules[name].initial for name in VALVES}, **routed.strut}
         info.parameters_set = routed.as_dict()
         info.fmus = {role: fmu_provenance(instance) for role, instance in coupling.instances.items()}
+        loop = _Loop(coupling, motion, times, d_grid, v_grid, schedules, controller)
+        loop.initial = dict(loop.cmd)
         try:
             coupling.initialise(t0, d_grid[0], v_grid[0], routed)
             info.parameters = coupling.parameters_used()
             info.static_forces, info.warnings = coupling.start_check(info.parameters)
-            loop = _Loop(coupling, motion, times, schedules, controller)
             for name in VALVES:
                 coupling.set_command(name, loop.cmd[name])
         except FmuError as exc:
             failure = Failure.from_fmu_error(t0, exc)
-        if loop is not None:
-            failure = _run_loop(loop, coupling, d_grid, v_grid, at_point, inside, bar)
+        else:
+            failure = _run_loop(loop, at_point, inside, bar)
     wall = wallclock.perf_counter() - started
-    frame = _frame(loop.rows if loop is not None else [], coupling, pd)
+    frame = loop.frame(pd)
     simulated = float(frame["time"].iloc[-1] - t0) if len(frame) else 0.0
     info.wall_time_s, info.speed_sim_s_per_s = wall, simulated / wall if wall > 0 else math.nan
     for message in info.warnings:
@@ -337,31 +372,24 @@ def simulate(fmus: dict[str, Path], motion: Motion, t_end: float, h: float = 1e-
     return RunResult(frame, info, failure)
 
 
-def _run_loop(loop: _Loop, coupling: Coupling, d_grid: list, v_grid: list, at_point: dict, inside: dict,
-              bar: Progress) -> Failure | None:
+def _run_loop(loop: _Loop, at_point: dict, inside: dict, bar: Progress) -> Failure | None:
     """Every communication point; the failure that ended the run early, if one did."""
     times, n = loop.times, len(loop.times) - 1
+    flag = interrupt.FLAG
+    point, step, no_events = loop.point, loop.step, ()
     k = 0
     try:
         for k in range(n + 1):
-            loop.point(k, d_grid[k], v_grid[k], at_point.get(k, ()))
+            point(k, at_point.get(k, no_events))
             if k == n:
                 break
-            if interrupt.requested():
+            if flag.requested:
                 return Failure.user_interrupt(times[k])
-            loop.step(k, inside.get(k, ()))
+            step(k, inside.get(k, no_events))
             bar.update(k)
     except FmuError as exc:
         return Failure.from_fmu_error(times[k], exc)
     return None
-
-
-def _frame(rows: list[tuple], coupling: Coupling, pd):
-    columns = ["time", *coupling.columns, *VALVES, *STRUT_STATES]
-    frame = pd.DataFrame(rows, columns=columns)
-    for name in (*VALVES, *STRUT_STATES):
-        frame[name] = frame[name].astype(int)
-    return frame
 
 
 # -- convenience: from trace files ------------------------------------------------------------------
