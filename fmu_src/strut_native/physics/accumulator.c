@@ -114,7 +114,7 @@ model_status accumulator_evaluate(const Accumulator *acc, double T, double V, do
         *dT_dt = (acc->T_ambient - T) * acc->inv_tau - T_dpdT / cv * dV_dt * acc->inv_mass;
         return MODEL_OK;
     }
-    *p_out = acc->p_static * pow(acc->V_static / V, acc->n);
+    *p_out = acc->p_static * model_pow(acc->V_static / V, acc->n);
     *dT_dt = 0.0;
     return MODEL_OK;
 }
@@ -124,7 +124,7 @@ double accumulator_temperature(const Accumulator *acc, double T_state, double V)
     if (acc->thermal) {
         return T_state;
     }
-    return acc->T_static * pow(acc->V_static / V, acc->n - 1.0);
+    return acc->T_static * model_pow(acc->V_static / V, acc->n - 1.0);
 }
 
 model_status accumulator_adiabatic_temperature_change(const Accumulator *acc, double T, double V, double dV,

@@ -28,7 +28,7 @@ double cv_ideal_nitrogen(double T, double R)
     double y = N9 / T;
     double ey = exp(y);
     double em1 = ey - 1.0;
-    return R * (N1 / pow(T, 3.0) + N2 / pow(T, 2.0) + N3 / T + (N4 - 1.0)
+    return R * (N1 / model_pow(T, 3.0) + N2 / model_pow(T, 2.0) + N3 / T + (N4 - 1.0)
                 + T * (N5 + T * (N6 + T * N7))
                 + N8 * y * y * ey / (em1 * em1));
 }
@@ -174,7 +174,7 @@ double gas_dp_dw(const GasModel *g, double T, double w)
         return (RT + 2.0 * (k->B0 * RT - k->A0 - k->C0 * iT2) * w + 3.0 * (k->b * RT - k->a) * w2
                 + 6.0 * k->a * k->alpha * w2 * w2 * w
                 + k->c * iT2 * e * (3.0 * w2 + 3.0 * k->gamma * w2 * w2
-                                    - 2.0 * pow(k->gamma, 2.0) * pow(w2, 3.0)));
+                                    - 2.0 * model_pow(k->gamma, 2.0) * model_pow(w2, 3.0)));
     }
     return g->R * T;
 }

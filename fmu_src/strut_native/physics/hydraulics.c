@@ -4,14 +4,16 @@
 
 #include <math.h>
 
+#include "model_status.h"
+
 #define PI 3.141592653589793
 
 void hydraulic_geometry_from_dimensions(HydraulicGeometry *g, double d_piston, double d_pipe, double l_pipe,
                                         double rho_oil, double R_flow)
 {
-    double A_pipe = PI / 4.0 * pow(d_pipe, 2.0);
+    double A_pipe = PI / 4.0 * model_pow(d_pipe, 2.0);
     double L = rho_oil * l_pipe / A_pipe; /* inertance L = rho l / A of one pipe */
-    g->A_piston = PI / 4.0 * pow(d_piston, 2.0);
+    g->A_piston = PI / 4.0 * model_pow(d_piston, 2.0);
     g->L0 = L;
     g->L1 = L;
     g->L2 = L;
@@ -48,5 +50,5 @@ double junction_pressure(const HydraulicGeometry *g, double p1, double p2, doubl
 double added_mass(const HydraulicGeometry *g, double m_piston, int valve_open)
 {
     double L_branch = valve_open ? g->L1 * g->L2 / hydraulic_L_sum(g) : g->L1;
-    return m_piston + pow(g->A_piston, 2.0) * (g->L0 + L_branch);
+    return m_piston + model_pow(g->A_piston, 2.0) * (g->L0 + L_branch);
 }

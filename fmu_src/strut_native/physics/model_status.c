@@ -167,3 +167,9 @@ void model_squeeze_double_spaces(char *s)
     }
     *out = '\0';
 }
+
+double model_pow(double x, double y)
+{
+    volatile double exponent = y; /* hides the exponent from the compiler: no folding into x * x */
+    return pow(x, exponent);
+}

@@ -37,6 +37,11 @@ char *model_repr(char *buf, double value);
 /* Python's repr() of a str ('name', "it's", with \\ \n \t \xNN escapes) into buf of `size` bytes. */
 char *model_repr_str(char *buf, size_t size, const char *s);
 
+/* Python's x ** y on floats: libm's pow, called for every exponent. Compilers fold pow(x, 2.0)
+ * into x * x, which is correctly rounded, while glibc's pow is not always (measured: about 1 in
+ * 1200 squares differ in the last bit); Python calls pow, so the port must too. */
+double model_pow(double x, double y);
+
 /* Python's str.replace("  ", " ") in place (the parameter messages apply it to drop empty units). */
 void model_squeeze_double_spaces(char *s);
 

@@ -243,7 +243,7 @@ model_status strut_parameters_check(const StrutParameters *p, char *msg)
 
 double strut_parameters_A_piston(const StrutParameters *p)
 {
-    return PI / 4.0 * pow(p->d_piston, 2.0);
+    return PI / 4.0 * model_pow(p->d_piston, 2.0);
 }
 
 double strut_parameters_F_static(const StrutParameters *p)
