@@ -232,6 +232,21 @@ int main(void)
             have_resource_dir = 1;
             continue;
         }
+        if (strut == NULL && (strcmp(cmd, "reset") == 0 || strcmp(cmd, "step") == 0 || strcmp(cmd, "out") == 0 ||
+                              strcmp(cmd, "xend") == 0 || strcmp(cmd, "save") == 0 || strcmp(cmd, "load") == 0 ||
+                              strcmp(cmd, "timing") == 0)) {
+            printf("err driver no strut\n");
+            continue;
+        }
+        if (strcmp(cmd, "trace") == 0 || strcmp(cmd, "sdof") == 0) {
+            if (strut == NULL) {
+                long n = atol(line + consumed) + (strcmp(cmd, "sdof") == 0);
+                while (n-- > 0 && read_line(line)) {
+                }
+                printf("err driver no strut\nend\n");
+                continue;
+            }
+        }
         if (strcmp(cmd, "create") == 0) {
             strut_free(strut);
             strut = NULL;

@@ -122,6 +122,14 @@ class PythonRunner:
         return self.records
 
     def _command(self, cmd: str, rest: str, rows) -> None:
+        if self.strut is None and cmd in ("reset", "step", "out", "xend", "save", "load", "trace", "sdof"):
+            if cmd in ("trace", "sdof"):
+                for _ in range(int(rest.split()[0]) + (cmd == "sdof")):
+                    next(rows)
+            self.records.append(("err", "driver", "no strut"))
+            if cmd in ("trace", "sdof"):
+                self.records.append(("end",))
+            return
         if cmd == "preset":
             self.preset, self.overrides = rest, {}
         elif cmd == "param":
@@ -508,12 +516,32 @@ def test_damper_table_errors(driver, tmp_path):
     for name, text in cases.items():
         (tmp_path / name).write_text(text)
         lines += setup({"damper_table": str(tmp_path / name)})
+    (tmp_path / "crlf.csv").write_bytes(b"v,D_on,D_off\r\n0,0,0\r\n1,abc,1\r\n")
+    (tmp_path / "cr.csv").write_bytes(b"v,D_on,D_off\r0,0,0\r\r1,abc,1\r")
+    lines += setup({"damper_table": str(tmp_path / "crlf.csv")}) + setup({"damper_table": str(tmp_path / "cr.csv")})
+    lines += setup({"damper_table": f"{tmp_path}//./sign.csv"})  # shown as str(Path(...)) shows it
     lines += setup({"damper_table": str(tmp_path / "missing.csv")})
     lines += setup({"damper_table": str(tmp_path)})  # a directory
     c, py = run_c(driver, lines), run_py(lines)
-    assert [r[0] for r in py] == ["err"] * (len(cases) + 2)
+    assert [r[0] for r in py] == ["err"] * (len(cases) + 5)
     assert {r[1] for r in py} == {"DamperTableError"}
     compare("damper table errors", c, py)
+
+
+NUMBER_TOKENS = ("1e3", "1E+3", ".5", "5.", "1_000", "1__0", "_1", "1_", "1_.5", "0x10", "1e", "e5", "infinity",
+                 "+Infinity", "nan(1)", " 7 ", "\t8\t", "1.2.3", "", "1 2", "--1", "+-1", "+1", "1e5_0", "1e_5",
+                 "inF", "0.1e-2", "3e400", '"9"', '"9"9', ' "9"', '9"9')
+
+
+def test_damper_table_numbers_read_as_python_float_reads_them(driver, tmp_path):
+    lines = []
+    for i, token in enumerate(NUMBER_TOKENS):
+        path = tmp_path / f"number_{i}.csv"
+        path.write_text(f"v,D_on,D_off\n0,0,0\n1,{token},1\n2,9e3,2\n")
+        lines += setup({"damper_table": str(path)}) + ["out 0.0 1.5"]
+    c, py = run_c(driver, lines), run_py(lines)
+    assert {r[0] for r in py} == {"ok", "out", "err"}
+    compare("damper table numbers", c, py)
 
 
 def test_state_round_trip(driver):
