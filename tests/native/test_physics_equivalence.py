@@ -50,14 +50,18 @@ FIELD_TYPES = {f.name: f.type for f in fields(StrutParameters)}
 
 # ---- the two runners ---------------------------------------------------------------------------
 
-@pytest.fixture(scope="module")
-def driver(tmp_path_factory):
-    exe = tmp_path_factory.mktemp("native") / "physics_driver"
+def build_driver(folder: Path, flags: list[str]) -> Path:
+    exe = folder / "physics_driver"
     sources = sorted(str(path) for path in PHYSICS.glob("*.c"))
-    result = subprocess.run([CC, *FLAGS, "-I", str(PHYSICS), str(DRIVER), *sources, "-lm", "-o", str(exe)],
+    result = subprocess.run([CC, *flags, "-I", str(PHYSICS), str(DRIVER), *sources, "-lm", "-o", str(exe)],
                             capture_output=True, text=True)
     assert result.returncode == 0, result.stderr
     return exe
+
+
+@pytest.fixture(scope="module")
+def driver(tmp_path_factory):
+    return build_driver(tmp_path_factory.mktemp("native"), FLAGS)
 
 
 def run_c(exe: Path, lines: list[str], cwd: Path | None = None) -> list[tuple]:
@@ -300,8 +304,9 @@ def constant(value: int):
     return lambda t: value
 
 
-def sdof(road, t_end: float, h: float, spring=constant(0), damper=constant(0), rig: dict | None = None,
+def sdof(road, t_end: float, h: float, spring=None, damper=None, rig: dict | None = None,
          extrapolate: int = 1) -> list[str]:
+    spring, damper = spring or constant(0), damper or constant(0)
     n = int(round(t_end / h))
     lines = [f"rig_param {k} {float(v)!r}" for k, v in (rig or {}).items()]
     lines += [f"rig_create {extrapolate}", f"sdof {n} {h!r}"]
@@ -312,7 +317,8 @@ def sdof(road, t_end: float, h: float, spring=constant(0), damper=constant(0), r
     return lines
 
 
-def trace(motion, t_end: float, h: float, spring=constant(0), damper=constant(0)) -> list[str]:
+def trace(motion, t_end: float, h: float, spring=None, damper=None) -> list[str]:
+    spring, damper = spring or constant(0), damper or constant(0)
     n = int(round(t_end / h))
     rows = [f"trace {n}"]
     for k in range(n):
@@ -419,7 +425,8 @@ def test_sdof_belgian_paving_with_switching_valves(driver):
     road, duration = belgian_paving()
     spring = toggles(random_toggles(duration, 0.3, 1.5, seed=1))
     damper = toggles(random_toggles(duration, 0.02, 0.4, seed=2))
-    py = check(driver, "Belgian paving, 25 km/h, valves switching", setup() + sdof(road, duration, 1e-3, spring, damper))
+    lines = setup() + sdof(road, duration, 1e-3, spring, damper)
+    py = check(driver, "Belgian paving, 25 km/h, valves switching", lines)
     assert states(py, "spring_state") == states(py, "damper_state") == {0.0, 1.0}
 
 
@@ -447,6 +454,14 @@ def test_valve_switching_both_delay_laws(driver, h, extra):
     lines = setup(extra) + trace(sine_motion(0.04, 1.3), 1.5, h, spring, damper)
     py = check(driver, f"valves h {h} {extra}", lines)
     assert states(py, "spring_state") == states(py, "damper_state") == {0.0, 1.0}
+    if extra.get("valve_delay_fraction", 0.5) > 0.0:  # switches were queued behind pending ones
+        strut = Strut(StrutParameters(**extra))
+        motion, most = sine_motion(0.04, 1.3), [0, 0]
+        for k in range(int(round(1.5 / h))):
+            x, v = motion(k * h)
+            strut.step(k * h, h, x, v, spring(k * h), damper(k * h))
+            most = [max(most[0], len(strut.spring_valve.pending)), max(most[1], len(strut.damper_valve.pending))]
+        assert min(most) >= 2
 
 
 @pytest.mark.parametrize("gas_model", ["bwr", "bwr_seed_cv", "ideal", "polytropic", "anelastic"])
@@ -544,6 +559,17 @@ def test_damper_table_numbers_read_as_python_float_reads_them(driver, tmp_path):
     compare("damper table numbers", c, py)
 
 
+@pytest.mark.parametrize("spring_start", [0, 1])
+def test_reset_off_static(driver, spring_start):
+    """strut_reset(t0, x0, v0) as the FMU starts it: off the static length, moving, late."""
+    motion = sine_motion(0.02, 0.9)
+    rows = trace(lambda t: (0.015 + motion(t)[0], motion(t)[1] + 0.05), 1.0, 1e-3, constant(spring_start),
+                 toggles([0.3, 0.6]))
+    rows = [rows[0]] + [f"{2.5 + k * 1e-3!r} " + row.split(" ", 1)[1] for k, row in enumerate(rows[1:])]
+    lines = setup({"spring_cmd_start": spring_start}) + ["reset 2.5 0.015 0.05", "xend", "out 0.015 0.05"] + rows
+    check(driver, f"reset at x0 = 15 mm, t0 = 2.5 s, spring {spring_start}", lines)
+
+
 def test_state_round_trip(driver):
     """save, run on, load, run the same rows again: the same results, in C and in Python."""
     spring = toggles([0.45, 0.47, 0.49])
@@ -565,7 +591,7 @@ def test_state_blob_refused_when_malformed(driver):
     lines = setup() + trace(sine_motion(0.02, 1.0), 0.05, 1e-3, toggles([0.01, 0.02])) + ["state_size", "save 0"]
     size = int(next(r[0] for r in run_c(driver, lines) if r[0].startswith("state_size")).split()[1])
     valve_offset = 16 + 8 * 9  # header, then t, 5 states, v_prev, has_x_end + reserved, x_end
-    for corrupt in (f"corrupt 0 0 7", f"corrupt 0 8 99", f"corrupt 0 {valve_offset} 5",
+    for corrupt in ("corrupt 0 0 7", "corrupt 0 8 99", f"corrupt 0 {valve_offset} 5",
                     f"corrupt 0 {valve_offset + 9} 255", f"corrupt 0 {valve_offset + 12} 3"):
         records = run_c(driver, lines + [corrupt, "load 0", "out 0.0 0.0"])
         err = records[-2]
@@ -581,7 +607,7 @@ def test_valve_queue_overflow_is_an_error_naming_the_valve(driver):
     h = 1e-4
     lines = setup(params)
     for k in range(513):
-        lines += [f"out 0.0 0.0", f"step {k * h!r} {h!r} 0.0 0.0 {(k + 1) % 2} 0"]
+        lines += ["out 0.0 0.0", f"step {k * h!r} {h!r} 0.0 0.0 {(k + 1) % 2} 0"]
     lines += ["out 0.0 0.0", f"step {513 * h!r} {h!r} 0.0 0.0 0 0", "out 0.0 0.0"]
     records = run_c(driver, lines)
     assert all(r[0] in ("ok", "out") for r in records[:-5])
@@ -664,6 +690,21 @@ def test_rig(driver):
     c, py = run_c(driver, lines), run_py(lines)
     assert sum(r[0] == "err" for r in py) == 7
     compare("rig", c, py)
+
+
+def test_contract_holds_with_fused_multiply_adds(tmp_path):
+    """Built the way a careless FMU build might (-O3 -march=native -ffp-contract=fast), the C is no
+    longer bit-equal to Python where the CPU fuses multiply-adds, but it must stay in the contract."""
+    flags = STRICT + ["-O3", "-march=native", "-ffp-contract=fast"]
+    probe = subprocess.run([CC, *flags, "-x", "c", "-c", "-o", str(tmp_path / "probe.o"), "-"], input="int x;\n",
+                           capture_output=True, text=True)
+    if probe.returncode != 0:
+        pytest.skip(f"{CC} does not take {' '.join(flags)}: {probe.stderr.strip()}")
+    exe = build_driver(tmp_path, flags)
+    road, _ = belgian_paving()
+    lines = setup() + sdof(road, 5.0, 1e-3, toggles([1.0, 2.0, 3.0]), toggles([0.5, 1.5, 2.5, 3.5]))
+    c, py = run_c(exe, lines), run_py(lines)
+    compare("Belgian paving 5 s, built with -O3 -march=native -ffp-contract=fast", c, py)
 
 
 def test_pow_is_pythons_pow(driver):
