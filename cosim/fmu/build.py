@@ -23,13 +23,12 @@ import tempfile
 import zipfile
 from dataclasses import dataclass
 from pathlib import Path
-from xml.dom import minidom
-from xml.etree import ElementTree as ET
 
 import strut_fmi
 import strut_physics
 from strut_fmi import table as tables
-from strut_fmi.units import BASE_UNITS, base_exponents
+
+from cosim.fmu.model_description import BuildError, rewrite_model_description  # noqa: F401 - re-exported
 
 DEFAULT_OUT = Path("build") / "fmu"
 
@@ -45,10 +44,6 @@ FMUS = (
     FmuSpec("HydroPneumaticStrut", "hydropneumatic_strut_slave.py", tables.STRUT_VARIABLES),
     FmuSpec("SprungMassRig", "sprung_mass_rig_slave.py", tables.RIG_VARIABLES),
 )
-
-
-class BuildError(RuntimeError):
-    """The FMU could not be built or failed its checks."""
 
 
 def _copy_package(package, dest: Path) -> None:
@@ -74,75 +69,6 @@ def stage(spec: FmuSpec, staging: Path) -> Path:
     script = staging / f"{source.stem}_{digest.hexdigest()[:12]}.py"
     shutil.copy2(source, script)
     return script
-
-
-def _fmt(value) -> str:
-    if isinstance(value, bool):
-        return "true" if value else "false"
-    if isinstance(value, float):
-        return f"{value:.16g}"
-    return str(value)
-
-
-def _unit_definitions(variables) -> ET.Element:
-    node = ET.Element("UnitDefinitions")
-    for unit in sorted({v.unit for v in variables if v.unit}):
-        unit_node = ET.SubElement(node, "Unit", name=unit)
-        exponents = base_exponents(unit)
-        ET.SubElement(unit_node, "BaseUnit", {b: str(exponents[b]) for b in BASE_UNITS if b in exponents})
-    return node
-
-
-def rewrite_model_description(xml_text: bytes, variables) -> bytes:
-    """The pythonfmu model description with every attribute the table knows added."""
-    root = ET.fromstring(xml_text)
-    model_variables = root.find("ModelVariables")
-    scalars = model_variables.findall("ScalarVariable")
-    if [s.get("name") for s in scalars] != [v.name for v in variables]:
-        raise BuildError("pythonfmu registered the variables in another order than the table")
-    for vr, (node, var) in enumerate(zip(scalars, variables)):
-        if int(node.get("valueReference")) != vr:
-            raise BuildError(f"{var.name}: value reference {node.get('valueReference')} is not its table row {vr}")
-        node.set("description", var.description)
-        node.set("causality", var.causality)
-        node.set("variability", var.variability)
-        if var.initial:
-            node.set("initial", var.initial)
-        elif "initial" in node.attrib:
-            del node.attrib["initial"]
-        type_node = node.find(var.type)
-        if type_node is None:
-            raise BuildError(f"{var.name}: pythonfmu wrote no <{var.type}> element")
-        type_node.attrib.clear()
-        if var.unit:
-            type_node.set("unit", var.unit)
-        if var.causality != "output":
-            type_node.set("start", _fmt(var.start))
-        if var.min is not None:
-            type_node.set("min", _fmt(var.min))
-        if var.max is not None:
-            type_node.set("max", _fmt(var.max))
-    # UnitDefinitions come right after the CoSimulation element (FMI 2.0 schema order).
-    children = list(root)
-    position = next(i for i, child in enumerate(children) if child.tag == "CoSimulation") + 1
-    root.insert(position, _unit_definitions(variables))
-    structure = root.find("ModelStructure")
-    for child in list(structure):
-        structure.remove(child)
-    index = {v.name: i + 1 for i, v in enumerate(variables)}  # ModelStructure counts from 1
-    outputs = ET.SubElement(structure, "Outputs")
-    initial_unknowns = []
-    for var in variables:
-        if var.causality == "output":
-            ET.SubElement(outputs, "Unknown", index=str(index[var.name]),
-                          dependencies=" ".join(str(index[name]) for name in var.depends_on))
-            initial_unknowns.append(var)
-    if initial_unknowns:
-        node = ET.SubElement(structure, "InitialUnknowns")
-        for var in initial_unknowns:  # no dependencies attribute: may depend on every known
-            ET.SubElement(node, "Unknown", index=str(index[var.name]))
-    pretty = minidom.parseString(ET.tostring(root, encoding="utf-8")).toprettyxml(indent="  ", encoding="UTF-8")
-    return b"\n".join(line for line in pretty.splitlines() if line.strip())
 
 
 def _replace_in_zip(fmu: Path, member: str, data: bytes) -> None:

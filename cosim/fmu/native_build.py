@@ -1,0 +1,392 @@
+"""Build the native (C) flavour of the FMUs: ``build/fmu/native/<Model>.fmu``.
+
+Steps per FMU:
+
+1. stage ``sources/``: the physics (``fmu_src/strut_native/physics``), the generic FMI layer and
+   the FMU's binding (``fmu_src/strut_native/fmi``), and its variable table generated from
+   ``strut_fmi/table.py`` (:mod:`cosim.fmu.native_codegen`), plus ``BUILD.txt`` on compiling them;
+2. compile with the system ``cc`` (C99, -O2, -Wall -Wextra -Werror, -fvisibility=hidden; -lm)
+   into ``binaries/linux64/<Model>.so``, and with ``--platforms`` cross-compile through the
+   ``ziglang`` package: ``win64`` (a DLL) and ``darwin64`` (a Mach-O holding x86_64 and arm64);
+3. check every binary: the 44 FMI 2.0 functions exported and nothing else; for linux64 also that
+   it needs only libc and libm, and which GLIBC symbol version at most;
+4. write ``modelDescription.xml`` from the same table and with the same functions as the Python
+   flavour (:mod:`cosim.fmu.model_description`), listing ``sources/`` in ``<SourceFiles>``;
+5. refuse the FMU if ``fmpy.validate_fmu`` or ``fmutool -check`` reports a problem.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import os
+import re
+import shutil
+import struct
+import subprocess
+import sys
+import tempfile
+import uuid
+import zipfile
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import strut_fmi
+from strut_fmi import table as tables
+
+from cosim.fmu.model_description import (BuildError, native_skeleton, rewrite_model_description,
+                                         slave_metadata)
+from cosim.fmu.native_codegen import table_digest_text, variables_c
+
+NATIVE_SRC = Path(strut_fmi.__file__).resolve().parents[1] / "strut_native"
+PHYSICS_DIR = NATIVE_SRC / "physics"
+FMI_DIR = NATIVE_SRC / "fmi"
+
+FMI2_FUNCTIONS = tuple("fmi2" + name for name in (
+    "GetTypesPlatform GetVersion SetDebugLogging Instantiate FreeInstance SetupExperiment "
+    "EnterInitializationMode ExitInitializationMode Terminate Reset GetReal GetInteger GetBoolean GetString "
+    "SetReal SetInteger SetBoolean SetString GetFMUstate SetFMUstate FreeFMUstate SerializedFMUstateSize "
+    "SerializeFMUstate DeSerializeFMUstate GetDirectionalDerivative "
+    "EnterEventMode NewDiscreteStates EnterContinuousTimeMode CompletedIntegratorStep SetTime "
+    "SetContinuousStates GetDerivatives GetEventIndicators GetContinuousStates GetNominalsOfContinuousStates "
+    "SetRealInputDerivatives GetRealOutputDerivatives DoStep CancelStep GetStatus GetRealStatus "
+    "GetIntegerStatus GetBooleanStatus GetStringStatus").split())
+assert len(FMI2_FUNCTIONS) == 44
+
+CFLAGS = ("-std=c99", "-O2", "-Wall", "-Wextra", "-Werror", "-ffp-contract=off", "-fvisibility=hidden")
+ALLOWED_NEEDED = ("libc.so.6", "libm.so.6")
+
+
+@dataclass(frozen=True)
+class NativeSpec:
+    """One native FMU: a binding file in fmu_src/strut_native/fmi and the Python table it serves.
+    A new FMU is a new binding, a new table and a new row of NATIVE_FMUS."""
+
+    model_identifier: str
+    script: str         # the Python flavour's slave script: description, author, default experiment
+    variables: tuple
+    binding: str        # C file in fmu_src/strut_native/fmi
+    header: str         # its header: the values struct
+    values_type: str
+
+
+NATIVE_FMUS = (
+    NativeSpec("HydroPneumaticStrut", "hydropneumatic_strut_slave.py", tables.STRUT_VARIABLES,
+               "strut_fmu.c", "strut_fmu.h", "StrutValues"),
+    NativeSpec("SprungMassRig", "sprung_mass_rig_slave.py", tables.RIG_VARIABLES,
+               "rig_fmu.c", "rig_fmu.h", "RigValues"),
+)
+
+
+@dataclass(frozen=True)
+class Platform:
+    name: str            # FMI 2.0 platform folder under binaries/
+    suffix: str
+    zig_targets: tuple[str, ...] = ()  # empty: the system cc
+    link: tuple[str, ...] = ("-lm",)
+    pic: bool = True
+
+
+PLATFORMS = {
+    "linux64": Platform("linux64", ".so"),
+    "win64": Platform("win64", ".dll", ("x86_64-windows-gnu",), link=(), pic=False),
+    "darwin64": Platform("darwin64", ".dylib", ("x86_64-macos", "aarch64-macos")),
+}
+
+
+@dataclass
+class BinaryReport:
+    platform: str
+    path: str
+    exported: list[str]
+    needed: list[str] = field(default_factory=list)
+    glibc: str | None = None
+
+
+@dataclass
+class NativeBuild:
+    fmu: Path
+    binaries: list[BinaryReport]
+
+
+def fmi_include_dir() -> Path:
+    """The FMI 2.0 headers that fmpy ships (not part of this repository)."""
+    import fmpy
+
+    path = Path(fmpy.__file__).resolve().parent / "c-code"
+    if not (path / "fmi2Functions.h").exists():
+        raise BuildError(f"fmpy ships no FMI 2.0 headers at {path}")
+    return path
+
+
+def c_compiler() -> str | None:
+    """The system C compiler (``$CC``, else ``cc``), or None."""
+    return shutil.which(os.environ.get("CC", "cc"))
+
+
+def zig_command() -> list[str] | None:
+    try:
+        import ziglang  # noqa: F401
+    except ImportError:
+        return None
+    return [sys.executable, "-m", "ziglang"]
+
+
+def sources_for(spec: NativeSpec) -> list[Path]:
+    """The committed C sources and headers one FMU is compiled from."""
+    physics = sorted(PHYSICS_DIR.glob("*.c")) + sorted(PHYSICS_DIR.glob("*.h"))
+    fmi = [FMI_DIR / "fmu_layer.c", FMI_DIR / "fmu_layer.h", FMI_DIR / spec.binding, FMI_DIR / spec.header]
+    missing = [str(p) for p in fmi if not p.exists()]
+    if missing:
+        raise BuildError(f"{spec.model_identifier}: missing native sources {missing}")
+    return physics + fmi
+
+
+def guid_of(spec: NativeSpec, files: list[Path]) -> str:
+    """A GUID that changes with the table or any source: same sources, same GUID."""
+    digest = hashlib.sha256(table_digest_text(spec.variables).encode())
+    for path in files:
+        digest.update(path.name.encode())
+        digest.update(path.read_bytes())
+    return "{" + str(uuid.UUID(digest.hexdigest()[:32])) + "}"
+
+
+BUILD_NOTE = """\
+{model}: native (C99) sources of the FMI 2.0 co-simulation FMU.
+
+Compile every .c file here into one shared library named {model} (no "lib" prefix), with the
+FMI 2.0 headers (fmi2Functions.h, fmi2FunctionTypes.h, fmi2TypesPlatform.h from the FMI standard,
+https://github.com/modelica/fmi-standard, tag v2.0.x) on the include path; link the C maths
+library where there is one. Put the result in binaries/<platform>/ of the FMU.
+
+  Linux:   cc -std=c99 -O2 -fPIC -shared -fvisibility=hidden -ffp-contract=off -I. -I<fmi-headers> \\
+              *.c -o {model}.so -lm                               -> binaries/linux64/{model}.so
+  macOS:   cc -std=c99 -O2 -shared -fvisibility=hidden -ffp-contract=off -I. -I<fmi-headers> \\
+              *.c -o {model}.dylib                                -> binaries/darwin64/{model}.dylib
+  Windows: cl /O2 /fp:precise /LD /I. /I<fmi-headers> *.c /Fe{model}.dll   -> binaries/win64/{model}.dll
+           (or: gcc -std=c99 -O2 -shared -ffp-contract=off -I. -I<fmi-headers> *.c -o {model}.dll)
+  Or let FMPy do it (it brings the headers and uses CMake): fmpy compile {model}.fmu
+
+Do not use -ffast-math. -ffp-contract=off (MSVC: /fp:precise, its default) keeps the results
+equal to the Python flavour's to round-off: a fused multiply-add changes the last bits.
+{model}_variables.c is generated from the variable table (cosim/fmu/native_codegen.py).
+"""
+
+RESOURCES_NOTE = """\
+Resources of the native {model} FMU. A damper_table parameter given as a relative file name is
+looked for in the current directory, then here: drop a CSV of the damper tables into this folder
+and set damper_table to its name.
+"""
+
+
+def _run(command: list[str], what: str) -> subprocess.CompletedProcess:
+    run = subprocess.run(command, capture_output=True, text=True, timeout=600)
+    if run.returncode != 0:
+        raise BuildError(f"{what} failed (exit {run.returncode}):\n  {' '.join(command)}\n{run.stdout}{run.stderr}")
+    return run
+
+
+def compile_binary(sources_dir: Path, include: Path, platform: Platform, target: Path,
+                   model: str) -> None:
+    c_files = sorted(str(p) for p in sources_dir.glob("*.c"))
+    flags = [*CFLAGS, "-shared", *(["-fPIC"] if platform.pic else []), f"-I{sources_dir}", f"-I{include}"]
+    if not platform.zig_targets:
+        cc = c_compiler()
+        if cc is None:
+            raise BuildError("no C compiler: set CC or install cc (gcc or clang)")
+        _run([cc, *flags, *c_files, "-o", str(target), *platform.link], f"{model}: cc for {platform.name}")
+        return
+    zig = zig_command()
+    if zig is None:
+        raise BuildError(f"{platform.name}: cross-compiling needs the ziglang package (pip install ziglang)")
+    slices = []
+    with tempfile.TemporaryDirectory(prefix=f"zig_{model}_") as tmp:
+        for zig_target in platform.zig_targets:
+            out = Path(tmp) / f"{zig_target}{platform.suffix}"
+            env_cache = {"ZIG_GLOBAL_CACHE_DIR": str(Path(tempfile.gettempdir()) / "strut-zig-cache")}
+            command = [*zig, "cc", "-target", zig_target, *flags, *c_files, "-o", str(out), *platform.link]
+            run = subprocess.run(command, capture_output=True, text=True, timeout=900, env={**os.environ, **env_cache})
+            if run.returncode != 0:
+                raise BuildError(f"{model}: zig cc -target {zig_target} failed:\n{run.stdout}{run.stderr}")
+            slices.append(out.read_bytes())
+        target.write_bytes(slices[0] if len(slices) == 1 else fat_macho(slices))
+
+
+# -- exported symbols ------------------------------------------------------------------------------------
+def elf_exports(path: Path) -> list[str]:
+    run = _run(["nm", "-D", "--defined-only", str(path)], "nm -D")
+    return sorted(line.split()[-1] for line in run.stdout.splitlines() if line.strip())
+
+
+def elf_needed_and_glibc(path: Path) -> tuple[list[str], str | None]:
+    dynamic = _run(["readelf", "-d", "-W", str(path)], "readelf -d").stdout
+    needed = re.findall(r"\(NEEDED\)\s+Shared library: \[([^\]]+)\]", dynamic)
+    symbols = _run(["readelf", "--dyn-syms", "-W", str(path)], "readelf --dyn-syms").stdout
+    versions = {tuple(int(x) for x in v.split(".")) for v in re.findall(r"@GLIBC_([0-9.]+)", symbols)}
+    glibc = ".".join(map(str, max(versions))) if versions else None
+    return needed, glibc
+
+
+def pe_exports(data: bytes) -> list[str]:
+    """Names in a PE image's export directory."""
+    pe = struct.unpack_from("<I", data, 0x3C)[0]
+    if data[pe:pe + 4] != b"PE\0\0":
+        raise BuildError("not a PE image")
+    sections, optional_size = struct.unpack_from("<H", data, pe + 6)[0], struct.unpack_from("<H", data, pe + 20)[0]
+    optional = pe + 24
+    magic = struct.unpack_from("<H", data, optional)[0]
+    directories = optional + (112 if magic == 0x20B else 96)
+    export_rva = struct.unpack_from("<I", data, directories)[0]
+    table = optional + optional_size
+
+    def offset(rva: int) -> int:
+        for i in range(sections):
+            _, vsize, vaddr, rsize, raw = struct.unpack_from("<8sIIII", data, table + 40 * i)
+            if vaddr <= rva < vaddr + max(vsize, rsize):
+                return rva - vaddr + raw
+        raise BuildError(f"RVA {rva:#x} in no section")
+
+    if export_rva == 0:
+        return []
+    directory = offset(export_rva)
+    count, names_rva = struct.unpack_from("<I", data, directory + 24)[0], struct.unpack_from("<I", data, directory + 32)[0]
+    names = []
+    for i in range(count):
+        at = offset(struct.unpack_from("<I", data, offset(names_rva) + 4 * i)[0])
+        names.append(data[at:data.index(b"\0", at)].decode())
+    return sorted(names)
+
+
+def _macho_exports(data: bytes) -> list[str]:
+    """External defined symbols of a thin 64-bit Mach-O image (LC_SYMTAB), without the leading _."""
+    magic, _, _, _, ncmds = struct.unpack_from("<IiiII", data, 0)
+    if magic != 0xFEEDFACF:
+        raise BuildError(f"not a 64-bit Mach-O image (magic {magic:#x})")
+    at, names = 32, []
+    for _ in range(ncmds):
+        cmd, size = struct.unpack_from("<II", data, at)
+        if cmd == 0x2:  # LC_SYMTAB
+            symoff, nsyms, stroff, _ = struct.unpack_from("<IIII", data, at + 8)
+            for i in range(nsyms):
+                strx, n_type = struct.unpack_from("<IB", data, symoff + 16 * i)
+                if n_type & 0x01 and n_type & 0x0E == 0x0E and not n_type & 0x10:  # N_EXT, N_SECT, not N_PEXT
+                    name = data[stroff + strx:data.index(b"\0", stroff + strx)].decode()
+                    names.append(name[1:] if name.startswith("_") else name)
+        at += size
+    return sorted(names)
+
+
+FAT_MAGIC = 0xCAFEBABE
+CPU_TYPES = {0x01000007: "x86_64", 0x0100000C: "arm64"}
+
+
+def fat_macho(slices: list[bytes]) -> bytes:
+    """A universal Mach-O file of thin 64-bit images (what lipo -create writes)."""
+    align = 14  # 16 KiB, the arm64 page
+    page = 1 << align
+    first = -(-(8 + 20 * len(slices)) // page) * page
+    entries, body, offset = [], bytearray(), first
+    for image in slices:
+        cputype, cpusubtype = struct.unpack_from("<ii", image, 4)
+        entries.append(struct.pack(">iiIII", cputype, cpusubtype, offset, len(image), align))
+        padded = -(-len(image) // page) * page
+        body += image + b"\0" * (padded - len(image))
+        offset += padded
+    head = struct.pack(">II", FAT_MAGIC, len(slices)) + b"".join(entries)
+    return head + b"\0" * (first - len(head)) + bytes(body)
+
+
+def macho_exports(data: bytes) -> dict[str, list[str]]:
+    """Exports per architecture of a thin or universal Mach-O file."""
+    if struct.unpack_from(">I", data, 0)[0] != FAT_MAGIC:
+        cputype = struct.unpack_from("<i", data, 4)[0]
+        return {CPU_TYPES.get(cputype, hex(cputype)): _macho_exports(data)}
+    count = struct.unpack_from(">I", data, 4)[0]
+    out = {}
+    for i in range(count):
+        cputype, _, offset, size, _ = struct.unpack_from(">iiIII", data, 8 + 20 * i)
+        out[CPU_TYPES.get(cputype, hex(cputype))] = _macho_exports(data[offset:offset + size])
+    return out
+
+
+def check_binary(platform: Platform, path: Path, model: str) -> BinaryReport:
+    """The binary's exports (and, for linux64, NEEDED and GLIBC); BuildError if they are not right."""
+    if platform.name == "linux64":
+        exports = {"linux64": elf_exports(path)}
+    elif platform.name == "win64":
+        exports = {"win64": pe_exports(path.read_bytes())}
+    else:
+        exports = {f"darwin64/{arch}": names for arch, names in macho_exports(path.read_bytes()).items()}
+    for where, names in exports.items():
+        missing = sorted(set(FMI2_FUNCTIONS) - set(names))
+        extra = sorted(set(names) - set(FMI2_FUNCTIONS))
+        if missing or extra:
+            raise BuildError(f"{model} {where}: exports missing {missing}, extra {extra}")
+    report = BinaryReport(platform.name, str(path), sorted(next(iter(exports.values()))))
+    if platform.name == "linux64":
+        report.needed, report.glibc = elf_needed_and_glibc(path)
+        unexpected = [lib for lib in report.needed if lib not in ALLOWED_NEEDED]
+        if unexpected:
+            raise BuildError(f"{model} linux64: depends on {unexpected}; only {list(ALLOWED_NEEDED)} are allowed")
+    return report
+
+
+# -- the FMU -------------------------------------------------------------------------------------------
+def stage_sources(spec: NativeSpec, sources_dir: Path) -> tuple[str, list[str]]:
+    """Copy the sources and write the generated table into sources_dir; returns the GUID and the .c files."""
+    files = sources_for(spec)
+    guid = guid_of(spec, files)
+    sources_dir.mkdir(parents=True)
+    for path in files:
+        shutil.copy2(path, sources_dir / path.name)
+    generated = f"{spec.model_identifier}_variables.c"
+    (sources_dir / generated).write_text(
+        variables_c(spec.model_identifier, guid, spec.variables, spec.header, spec.values_type))
+    (sources_dir / "BUILD.txt").write_text(BUILD_NOTE.format(model=spec.model_identifier))
+    return guid, sorted(p.name for p in sources_dir.glob("*.c"))
+
+
+def build_native_one(spec: NativeSpec, out_dir: Path, platforms: tuple[str, ...] = ("linux64",)) -> NativeBuild:
+    from cosim.fmu.build import fmutool_check, validate
+
+    unknown = [p for p in platforms if p not in PLATFORMS]
+    if unknown:
+        raise BuildError(f"unknown platform(s) {unknown}; known: {sorted(PLATFORMS)}")
+    include = fmi_include_dir()
+    out_dir.mkdir(parents=True, exist_ok=True)
+    reports = []
+    with tempfile.TemporaryDirectory(prefix=f"native_{spec.model_identifier}_") as tmp:
+        root = Path(tmp) / "fmu"
+        guid, c_files = stage_sources(spec, root / "sources")
+        for name in platforms:
+            platform = PLATFORMS[name]
+            binary = root / "binaries" / platform.name / f"{spec.model_identifier}{platform.suffix}"
+            binary.parent.mkdir(parents=True)
+            compile_binary(root / "sources", include, platform, binary, spec.model_identifier)
+            reports.append(check_binary(platform, binary, spec.model_identifier))
+        (root / "resources").mkdir()
+        (root / "resources" / "README.txt").write_text(RESOURCES_NOTE.format(model=spec.model_identifier))
+        skeleton = native_skeleton(spec.model_identifier, guid, spec.variables, slave_metadata(spec.script), c_files,
+                                   "hydropneumatic-strut-fmu native build (cosim/fmu/native_build.py)")
+        (root / "modelDescription.xml").write_bytes(rewrite_model_description(skeleton, spec.variables))
+        built = Path(tmp) / f"{spec.model_identifier}.fmu"
+        with zipfile.ZipFile(built, "w", zipfile.ZIP_DEFLATED) as zf:
+            for path in sorted(root.rglob("*")):
+                if path.is_file():
+                    zf.write(path, path.relative_to(root).as_posix())
+        problems = validate(built)
+        if problems:
+            raise BuildError(f"{spec.model_identifier} (native): fmpy validate reports:\n  " + "\n  ".join(problems))
+        errors = fmutool_check(built)
+        if errors:
+            raise BuildError(f"{spec.model_identifier} (native): fmutool -check reports:\n  " + "\n  ".join(errors))
+        target = out_dir / f"{spec.model_identifier}.fmu"
+        shutil.copy2(built, target)
+    for report in reports:
+        report.path = f"{target}!/binaries/{report.platform}/{Path(report.path).name}"
+    return NativeBuild(target, reports)
+
+
+def build_native_all(out_dir: Path, platforms: tuple[str, ...] = ("linux64",)) -> list[NativeBuild]:
+    """Both native FMUs into out_dir (linux64 always: the build checks what it built)."""
+    platforms = ("linux64",) + tuple(p for p in platforms if p != "linux64")
+    return [build_native_one(spec, Path(out_dir), platforms) for spec in NATIVE_FMUS]

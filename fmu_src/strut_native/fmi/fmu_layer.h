@@ -1,0 +1,87 @@
+/* The generic FMI 2.0 co-simulation layer shared by the native FMUs.
+ *
+ * fmu_layer.c implements every fmi2* function once: instances, modes and their checks, logging,
+ * get/set by value reference through the variable table, FMU state and its serialisation. What
+ * differs between FMUs comes from two places, both linked into each FMU's binary exactly once:
+ *
+ *  - FMU_VARIABLES, the variable table, generated at build time by cosim/fmu/native_codegen.py
+ *    from fmu_src/strut_fmi/table.py (the same table the Python flavour registers from). Each row
+ *    says where the variable's value lives in the binding's values struct (an offsetof).
+ *  - FMU_MODEL, the binding (strut_fmu.c, rig_fmu.c): how to build the physics from the values,
+ *    step it, evaluate the outputs and copy its state.
+ *
+ * Only the fmi2* functions are exported (build with -fvisibility=hidden; fmi2Functions.h marks
+ * them FMI2_Export). There is no global mutable state: everything lives in the instance.
+ */
+#ifndef STRUT_FMU_LAYER_H
+#define STRUT_FMU_LAYER_H
+
+#include <stddef.h>
+
+#include "model_status.h"
+
+typedef enum { FMU_REAL = 0, FMU_INTEGER, FMU_BOOLEAN, FMU_STRING } FmuType;
+typedef enum { FMU_INPUT = 0, FMU_OUTPUT, FMU_PARAMETER } FmuCausality;
+
+/* Start values by type (the member of the variable's type is used). */
+typedef struct FmuStart {
+    double real;
+    int integer;  /* Integer and Boolean */
+    const char *string;
+} FmuStart;
+
+/* One row of the variable table. The value lives at `offset` in the binding's values struct:
+ * a double (Real), an int (Integer, Boolean) or a const char * (String, owned by the instance). */
+typedef struct FmuVariable {
+    unsigned value_reference;
+    const char *name;
+    FmuType type;
+    FmuCausality causality;
+    size_t offset;
+    FmuStart start;
+} FmuVariable;
+
+typedef struct FmuVariableTable {
+    const char *model_identifier;
+    const char *guid;
+    size_t values_size;  /* sizeof the binding's values struct */
+    size_t count;        /* rows; row i has value reference i */
+    const FmuVariable *variables;
+} FmuVariableTable;
+
+/* What a binding gets to read while it builds its model: the start time, where the FMU's
+ * resources are, and which variables the master set (the others hold their start values). */
+typedef struct FmuContext {
+    const FmuVariableTable *table;
+    double start_time;
+    const char *resource_dir;          /* NULL if the host gave no usable resource location */
+    const unsigned char *explicitly_set;  /* by table row */
+} FmuContext;
+
+/* The binding of one FMU onto its physics. Every function that can fail writes a message naming
+ * the quantity and the value into msg (MODEL_MSG_LEN bytes) and returns its status. */
+typedef struct FmuModel {
+    size_t (*state_size)(void);  /* bytes of the model's state blob */
+    /* Build the model from the parameter and input values at the start time. */
+    model_status (*create)(void **model, const void *values, const FmuContext *context, char *msg);
+    void (*destroy)(void *model);
+    /* Inputs the master has not set by the end of initialisation get their values from the model. */
+    void (*initial_inputs)(const void *model, void *values, const FmuContext *context);
+    /* Outputs at the model's state and the inputs in values, written into result's output members.
+     * fresh (by table row) marks the inputs set since the last step. */
+    model_status (*outputs)(const void *model, const void *values, const unsigned char *fresh, void *result,
+                            char *msg);
+    /* Advance from t to t + h; on error the state stays as it was at t. */
+    model_status (*step)(void *model, double t, double h, const void *values, char *msg);
+    void (*get_state)(const void *model, void *blob);
+    model_status (*set_state)(void *model, const void *blob, char *msg);  /* refuses a malformed blob */
+} FmuModel;
+
+extern const FmuVariableTable FMU_VARIABLES;  /* generated */
+extern const FmuModel FMU_MODEL;              /* the binding */
+
+/* The table row of a variable by name (NULL if none): bindings resolve the rows they need once. */
+const FmuVariable *fmu_variable(const FmuVariableTable *table, const char *name);
+size_t fmu_row(const FmuVariableTable *table, const char *name);  /* (size_t)-1 if none */
+
+#endif
