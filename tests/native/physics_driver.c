@@ -9,6 +9,7 @@
  *   sdof N h           then N + 1 rows "t z_road v_road spring_cmd damper_cmd": the co-simulation
  *                      loop of strut_physics/sdof.py (outputs, rig step, strut step; outputs only on the last)
  *   save SLOT   load SLOT   corrupt SLOT OFFSET VALUE (one byte)   state_size
+ *   repr x             model_repr(x), Python's repr(x)
  *   pow x y            model_pow(x, y), Python's x ** y
  *   timing N           N strut + rig steps of 1 ms (SDOF coupling, the current strut), prints ns per step
  * Replies: "ok", "err KIND MESSAGE", "out <17 numbers>", "sdof <17 + 3 numbers>", "rig <5 numbers>". */
@@ -340,6 +341,10 @@ int main(void)
             ((unsigned char *)slots[k % SLOTS])[offset] = (unsigned char)value;
         } else if (strcmp(cmd, "state_size") == 0) {
             printf("state_size %lu\n", (unsigned long)strut_state_size());
+            continue;
+        } else if (strcmp(cmd, "repr") == 0) {
+            char text[40];
+            printf("repr %s\n", model_repr(text, strtod(line + consumed, NULL)));
             continue;
         } else if (strcmp(cmd, "pow") == 0) {
             double x, y;

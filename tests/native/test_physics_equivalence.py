@@ -601,18 +601,20 @@ def test_state_blob_refused_when_malformed(driver):
 
 
 def test_valve_queue_overflow_is_an_error_naming_the_valve(driver):
-    """The native queue holds 512 pending switches: the 513th is refused, the state kept."""
+    """The native queue holds VALVE_QUEUE_CAPACITY pending switches: one more is refused, the state kept."""
+    capacity = int(re.search(r"#define VALVE_QUEUE_CAPACITY (\d+)", (PHYSICS / "valves.h").read_text()).group(1))
     params = {"valve_delay_fraction": 1.0, "spring_t_response_0": 10.0, "spring_t_response_min": 5.0,
               "spring_t_response_max": 10.0}
     h = 1e-4
     lines = setup(params)
-    for k in range(513):
+    for k in range(capacity + 1):
         lines += ["out 0.0 0.0", f"step {k * h!r} {h!r} 0.0 0.0 {(k + 1) % 2} 0"]
-    lines += ["out 0.0 0.0", f"step {513 * h!r} {h!r} 0.0 0.0 0 0", "out 0.0 0.0"]
+    last = capacity % 2  # the command of the last accepted step
+    lines += ["out 0.0 0.0", f"step {(capacity + 1) * h!r} {h!r} 0.0 0.0 {last} 0", "out 0.0 0.0"]
     records = run_c(driver, lines)
     assert all(r[0] in ("ok", "out") for r in records[:-5])
     err = records[-4]
-    assert err[:2] == ("err", "InvalidInputError") and "spring valve" in err[2] and "512" in err[2], err
+    assert err[:2] == ("err", "InvalidInputError") and "spring valve" in err[2] and str(capacity) in err[2], err
     assert records[-5] == records[-3]  # outputs unchanged by the refused step
     assert records[-2] == ("ok",)  # the same command as the last one queues nothing
 
@@ -705,6 +707,15 @@ def test_contract_holds_with_fused_multiply_adds(tmp_path):
     lines = setup() + sdof(road, 5.0, 1e-3, toggles([1.0, 2.0, 3.0]), toggles([0.5, 1.5, 2.5, 3.5]))
     c, py = run_c(exe, lines), run_py(lines)
     compare("Belgian paving 5 s, built with -O3 -march=native -ffp-contract=fast", c, py)
+
+
+def test_messages_print_numbers_as_python_repr_does(driver):
+    rng = np.random.default_rng(3)
+    values = [0.0, -0.0, math.nan, math.inf, -math.inf, 1e-5, 1e-4, 0.0001234, 1e16, 1e15, 9.42e6, 123456789.0,
+              5e-324, 2.2250738585072014e-308, 1.7976931348623157e308, 0.1, 1 / 3, -2.5, 1e22, 100.0]
+    values += (rng.standard_normal(300) * 10.0 ** rng.integers(-30, 30, 300)).tolist()
+    records = run_c(driver, [f"repr {v!r}" for v in values])
+    assert [r[0].split(" ", 1)[1] for r in records] == [repr(v) for v in values]
 
 
 def test_pow_is_pythons_pow(driver):

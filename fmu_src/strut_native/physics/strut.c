@@ -11,6 +11,7 @@
 #include "strut.h"
 
 #include <math.h>
+#include <stddef.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -623,49 +624,60 @@ size_t strut_state_size(void)
 
 void strut_get_state(const Strut *s, void *blob)
 {
-    StrutStateBlob b;
-    memset(&b, 0, sizeof b);
-    b.magic = STATE_BLOB_MAGIC;
-    b.version = STATE_BLOB_VERSION;
-    b.size = (unsigned)sizeof b;
-    b.s = s->s;
-    memcpy(blob, &b, sizeof b);
+    StrutStateBlob header; /* only its first members are used: no 33 kB copy on the stack */
+    memset(&header, 0, offsetof(StrutStateBlob, s));
+    header.magic = STATE_BLOB_MAGIC;
+    header.version = STATE_BLOB_VERSION;
+    header.size = (unsigned)sizeof(StrutStateBlob);
+    memcpy(blob, &header, offsetof(StrutStateBlob, s));
+    memcpy((char *)blob + offsetof(StrutStateBlob, s), &s->s, sizeof s->s);
+}
+
+static model_status check_blob(const StrutStateBlob *b, char *msg)
+{
+    static const char *const names[5] = {"T1", "T2", "V2", "Q2", "y"};
+    model_status status;
+    int i;
+    if (b->magic != STATE_BLOB_MAGIC || b->version != STATE_BLOB_VERSION || b->size != (unsigned)sizeof *b) {
+        return model_fail(msg, MODEL_INVALID_INPUT,
+                          "state blob: magic 0x%08x, version %u, size %u is not a strut state of this build "
+                          "(0x%08x, %u, %u)", b->magic, b->version, b->size, STATE_BLOB_MAGIC, STATE_BLOB_VERSION,
+                          (unsigned)sizeof *b);
+    }
+    if (!isfinite(b->s.t) || !isfinite(b->s.v_prev) || (b->s.has_x_end != 0 && b->s.has_x_end != 1) ||
+        (b->s.has_x_end && !isfinite(b->s.x_end))) {
+        return model_fail(msg, MODEL_INVALID_INPUT, "state blob: t = %.17g s, v_prev = %.17g m/s, x_end = %.17g m "
+                          "(set %d) must be finite", b->s.t, b->s.v_prev, b->s.x_end, b->s.has_x_end);
+    }
+    for (i = 0; i < 5; i++) {
+        if (!isfinite(b->s.state[i])) {
+            return model_fail(msg, MODEL_INVALID_INPUT, "state blob: %s = %.17g is not finite", names[i],
+                              b->s.state[i]);
+        }
+    }
+    status = delayed_valve_validate(&b->s.spring_valve, "spring", msg);
+    if (status != MODEL_OK) {
+        return status;
+    }
+    return delayed_valve_validate(&b->s.damper_valve, "damper", msg);
 }
 
 model_status strut_set_state(Strut *s, const void *blob, char *msg)
 {
-    StrutStateBlob b;
+    StrutStateBlob *b;
     model_status status;
-    int i;
     if (blob == NULL) {
         return model_fail(msg, MODEL_INVALID_INPUT, "state blob: NULL");
     }
-    memcpy(&b, blob, sizeof b);
-    if (b.magic != STATE_BLOB_MAGIC || b.version != STATE_BLOB_VERSION || b.size != (unsigned)sizeof b) {
-        return model_fail(msg, MODEL_INVALID_INPUT,
-                          "state blob: magic 0x%08x, version %u, size %u is not a strut state of this build "
-                          "(0x%08x, %u, %u)", b.magic, b.version, b.size, STATE_BLOB_MAGIC, STATE_BLOB_VERSION,
-                          (unsigned)sizeof b);
+    b = malloc(sizeof *b); /* the blob may be unaligned: check an aligned copy, off the stack */
+    if (b == NULL) {
+        return model_fail(msg, MODEL_INVALID_INPUT, "state blob: out of memory");
     }
-    if (!isfinite(b.s.t) || !isfinite(b.s.v_prev) || (b.s.has_x_end != 0 && b.s.has_x_end != 1) ||
-        (b.s.has_x_end && !isfinite(b.s.x_end))) {
-        return model_fail(msg, MODEL_INVALID_INPUT, "state blob: t = %.17g s, v_prev = %.17g m/s, x_end = %.17g m "
-                          "(set %d) must be finite", b.s.t, b.s.v_prev, b.s.x_end, b.s.has_x_end);
-    }
-    for (i = 0; i < 5; i++) {
-        if (!isfinite(b.s.state[i])) {
-            static const char *const names[5] = {"T1", "T2", "V2", "Q2", "y"};
-            return model_fail(msg, MODEL_INVALID_INPUT, "state blob: %s = %.17g is not finite", names[i],
-                              b.s.state[i]);
-        }
-    }
-    status = delayed_valve_validate(&b.s.spring_valve, "spring", msg);
+    memcpy(b, blob, sizeof *b);
+    status = check_blob(b, msg);
     if (status == MODEL_OK) {
-        status = delayed_valve_validate(&b.s.damper_valve, "damper", msg);
+        s->s = b->s;
     }
-    if (status != MODEL_OK) {
-        return status;
-    }
-    s->s = b.s;
-    return MODEL_OK;
+    free(b);
+    return status;
 }

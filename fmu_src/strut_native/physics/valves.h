@@ -10,7 +10,7 @@
 
 #include "model_status.h"
 
-#define VALVE_QUEUE_CAPACITY 512
+#define VALVE_QUEUE_CAPACITY 1024
 #define VALVE_TIME_EPS 1e-12
 
 typedef struct LinearResponseTime { double t_at_zero, slope, t_min, t_max; } LinearResponseTime;
