@@ -8,7 +8,7 @@
  *   rig_param NAME VALUE   rig_create EXTRAPOLATE   rig_reset z0 v0   rig_step t h F   rig_out F z_road v_road
  *   sdof N h           then N + 1 rows "t z_road v_road spring_cmd damper_cmd": the co-simulation
  *                      loop of strut_physics/sdof.py (outputs, rig step, strut step; outputs only on the last)
- *   save SLOT   load SLOT   corrupt SLOT OFFSET VALUE (one byte)   state_size
+ *   save SLOT   load SLOT   corrupt SLOT OFFSET VALUE (one byte)   same SLOT SLOT (blobs equal)   state_size
  *   repr x             model_repr(x), Python's repr(x)
  *   pow x y            model_pow(x, y), Python's x ** y
  *   timing N           N strut + rig steps of 1 ms (SDOF coupling, the current strut), prints ns per step
@@ -339,6 +339,11 @@ int main(void)
             long offset;
             sscanf(line + consumed, "%d %ld %d", &k, &offset, &value);
             ((unsigned char *)slots[k % SLOTS])[offset] = (unsigned char)value;
+        } else if (strcmp(cmd, "same") == 0) {
+            int k1, k2;
+            sscanf(line + consumed, "%d %d", &k1, &k2);
+            printf("same %d\n", memcmp(slots[k1 % SLOTS], slots[k2 % SLOTS], strut_state_size()) == 0);
+            continue;
         } else if (strcmp(cmd, "state_size") == 0) {
             printf("state_size %lu\n", (unsigned long)strut_state_size());
             continue;

@@ -619,6 +619,19 @@ def test_valve_queue_overflow_is_an_error_naming_the_valve(driver):
     assert records[-2] == ("ok",)  # the same command as the last one queues nothing
 
 
+def test_failed_steps_leave_the_state_blob_unchanged(driver):
+    """Errors before and in the middle of the integration: the blob after equals the blob before."""
+    lines = setup({"V_floor_fraction": 0.9, "spring_cmd_start": 1})
+    lines += ["step 0.0 0.01 0.0 -0.5 1 1", "step 0.01 0.01 -0.005 -0.5 0 1", "save 0"]
+    failing = ["step 0.02 0.01 -0.01 -0.5 1 0",  # bottoms out within the step, after the commands queued
+               "step 0.02 0.01 0.2 0.0 1 0", "step 0.02 0.01 nan 0.0 1 0", "step 0.02 0.0 0.0 0.0 1 0"]
+    for command in failing:
+        lines += [command, "save 1", "same 0 1"]
+    records = run_c(driver, lines)
+    assert [r[0] for r in records[-3 * len(failing):]] == ["err", "ok", "same 1"] * len(failing)
+    assert records[-3 * len(failing)][1] == "BottomingError"
+
+
 def test_coolprop_is_refused(driver):
     records = run_c(driver, setup({"gas_model": "coolprop"}))
     assert records[-1][:2] == ("err", "InvalidParameterError")

@@ -501,13 +501,14 @@ static model_status advance(Strut *s, double t, double h, double x, double v, in
     return MODEL_OK;
 }
 
-/* What a failed step must put back: every scalar of the state and the valves' queue bounds (the
- * queues' entries are not overwritten by a step: pops move the head, pushes fill free slots). */
+/* What a failed step must put back: every scalar of the state, the valves' queue bounds and the
+ * one free slot of each queue that the step's command may have filled (pops only move the head). */
 typedef struct Saved {
     double t, state[5], v_prev, x_end;
     int has_x_end;
     int valve[2][2];
     unsigned queue[2][2];
+    ValveSwitch free_slot[2];
 } Saved;
 
 static void save(const Strut *s, Saved *k)
@@ -526,6 +527,7 @@ static void save(const Strut *s, Saved *k)
         k->valve[i][1] = valves[i]->last_command;
         k->queue[i][0] = valves[i]->head;
         k->queue[i][1] = valves[i]->count;
+        k->free_slot[i] = valves[i]->pending[(valves[i]->head + valves[i]->count) % VALVE_QUEUE_CAPACITY];
     }
 }
 
@@ -545,6 +547,7 @@ static void restore(Strut *s, const Saved *k)
         valves[i]->last_command = k->valve[i][1];
         valves[i]->head = k->queue[i][0];
         valves[i]->count = k->queue[i][1];
+        valves[i]->pending[(k->queue[i][0] + k->queue[i][1]) % VALVE_QUEUE_CAPACITY] = k->free_slot[i];
     }
 }
 
