@@ -8,7 +8,8 @@ every number column ``max |c - py| <= 1e-9 max |py|`` over the scenario (the equ
 integrator and the order of the floating-point operations are the same, so the two agree to
 round-off on one libm).
 
-Set ``PHYSICS_EQUIVALENCE_REPORT=<file>`` to append each scenario's largest relative differences
+Set ``PHYSICS_DRIVER_EXTRA_FLAGS`` to add compiler flags to the driver's build (sanitizers), and
+``PHYSICS_EQUIVALENCE_REPORT=<file>`` to append each scenario's largest relative differences
 to that file as JSON lines.
 """
 
@@ -35,7 +36,8 @@ DRIVER = Path(__file__).resolve().parent / "physics_driver.c"
 CC = shutil.which("cc")
 STRICT = ["-std=c99", "-Wall", "-Wextra", "-Werror", "-pedantic"]
 # Fused multiply-adds would change the last bits; the FMI build must use the same flag (API_NOTES.md).
-FLAGS = STRICT + ["-O2", "-ffp-contract=off"]
+# PHYSICS_DRIVER_EXTRA_FLAGS (e.g. "-fsanitize=address,undefined") is appended, for checking runs.
+FLAGS = STRICT + ["-O2", "-ffp-contract=off"] + os.environ.get("PHYSICS_DRIVER_EXTRA_FLAGS", "").split()
 
 pytestmark = pytest.mark.skipif(CC is None, reason="no C compiler 'cc' on PATH: the native physics cannot be built")
 

@@ -111,7 +111,7 @@ model_status gas_check(const GasModel *g, double T, double v, char *msg)
         return gas_check_temperature(g, T, context, msg);
     }
     if (!(v * g->rho_max >= 1.0)) {
-        format_g6(b, v > 0 ? 1.0 / v : NAN);
+        format_g6(b, v > 0 ? 1.0 / v : (double)NAN);
         return model_fail(msg, MODEL_GAS_STATE,
                           "%s: gas specific volume v = %s m^3/kg (density %s kg/m^3) outside the valid range "
                           "(density up to %s kg/m^3) at T = %s K",
