@@ -1,6 +1,7 @@
-"""Build the HydroPneumaticStrut and SprungMassRig FMUs into build/fmu/ (see cosim/build.py).
+"""Build the HydroPneumaticStrut and SprungMassRig FMUs into build/fmu/ (see cosim/fmu/build.py).
 
-Same as ``strut-cosim build``: ``python build_fmu.py [--out FOLDER]``.
+Same as ``strut-cosim build``:
+``python build_fmu.py [--out FOLDER] [--flavour native|python|both] [--platforms win64,darwin64]``.
 """
 
 import sys

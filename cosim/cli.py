@@ -110,7 +110,12 @@ def build_parser() -> argparse.ArgumentParser:
         description="Semi-active hydro-pneumatic strut (Giliomee 2005): simulation and validation.")
     sub = parser.add_subparsers(dest="command", required=True)
     build = sub.add_parser("build", help="build the HydroPneumaticStrut and SprungMassRig FMUs into build/fmu/")
-    build.add_argument("--out", type=Path, default=Path("build") / "fmu", help="FMU folder (default: build/fmu/)")
+    build.add_argument("--out", type=Path, default=Path("build") / "fmu",
+                       help="FMU folder (default: build/fmu/); the FMUs go to <out>/native/ and <out>/python/")
+    build.add_argument("--flavour", choices=("native", "python", "both"), default="both",
+                       help="native (C, no Python at run time), python (pythonfmu; runs CoolProp) or both (default)")
+    build.add_argument("--platforms", default="",
+                       help="native binaries to cross-compile beside linux64 (ziglang package): win64,darwin64")
     build.set_defaults(func=_build)
     run = sub.add_parser("run", help="one co-simulation from a trace file or a named protocol",
                          description="Drive the strut FMU from a trace file (rig mode: strut displacement x; "

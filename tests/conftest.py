@@ -1,19 +1,37 @@
-"""Shared fixtures: the two FMUs, built once per test session into a temporary folder."""
+"""Shared fixtures: the FMUs of both flavours, built once per test session into a temporary
+folder laid out as ``build/fmu/`` is (``<folder>/python/``, ``<folder>/native/``)."""
 
 import pytest
 
 
 @pytest.fixture(scope="session")
-def built_fmus(tmp_path_factory):
-    from cosim.fmu.build import build_all
-    from cosim.fmu.hosting import fmu_paths
-
-    folder = tmp_path_factory.mktemp("fmu")
-    build_all(folder)
-    return fmu_paths(folder)
+def fmu_root(tmp_path_factory):
+    return tmp_path_factory.mktemp("fmu")
 
 
 @pytest.fixture(scope="session")
-def fmu_dir(built_fmus):
+def built_fmus(fmu_root):
+    """The Python flavour (pythonfmu)."""
+    from cosim.fmu.build import build_all
+    from cosim.fmu.hosting import fmu_paths
+
+    build_all(fmu_root / "python")
+    return fmu_paths(fmu_root, "python")
+
+
+@pytest.fixture(scope="session")
+def native_fmus(fmu_root):
+    """The native flavour (C), linux64; skipped without a C compiler."""
+    from cosim.fmu.hosting import fmu_paths
+    from cosim.fmu.native_build import build_native_all, c_compiler
+
+    if c_compiler() is None:
+        pytest.skip("no C compiler (cc or $CC): the native FMUs cannot be built")
+    build_native_all(fmu_root / "native")
+    return fmu_paths(fmu_root, "native")
+
+
+@pytest.fixture(scope="session")
+def fmu_dir(built_fmus, fmu_root):
     """The folder of the session's FMUs, for the functions that take an FMU folder."""
-    return next(iter(built_fmus.values())).parent
+    return fmu_root

@@ -1,6 +1,7 @@
 """Build the HydroPneumaticStrut and SprungMassRig FMUs (``strut-cosim build``, ``build_fmu.py``).
 
-Steps per FMU:
+Two flavours: ``<out>/python/`` (this module) and ``<out>/native/`` (:mod:`cosim.fmu.native_build`).
+Steps per FMU of the Python flavour:
 
 1. stage the slave script with copies of :mod:`strut_physics` and :mod:`strut_fmi` beside it;
 2. let pythonfmu (pinned 0.7.0) build the FMU from the staged script;
@@ -31,6 +32,7 @@ from strut_fmi import table as tables
 from cosim.fmu.model_description import BuildError, rewrite_model_description  # noqa: F401 - re-exported
 
 DEFAULT_OUT = Path("build") / "fmu"
+FLAVOURS = ("native", "python")
 
 
 @dataclass(frozen=True)
@@ -143,16 +145,55 @@ def sha256(path: Path) -> str:
     return hashlib.sha256(Path(path).read_bytes()).hexdigest()
 
 
+def parse_platforms(text: str | None) -> tuple[str, ...]:
+    """``--platforms win64,darwin64``: the native binaries beside linux64 (which is always built)."""
+    from cosim.fmu.native_build import PLATFORMS
+
+    names = tuple(p.strip() for p in (text or "").split(",") if p.strip())
+    unknown = [p for p in names if p not in PLATFORMS]
+    if unknown:
+        raise BuildError(f"--platforms {text!r}: {unknown} not in {sorted(PLATFORMS)}")
+    return names
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    """The options of ``strut-cosim build`` and ``build_fmu.py``."""
+    parser.add_argument("--out", type=Path, default=DEFAULT_OUT,
+                        help="FMU folder (default: build/fmu/); the FMUs go to <out>/native/ and <out>/python/")
+    parser.add_argument("--flavour", choices=(*FLAVOURS, "both"), default="both",
+                        help="native (C, no Python at run time), python (pythonfmu; runs CoolProp) or both "
+                             "(default; without a C compiler only python, with a note)")
+    parser.add_argument("--platforms", default="",
+                        help="native binaries to cross-compile beside linux64 with the ziglang package, "
+                             "comma-separated: win64, darwin64 (x86_64 and arm64 in one file)")
+
+
 def run(args: argparse.Namespace) -> int:
+    flavours = FLAVOURS if args.flavour == "both" else (args.flavour,)
+    out = Path(args.out)
+    have_fmutool = fmutool_path() is not None
+    checks = "fmpy validate" + (", fmutool -check" if have_fmutool else "")
     try:
-        paths = build_all(args.out)
+        platforms = parse_platforms(args.platforms)
+        for flavour in flavours:
+            if flavour == "python":
+                for path in build_all(out / "python"):
+                    print(f"built {path}  (sha256 {sha256(path)[:16]}; {checks}: no problems)")
+                continue
+            from cosim.fmu.native_build import build_native_all, c_compiler
+
+            if c_compiler() is None and args.flavour == "both":
+                print("note: no C compiler found (cc or $CC): the native FMUs are not built", file=sys.stderr)
+                continue
+            for built in build_native_all(out / "native", platforms):
+                print(f"built {built.fmu}  (sha256 {sha256(built.fmu)[:16]}; {checks}: no problems)")
+                for binary in built.binaries:
+                    extra = (f"; needs {', '.join(binary.needed)}, GLIBC {binary.glibc} at most"
+                             if binary.platform == "linux64" else "")
+                    print(f"  {binary.platform}: exports the 44 fmi2 functions and nothing else{extra}")
     except BuildError as exc:
         print(f"strut-cosim build: {exc}", file=sys.stderr)
         return 1
-    have_fmutool = fmutool_path() is not None
-    checks = "fmpy validate" + (", fmutool -check" if have_fmutool else "")
-    for path in paths:
-        print(f"built {path}  (sha256 {sha256(path)[:16]}; {checks}: no problems)")
     if not have_fmutool:
         print("note: fmutool is not installed, so only fmpy validate ran (pip install fmu-manipulation-toolbox)")
     return 0
@@ -160,5 +201,5 @@ def run(args: argparse.Namespace) -> int:
 
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="build_fmu.py", description=__doc__.splitlines()[0])
-    parser.add_argument("--out", type=Path, default=DEFAULT_OUT, help="FMU folder (default: build/fmu/)")
+    add_arguments(parser)
     return run(parser.parse_args(argv))

@@ -9,6 +9,7 @@ the harness's master is measured against, and what the FMU benchmark times.
 from __future__ import annotations
 
 import shutil
+import sys
 from pathlib import Path
 from typing import Callable
 
@@ -20,7 +21,8 @@ from fmpy.fmi2 import (FMU2Slave, fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFr
 
 from strut_fmi.runtime import INITIALISATION_FAILED
 
-from cosim.fmu.build import DEFAULT_OUT, FMUS, build_all
+from cosim.fmu.build import DEFAULT_OUT, FLAVOURS, FMUS, build_all
+from cosim.fmu.native_build import build_native_all, c_compiler
 from cosim.inputs.signals import Signal
 
 STRUT = "HydroPneumaticStrut"
@@ -40,15 +42,44 @@ class FmuError(RuntimeError):
         super().__init__(f"{instance}: {call} failed{label}{when}: {detail}")
 
 
-def fmu_paths(folder: Path = DEFAULT_OUT) -> dict[str, Path]:
-    return {spec.model_identifier: Path(folder) / f"{spec.model_identifier}.fmu" for spec in FMUS}
+def fmu_paths(folder: Path = DEFAULT_OUT, flavour: str = "native") -> dict[str, Path]:
+    """Where the FMUs of a flavour are: ``<folder>/<flavour>/<Model>.fmu``."""
+    if flavour not in FLAVOURS:
+        raise ValueError(f"flavour {flavour!r} not in {FLAVOURS}")
+    return {spec.model_identifier: Path(folder) / flavour / f"{spec.model_identifier}.fmu" for spec in FMUS}
 
 
-def ensure_built(folder: Path = DEFAULT_OUT) -> dict[str, Path]:
-    """The FMU paths, building them first if any is missing."""
-    paths = fmu_paths(folder)
-    if not all(p.exists() for p in paths.values()):
-        build_all(folder)
+def resolve_flavour(option: str | None = None) -> str:
+    """The flavour a ``--flavour`` option asks for (None: the default, native). The native
+    flavour without a C compiler to build it falls back to the Python one, saying so on stderr;
+    :func:`ensure_built` does the same for FMUs that are already built, which need no compiler."""
+    flavour = option or "native"
+    if flavour not in FLAVOURS:
+        raise ValueError(f"--flavour {flavour!r}: choose one of {', '.join(FLAVOURS)}")
+    if flavour == "native" and c_compiler() is None:
+        print("note: no C compiler found (cc or $CC): using the python flavour of the FMUs instead of the native one",
+              file=sys.stderr)
+        return "python"
+    return flavour
+
+
+def ensure_built(folder: Path = DEFAULT_OUT, flavour: str = "native") -> dict[str, Path]:
+    """The FMU paths of a flavour, building them first if any is missing (native without a C
+    compiler: the Python flavour, with a note on stderr)."""
+    if flavour not in FLAVOURS:
+        raise ValueError(f"flavour {flavour!r} not in {FLAVOURS}")
+    paths = fmu_paths(folder, flavour)
+    if all(p.exists() for p in paths.values()):
+        return paths
+    if flavour == "native":
+        flavour = resolve_flavour("native")
+        paths = fmu_paths(folder, flavour)
+        if all(p.exists() for p in paths.values()):
+            return paths
+    if flavour == "native":
+        build_native_all(Path(folder) / "native")
+    else:
+        build_all(Path(folder) / "python")
     return paths
 
 
@@ -118,12 +149,14 @@ class FmuInstance:
         return value.decode("utf-8") if isinstance(value, bytes) else value
 
     def initialize(self, start_time: float = 0.0, **values) -> None:
+        logged = len(self.messages)
         self._call("setupExperiment", self.fmu.setupExperiment, None, start_time)
         self._call("enterInitializationMode", self.fmu.enterInitializationMode)
         self.set(**values)
         self._call("exitInitializationMode", self.fmu.exitInitializationMode)
         self.t = start_time
-        failures = [m for m in self.messages if INITIALISATION_FAILED in m]
+        # The Python flavour cannot fail this call (pythonfmu): it logs the failure instead.
+        failures = [m for m in self.messages[logged:] if INITIALISATION_FAILED in m]
         if failures:
             raise FmuError(self.name, "exitInitializationMode", start_time, failures)
 

@@ -100,6 +100,7 @@ class BinaryReport:
     exported: list[str]
     needed: list[str] = field(default_factory=list)
     glibc: str | None = None
+    architectures: list[str] = field(default_factory=list)
 
 
 @dataclass
@@ -256,24 +257,58 @@ def pe_exports(data: bytes) -> list[str]:
     return sorted(names)
 
 
+def _uleb(data: bytes, at: int) -> tuple[int, int]:
+    value, shift = 0, 0
+    while True:
+        byte = data[at]
+        at += 1
+        value |= (byte & 0x7F) << shift
+        shift += 7
+        if byte < 0x80:
+            return value, at
+
+
 def _macho_exports(data: bytes) -> list[str]:
-    """External defined symbols of a thin 64-bit Mach-O image (LC_SYMTAB), without the leading _."""
+    """The symbols a thin 64-bit Mach-O image exports to the dynamic loader (its export trie,
+    LC_DYLD_INFO_ONLY or LC_DYLD_EXPORTS_TRIE), without the leading underscore."""
     magic, _, _, _, ncmds = struct.unpack_from("<IiiII", data, 0)
     if magic != 0xFEEDFACF:
         raise BuildError(f"not a 64-bit Mach-O image (magic {magic:#x})")
-    at, names = 32, []
+    at, trie = 32, None
     for _ in range(ncmds):
         cmd, size = struct.unpack_from("<II", data, at)
-        if cmd == 0x2:  # LC_SYMTAB
-            symoff, nsyms, stroff, _ = struct.unpack_from("<IIII", data, at + 8)
-            for i in range(nsyms):
-                strx, n_type = struct.unpack_from("<IB", data, symoff + 16 * i)
-                if n_type & 0x01 and n_type & 0x0E == 0x0E and not n_type & 0x10:  # N_EXT, N_SECT, not N_PEXT
-                    name = data[stroff + strx:data.index(b"\0", stroff + strx)].decode()
-                    names.append(name[1:] if name.startswith("_") else name)
+        if cmd == 0x80000022:  # LC_DYLD_INFO_ONLY: export_off, export_size are its last two fields
+            offset, length = struct.unpack_from("<II", data, at + 40)
+            trie = data[offset:offset + length]
+        elif cmd == 0x80000033:  # LC_DYLD_EXPORTS_TRIE
+            offset, length = struct.unpack_from("<II", data, at + 8)
+            trie = data[offset:offset + length]
         at += size
-    return sorted(names)
+    if trie is None:
+        raise BuildError("Mach-O image without an export trie")
+    names: list[str] = []
 
+    def walk_trie(node: int, prefix: bytes) -> None:
+        terminal, at = _uleb(trie, node)
+        if terminal:
+            names.append(prefix.decode())
+        at += terminal
+        children = trie[at]
+        at += 1
+        for _ in range(children):
+            end = trie.index(b"\0", at)
+            edge = trie[at:end]
+            child, at = _uleb(trie, end + 1)
+            walk_trie(child, prefix + edge)
+
+    if trie:
+        walk_trie(0, b"")
+    return sorted(name[1:] if name.startswith("_") else name for name in names)
+
+
+# Zig's Mach-O linker exports the two symbols every image has (its own Mach-O header, the DSO
+# handle); they carry no code and no host looks them up. Everything else must be fmi2*.
+MACHO_LINKER_SYMBOLS = ("__dso_handle", "_mh_dylib_header")
 
 FAT_MAGIC = 0xCAFEBABE
 CPU_TYPES = {0x01000007: "x86_64", 0x0100000C: "arm64"}
@@ -318,10 +353,11 @@ def check_binary(platform: Platform, path: Path, model: str) -> BinaryReport:
         exports = {f"darwin64/{arch}": names for arch, names in macho_exports(path.read_bytes()).items()}
     for where, names in exports.items():
         missing = sorted(set(FMI2_FUNCTIONS) - set(names))
-        extra = sorted(set(names) - set(FMI2_FUNCTIONS))
+        extra = sorted(set(names) - set(FMI2_FUNCTIONS) - (set(MACHO_LINKER_SYMBOLS) if "darwin" in where else set()))
         if missing or extra:
             raise BuildError(f"{model} {where}: exports missing {missing}, extra {extra}")
-    report = BinaryReport(platform.name, str(path), sorted(next(iter(exports.values()))))
+    report = BinaryReport(platform.name, str(path), sorted(set(next(iter(exports.values()))) & set(FMI2_FUNCTIONS)))
+    report.architectures = sorted(exports)
     if platform.name == "linux64":
         report.needed, report.glibc = elf_needed_and_glibc(path)
         unexpected = [lib for lib in report.needed if lib not in ALLOWED_NEEDED]

@@ -576,7 +576,7 @@ fmi2Status fmi2ExitInitializationMode(fmi2Component c)
 fmi2Status fmi2Terminate(fmi2Component c)
 {
     Instance *inst = (Instance *)c;
-    if (inst == NULL || mode_refused(inst, M(MODE_STEP) | M(MODE_ERROR), "fmi2Terminate")) {
+    if (inst == NULL) {  /* any mode: many hosts terminate whatever happened before */
         return fmi2Error;
     }
     inst->mode = MODE_TERMINATED;

@@ -1,0 +1,462 @@
+"""The native (C) FMUs: compliance, one table with the Python flavour, the same results as the
+Python flavour on the same inputs, errors, FMU state and the life cycle."""
+
+import json
+import math
+import shutil
+import subprocess
+import sys
+import zipfile
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from cosim.fmu.hosting import RIG, STRUT, FmuError, FmuInstance, run_sdof
+from cosim.inputs.signals import actuator_step
+
+TESTS = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(TESTS))
+
+pytestmark = pytest.mark.skipif(shutil.which("cc") is None, reason="no C compiler 'cc': the native FMUs cannot be built")
+
+SNAPSHOTS = TESTS / "snapshots"
+DISCARD, ERROR = 2, 3
+RECORD = ("F", "F_gas", "F_damper", "p1", "p2", "T1", "T2", "V1", "V2", "Q1", "Q2", "p_junction")
+
+
+def sine_drive(fmu: FmuInstance, n: int, h: float = 1e-3, amplitude: float = 0.02, f: float = 1.5, k0: int = 0,
+               spring=lambda k: 0, damper=lambda k: 0, names=("F", "p1", "T1")):
+    """As tests/test_fmu.py: x = A sin(2 pi f t) over steps k0 .. k0 + n - 1; outputs at each step's end."""
+    w = 2.0 * math.pi * f
+    rows = []
+    for k in range(k0, k0 + n):
+        t = k * h
+        fmu.set(x=amplitude * math.sin(w * t), v=amplitude * w * math.cos(w * t),
+                spring_cmd=spring(k), damper_cmd=damper(k))
+        fmu.do_step(t, h)
+        t_end = (k + 1) * h
+        fmu.set(x=amplitude * math.sin(w * t_end), v=amplitude * w * math.cos(w * t_end))
+        rows.append([fmu.get(name) for name in names] + [fmu.get("spring_state")])
+    return np.array(rows)
+
+
+# -- compliance ------------------------------------------------------------------------------------
+@pytest.mark.parametrize("name", [STRUT, RIG])
+def test_native_fmus_pass_fmpy_validate_and_fmutool_check(native_fmus, name):
+    from fmpy import read_model_description
+    from fmpy.validation import validate_fmu
+
+    from cosim.fmu.build import fmutool_check
+
+    assert validate_fmu(str(native_fmus[name])) == []
+    errors = fmutool_check(native_fmus[name])
+    if errors is None:
+        pytest.skip("fmutool (fmu-manipulation-toolbox) is not installed")
+    assert errors == []
+    cs = read_model_description(str(native_fmus[name])).coSimulation
+    assert cs.canHandleVariableCommunicationStepSize and cs.canGetAndSetFMUstate and cs.canSerializeFMUstate
+    assert not cs.canBeInstantiatedOnlyOncePerProcess and not cs.needsExecutionTool
+
+
+def test_a_broken_native_description_fails_both_checks(native_fmus, tmp_path):
+    from cosim.fmu.build import _replace_in_zip, fmutool_check, validate
+
+    broken = tmp_path / f"{STRUT}.fmu"
+    broken.write_bytes(native_fmus[STRUT].read_bytes())
+    with zipfile.ZipFile(broken) as zf:
+        xml = zf.read("modelDescription.xml").decode()
+    start = xml.index('name="damper_cmd"')
+    xml = xml[:start] + xml[start:].replace('variability="discrete"', 'variability="continuous"', 1)
+    _replace_in_zip(broken, "modelDescription.xml", xml.encode())
+    assert any("damper_cmd" in problem for problem in validate(broken))
+    errors = fmutool_check(broken)
+    if errors is None:
+        pytest.skip("fmutool (fmu-manipulation-toolbox) is not installed")
+    assert any("damper_cmd" in error for error in errors)
+
+
+def _description(path: Path):
+    from fmpy import read_model_description
+
+    return read_model_description(str(path))
+
+
+@pytest.mark.parametrize("name", [STRUT, RIG])
+def test_both_flavours_declare_the_same_variables(native_fmus, built_fmus, name):
+    """Names, value references, types, units, starts, ranges, causality, variability, initial,
+    descriptions, dependencies, initial unknowns, units and the default experiment."""
+    def variables(md):
+        return [(v.name, v.valueReference, v.type, v.unit, v.start, v.min, v.max, v.causality, v.variability,
+                 v.initial, v.description) for v in md.modelVariables]
+
+    def structure(md):
+        return ([(u.variable.name, sorted(d.name for d in u.dependencies)) for u in md.outputs],
+                [u.variable.name for u in md.initialUnknowns],
+                [(u.name, u.baseUnit.kg, u.baseUnit.m, u.baseUnit.s, u.baseUnit.K) for u in md.unitDefinitions])
+
+    native, python = _description(native_fmus[name]), _description(built_fmus[name])
+    assert variables(native) == variables(python)
+    assert structure(native) == structure(python)
+    experiment = lambda md: (md.defaultExperiment.startTime, md.defaultExperiment.stopTime,  # noqa: E731
+                             md.defaultExperiment.stepSize)
+    assert experiment(native) == experiment(python)
+    assert (native.description, native.version, native.author) == (python.description, python.version, python.author)
+
+
+@pytest.mark.parametrize("flavour", ["native", "python"])
+@pytest.mark.parametrize("name", [STRUT, RIG])
+def test_value_references_of_both_flavours_keep_the_snapshot(native_fmus, built_fmus, flavour, name):
+    paths = native_fmus if flavour == "native" else built_fmus
+    snapshot = json.loads((SNAPSHOTS / f"{name}_variables.json").read_text())
+    built = [[v.valueReference, v.name, v.type, v.causality] for v in _description(paths[name]).modelVariables]
+    assert built[: len(snapshot)] == snapshot
+
+
+@pytest.mark.parametrize("name", [STRUT, RIG])
+def test_native_sources_are_listed_and_shipped(native_fmus, name):
+    md = _description(native_fmus[name])
+    files = md.buildConfigurations[0].sourceFileSets[0].sourceFiles
+    with zipfile.ZipFile(native_fmus[name]) as zf:
+        shipped = {n[len("sources/"):] for n in zf.namelist() if n.startswith("sources/")}
+        assert f"binaries/linux64/{name}.so" in zf.namelist()
+    assert f"{name}_variables.c" in files and "fmu_layer.c" in files
+    assert set(files) <= shipped and "BUILD.txt" in shipped
+    assert {f for f in shipped if f.endswith(".c")} == set(files)
+
+
+def _compile_table(tmp_path: Path, variables, spec) -> subprocess.CompletedProcess:
+    from cosim.fmu.native_build import FMI_DIR, PHYSICS_DIR, fmi_include_dir
+    from cosim.fmu.native_codegen import variables_c
+
+    source = tmp_path / "table.c"
+    source.write_text(variables_c(spec.model_identifier, "{guid}", variables, spec.header, spec.values_type))
+    return subprocess.run(["cc", "-std=c99", "-Wall", "-Wextra", "-Werror", "-fsyntax-only", f"-I{PHYSICS_DIR}",
+                           f"-I{FMI_DIR}", f"-I{fmi_include_dir()}", str(source)], capture_output=True, text=True)
+
+
+def test_a_variable_the_c_side_lacks_or_types_otherwise_fails_the_build(tmp_path):
+    from dataclasses import replace
+
+    from cosim.fmu.native_build import NATIVE_FMUS
+    from strut_fmi.table import Variable
+
+    spec = NATIVE_FMUS[0]
+    assert _compile_table(tmp_path, spec.variables, spec).returncode == 0
+    extra = spec.variables + (Variable("p_precharge", "Real", "parameter", "not in the C struct", "Pa", 1.0),)
+    lacking = _compile_table(tmp_path, extra, spec)
+    assert lacking.returncode != 0 and "p_precharge" in lacking.stderr
+    retyped = tuple(replace(v, type="Integer", unit="", start=1) if v.name == "p_static" else v
+                    for v in spec.variables)
+    wrong_type = _compile_table(tmp_path, retyped, spec)
+    assert wrong_type.returncode != 0 and "p_static" in wrong_type.stderr
+
+
+def test_binaries_export_only_fmi2_and_need_only_libc_and_libm(native_fmus, tmp_path):
+    from cosim.fmu.native_build import FMI2_FUNCTIONS, PLATFORMS, check_binary
+
+    for name, fmu in native_fmus.items():
+        with zipfile.ZipFile(fmu) as zf:
+            zf.extract(f"binaries/linux64/{name}.so", tmp_path)
+        report = check_binary(PLATFORMS["linux64"], tmp_path / "binaries" / "linux64" / f"{name}.so", name)
+        assert report.exported == sorted(FMI2_FUNCTIONS) and len(report.exported) == 44
+        assert set(report.needed) <= {"libc.so.6", "libm.so.6"}
+        assert report.glibc is not None and tuple(map(int, report.glibc.split("."))) <= (2, 34)
+
+
+# -- the same results as the Python flavour ------------------------------------------------------------
+def _max_difference(a, b, names):
+    return {name: float(np.max(np.abs(a[name] - b[name]))) for name in names}
+
+
+def test_the_sdof_30_mm_step_agrees_with_the_python_flavour(native_fmus, built_fmus):
+    road = actuator_step(0.03)
+    native = run_sdof(native_fmus, road, 3.0, 1e-3, spring_cmd=0, damper_cmd=1, record=RECORD)
+    python = run_sdof(built_fmus, road, 3.0, 1e-3, spring_cmd=0, damper_cmd=1, record=RECORD)
+    F_max = np.max(np.abs(python["F"]))
+    assert np.max(np.abs(native["F"] - python["F"])) <= 1e-9 * F_max
+    for name in ("z_body", "a_body", "x") + RECORD:
+        assert np.max(np.abs(native[name] - python[name])) <= 1e-9 * np.max(np.abs(python[name])), name
+    assert native["z_body"].max() > 0.03
+
+
+def test_valve_switching_agrees_with_the_python_flavour(native_fmus, built_fmus):
+    road = actuator_step(0.03)
+    spring = lambda t: 1 if 0.4 <= t < 1.2 or t >= 1.7 else 0  # noqa: E731
+    damper = lambda t: int(t * 4) % 2  # noqa: E731 - toggles every 0.25 s
+    record = RECORD + ("m_added",)
+    native = run_sdof(native_fmus, road, 2.5, 1e-3, spring_cmd=spring, damper_cmd=damper, record=record)
+    python = run_sdof(built_fmus, road, 2.5, 1e-3, spring_cmd=spring, damper_cmd=damper, record=record)
+    assert np.max(np.abs(native["F"] - python["F"])) <= 1e-9 * np.max(np.abs(python["F"]))
+    assert np.array_equal(native["m_added"], python["m_added"])  # the spring valve switched at the same steps
+    assert len(np.unique(native["m_added"])) == 2
+    with FmuInstance(native_fmus[STRUT]) as n, FmuInstance(built_fmus[STRUT]) as p:
+        n.initialize(0.0)
+        p.initialize(0.0)
+        switching = dict(spring=lambda k: (k // 150) % 2, damper=lambda k: (k // 90) % 2)
+        names = ("F", "p1", "p2", "Q2", "F_damper")
+        a = sine_drive(n, 800, names=names, **switching)
+        b = sine_drive(p, 800, names=names, **switching)
+        assert np.max(np.abs(a[:, 0] - b[:, 0])) <= 1e-9 * np.max(np.abs(b[:, 0]))
+        np.testing.assert_array_equal(a[:, -1], b[:, -1])
+        assert n.get("damper_state") == p.get("damper_state")
+
+
+@pytest.mark.parametrize("parameters", [
+    {"gas_model": "ideal"}, {"gas_model": "bwr_seed_cv"}, {"gas_model": "polytropic"},
+    {"gas_model": "anelastic", "anelastic_k1": 2e6, "anelastic_c": 5e4},
+    {"p_static": 7.5e6, "F_coulomb": 0.0, "damper_fitted": False}, {"spring_cmd_start": 1, "damper_cmd_start": 1},
+])
+def test_other_gas_models_and_parameters_agree_with_the_python_flavour(native_fmus, built_fmus, parameters):
+    names = ("F", "p1", "T1", "V1")
+    rows = []
+    for paths in (native_fmus, built_fmus):
+        with FmuInstance(paths[STRUT]) as fmu:
+            fmu.initialize(0.0, **parameters)
+            rows.append(sine_drive(fmu, 300, names=names, amplitude=0.03, f=2.0))
+    scale = np.max(np.abs(rows[1]), axis=0)
+    assert np.all(np.abs(rows[0] - rows[1]) <= 1e-9 * scale)
+
+
+@pytest.mark.parametrize("parameters", [{"m": 2000.0}, {"m": 2000.0, "F_static": 3186.0 * 9.81},
+                                        {"m": 2000.0, "F_static": 25000.0}, {"F_bearing": 150.0},
+                                        {"z_body_start": 0.01, "v_body_start": -0.1}])
+def test_the_rig_agrees_with_the_python_flavour_including_its_input_hold(native_fmus, built_fmus, parameters):
+    runs = []
+    for paths in (native_fmus, built_fmus):
+        with FmuInstance(paths[RIG]) as rig:
+            rig.initialize(0.5, **parameters)
+            rows = [[rig.get(name) for name in ("z_body", "a_body", "x", "v", "F_strut")]]
+            for k in range(200):
+                t = 0.5 + k * 1e-3
+                rig.set(F_strut=26000.0 + 3000.0 * math.sin(7.0 * t), z_road=0.01 * math.sin(5.0 * t),
+                        v_road=0.05 * math.cos(5.0 * t))
+                rig.do_step(t, 1e-3)
+                rows.append([rig.get(name) for name in ("z_body", "a_body", "x", "v", "F_strut")])  # held inputs
+            runs.append(np.array(rows))
+    np.testing.assert_allclose(runs[0], runs[1], rtol=1e-12, atol=1e-15)
+
+
+def test_outputs_after_a_step_follow_the_input_hold_until_new_inputs_arrive(native_fmus):
+    h, x0, v0 = 1e-3, 0.01, 0.2
+    with FmuInstance(native_fmus[STRUT]) as fmu:
+        fmu.initialize(0.0, x=x0)
+        fmu.set(v=v0)
+        fmu.do_step(0.0, h)
+        F_held = fmu.get("F")
+        fmu.set(x=x0 + v0 * h)
+        assert fmu.get("F") == F_held
+        fmu.set(x=x0)
+        assert fmu.get("F") != F_held
+
+
+def test_before_initialisation_the_outputs_follow_the_parameters(native_fmus, built_fmus):
+    values = []
+    for paths in (native_fmus, built_fmus):
+        with FmuInstance(paths[STRUT]) as fmu:
+            first = fmu.get("F")
+            fmu.set(p_static=8.0e6)
+            values.append((first, fmu.get("F"), fmu.get("p1")))
+    assert values[0] == values[1] and values[0][0] != values[0][1]
+
+
+def test_a_damper_table_in_the_fmu_resources_is_found_by_its_name(native_fmus, tmp_path):
+    from fmpy import extract
+
+    unzipped = Path(extract(str(native_fmus[STRUT]), unzipdir=str(tmp_path / "unzipped")))
+    (unzipped / "resources" / "my_damper.csv").write_text("v,D_on,D_off\n-1.0,-8000,-3000\n0.0,0,0\n1.0,6000,2000\n")
+    with FmuInstance(native_fmus[STRUT], unzip_dir=unzipped) as fmu:
+        fmu.initialize(0.0, damper_table="my_damper.csv", damper_cmd_start=1)
+        fmu.set(v=0.5)
+        assert fmu.get("F_damper") == pytest.approx(-3000.0)
+        assert fmu.get("damper_table") == "my_damper.csv"
+    path_table = tmp_path / "by_path.csv"
+    path_table.write_text("v,D_on,D_off\n-1.0,-800,-300\n0.0,0,0\n1.0,600,200\n")
+    with FmuInstance(native_fmus[STRUT]) as fmu:
+        fmu.initialize(0.0, damper_table=str(path_table), damper_cmd_start=1)
+        fmu.set(v=0.5)
+        assert fmu.get("F_damper") == pytest.approx(-300.0)
+
+
+# -- errors --------------------------------------------------------------------------------------------
+def test_a_nan_input_is_accepted_by_set_refused_by_the_step_and_loses_nothing(native_fmus):
+    with FmuInstance(native_fmus[STRUT]) as reference:
+        reference.initialize(0.0)
+        expected = sine_drive(reference, 100)
+    with FmuInstance(native_fmus[STRUT]) as fmu:
+        fmu.initialize(0.0)
+        before = sine_drive(fmu, 50)
+        F_before = fmu.get("F")
+        fmu.set(x=float("nan"))
+        assert fmu.get("F") == F_before  # never NaN: the last valid output is held
+        with pytest.raises(FmuError, match=r"input x = nan is not finite") as failure:
+            fmu.do_step(0.05, 1e-3)
+        assert failure.value.status == DISCARD
+        assert any("outputs held at their last valid values" in m for m in fmu.messages)
+        after = sine_drive(fmu, 50, k0=50)
+        np.testing.assert_array_equal(np.vstack([before, after]), expected)
+    with FmuInstance(native_fmus[RIG]) as rig:
+        rig.initialize(0.0)
+        rig.set(z_road=float("inf"))
+        with pytest.raises(FmuError, match=r"input z_road = inf m is not finite") as failure:
+            rig.do_step(0.0, 1e-3)
+        assert failure.value.status == DISCARD and math.isfinite(rig.get("x"))
+
+
+def test_the_stroke_limit_and_bottoming_discard_the_step_with_finite_outputs(native_fmus):
+    with FmuInstance(native_fmus[STRUT]) as fmu:
+        fmu.initialize(0.0)
+        sine_drive(fmu, 20)
+        fmu.set(x=-0.2, v=0.0)
+        with pytest.raises(FmuError, match=r"x = -0.2 m .*past the stroke") as failure:
+            fmu.do_step(0.02, 1e-3)
+        assert failure.value.status == DISCARD
+        assert all(math.isfinite(fmu.get(name)) for name in ("F", "p1", "p2", "T1", "V1", "Q1"))
+    with FmuInstance(native_fmus[STRUT]) as fmu:
+        fmu.initialize(0.0, spring_cmd_start=1, V_floor_fraction=0.6)
+        F_static = fmu.get("F")
+        fmu.set(x=-0.05)
+        with pytest.raises(FmuError, match="accumulator 1") as failure:
+            fmu.do_step(0.0, 1e-3)
+        assert failure.value.status == DISCARD
+        assert fmu.get("F") == F_static
+
+
+@pytest.mark.parametrize("fmu_name, parameters, message", [
+    (STRUT, {"p_static": -1.0}, r"p_static = -1.0 Pa outside its range"),
+    (STRUT, {"gas_model": "helium"}, r"gas_model = 'helium' must be one of"),
+    (STRUT, {"gas_model": "coolprop"}, r"gas_model coolprop needs the Python flavour"),
+    (STRUT, {"damper_table": "/no/such/%s%n.csv"}, r"/no/such/%s%n.csv"),
+    (STRUT, {"x_min": 0.2}, r"x_min = 0.2 m outside its range"),
+    (RIG, {"m": 0.0}, r"m = 0.0 must be finite and > 0"),
+    (RIG, {"z_body_start": float("nan")}, r"z_body_start = nan is not finite"),
+])
+def test_an_invalid_parameter_is_an_error_at_exit_initialisation(native_fmus, fmu_name, parameters, message):
+    with FmuInstance(native_fmus[fmu_name]) as fmu:
+        with pytest.raises(FmuError, match=message) as failure:
+            fmu.initialize(0.0, **parameters)
+        assert failure.value.status == ERROR and failure.value.call == "exitInitializationMode"
+        with pytest.raises(FmuError, match="refused: initialisation failed") as refused:
+            fmu.do_step(0.0, 1e-3)
+        assert refused.value.status == ERROR
+
+
+def test_calls_in_the_wrong_state_or_on_the_wrong_variable_are_errors(native_fmus):
+    with FmuInstance(native_fmus[STRUT]) as fmu:
+        with pytest.raises(FmuError, match="not allowed in instantiated") as failure:
+            fmu.do_step(0.0, 1e-3)
+        assert failure.value.status == ERROR
+        fmu.initialize(0.0)
+        for call, match in ((lambda: fmu.set(p_static=8e6), "parameter p_static is fixed after initialisation"),
+                            (lambda: fmu.set(F=1.0), "F is an output and cannot be set"),
+                            (lambda: fmu.fmu.getReal([fmu.vr("spring_state")]), "is a Integer, not a Real"),
+                            (lambda: fmu.fmu.getReal([999]), "value reference 999 is not a variable")):
+            with pytest.raises(Exception):  # noqa: B017 - FmuError or fmpy's FMICallException
+                call()
+            assert match in fmu.messages[-1], (match, fmu.messages[-1:])
+        fmu.do_step(0.0, 1e-3)  # the instance is unharmed
+        assert math.isfinite(fmu.get("F"))
+
+
+# -- FMU state and life cycle --------------------------------------------------------------------------
+def test_state_round_trip_repeats_a_stretch_bit_for_bit_also_in_another_instance(native_fmus):
+    spring = lambda k: 1 if k >= 200 else 0  # noqa: E731 - lands ~85 ms later: pending at k = 210
+    with FmuInstance(native_fmus[STRUT]) as fmu, FmuInstance(native_fmus[STRUT], "other") as other:
+        fmu.initialize(0.0)
+        sine_drive(fmu, 210, spring=spring)
+        assert fmu.get("spring_state") == 0
+        state = fmu.get_state()
+        first = sine_drive(fmu, 150, k0=210, spring=lambda k: 1)
+        assert first[-1, -1] == 1
+        fmu.set_state(state)
+        np.testing.assert_array_equal(sine_drive(fmu, 150, k0=210, spring=lambda k: 1), first)
+        data = fmu.serialize_state(state)
+        other.initialize(0.0, p_static=8e6)  # other parameters: the state brings its own
+        other.set_state(other.deserialize_state(data))
+        np.testing.assert_array_equal(sine_drive(other, 150, k0=210, spring=lambda k: 1), first)
+        fmu.free_state(state)
+
+
+def test_a_damaged_or_foreign_state_is_refused_and_the_instance_keeps_its_own(native_fmus):
+    with FmuInstance(native_fmus[STRUT]) as reference:
+        reference.initialize(0.0)
+        expected = sine_drive(reference, 60)
+    with FmuInstance(native_fmus[STRUT]) as fmu, FmuInstance(native_fmus[RIG]) as rig:
+        fmu.initialize(0.0)
+        rig.initialize(0.0)
+        before = sine_drive(fmu, 30)
+        good = fmu.serialize_state(fmu.get_state())
+        for data, match in ((b"not a state at all, not at all", "no native FMU state"),
+                            (rig.serialize_state(rig.get_state()), "belongs to the FMU with GUID"),
+                            (good[:-9] + bytes([good[-9] ^ 1]) + good[-8:], "checksum")):
+            with pytest.raises(FmuError, match=match):
+                fmu.deserialize_state(data)
+        after = sine_drive(fmu, 30, k0=30)
+        np.testing.assert_array_equal(np.vstack([before, after]), expected)
+
+
+def test_rig_state_round_trip_includes_its_force_extrapolation(native_fmus):
+    def run(rig, k0, n):
+        out = []
+        for k in range(k0, k0 + n):
+            rig.set(F_strut=31254.66 + 500.0 * math.sin(0.01 * k**1.5), z_road=1e-4 * k, v_road=0.1)
+            rig.do_step(k * 1e-3, 1e-3)
+            out.append((rig.get("z_body"), rig.get("a_body"), rig.get("x")))
+        return np.array(out)
+
+    with FmuInstance(native_fmus[RIG]) as rig:
+        rig.initialize(0.0)
+        run(rig, 0, 50)
+        state = rig.get_state()
+        first = run(rig, 50, 50)
+        rig.set_state(state)
+        np.testing.assert_array_equal(run(rig, 50, 50), first)
+
+
+def test_reset_gives_a_fresh_instance(native_fmus):
+    with FmuInstance(native_fmus[STRUT]) as fresh:
+        fresh.initialize(0.0)
+        expected = sine_drive(fresh, 100)
+    with FmuInstance(native_fmus[STRUT]) as fmu:
+        fmu.initialize(0.0, p_static=7e6, spring_cmd_start=1)
+        sine_drive(fmu, 100)
+        fmu.reset()
+        fmu.initialize(0.0)
+        np.testing.assert_array_equal(sine_drive(fmu, 100), expected)
+        fmu.reset()
+        with pytest.raises(FmuError):
+            fmu.initialize(0.0, p_static=-1.0)
+        fmu.reset()  # out of the error state
+        fmu.initialize(0.0)
+        np.testing.assert_array_equal(sine_drive(fmu, 100), expected)
+
+
+def test_two_instances_in_one_process_are_independent(native_fmus):
+    solo = {}
+    for amplitude in (0.01, 0.03):
+        with FmuInstance(native_fmus[STRUT]) as fmu:
+            fmu.initialize(0.0)
+            solo[amplitude] = sine_drive(fmu, 200, amplitude=amplitude)
+    with FmuInstance(native_fmus[STRUT], "a") as a, FmuInstance(native_fmus[STRUT], "b") as b:
+        a.initialize(0.0)
+        b.initialize(0.0)
+        rows_a, rows_b = [], []
+        for k in range(200):
+            rows_a.append(sine_drive(a, 1, amplitude=0.01, k0=k)[0])
+            rows_b.append(sine_drive(b, 1, amplitude=0.03, k0=k)[0])
+        np.testing.assert_array_equal(np.array(rows_a), solo[0.01])
+        np.testing.assert_array_equal(np.array(rows_b), solo[0.03])
+
+
+def test_the_status_functions_answer(native_fmus):
+    import ctypes
+
+    from fmpy.fmi2 import fmi2Real
+
+    with FmuInstance(native_fmus[STRUT]) as fmu:
+        fmu.initialize(0.0)
+        fmu.do_step(0.0, 1e-3)
+        fmu.do_step(1e-3, 2e-3)  # a variable communication step
+        value = fmi2Real()
+        status = fmu.fmu.dll.fmi2GetRealStatus(fmu.fmu.component, 2, ctypes.byref(value))  # fmi2LastSuccessfulTime
+        assert status == 0 and value.value == pytest.approx(3e-3)
