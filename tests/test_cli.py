@@ -54,7 +54,8 @@ def test_build_subcommand_and_build_script_write_both_fmus(tmp_path, capsys):
     assert script.returncode == 0, script.stderr
     for folder in ("cli", "script"):
         for name in ("HydroPneumaticStrut", "SprungMassRig"):
-            assert (tmp_path / folder / f"{name}.fmu").stat().st_size > 100_000
+            assert (tmp_path / folder / "python" / f"{name}.fmu").stat().st_size > 100_000
+            assert (tmp_path / folder / "native" / f"{name}.fmu").stat().st_size > 20_000
 
 
 def test_console_script_passes_on_the_exit_code_and_all_its_output(tmp_path):

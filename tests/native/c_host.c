@@ -6,8 +6,8 @@
  *
  * *_DIR: an extracted FMU (binaries/linux64/<Model>.so, resources/). ROAD_FILE: N + 1 lines
  * "z_road v_road" at t_k. Writes N + 1 lines "t z_road z_body a_body x v F" (%.17g) to OUT_FILE
- * ("-": none), then "RESULT {...}" on stdout with the wall-clock time of the loop. Exit code 0 on
- * success, 1 on a failed call (its FMU's log is on stderr). */
+ * ("-": none), then "RESULT {...}" on stdout with the wall-clock time of the loop and of the two
+ * FMUs' doStep calls in it. Exit code 0 on success, 1 on a failed call (its FMU's log is on stderr). */
 #define _POSIX_C_SOURCE 200809L
 #include <dlfcn.h>
 #include <math.h>
@@ -103,7 +103,7 @@ int main(int argc, char **argv)
     fmi2CallbackFunctions callbacks = {logger, calloc, free, NULL, NULL};
     Fmu strut, rig;
     FILE *road, *out = NULL;
-    double h, *z_road, *v_road, start, elapsed;
+    double h, *z_road, *v_road, start, elapsed, t0, t1, strut_seconds = 0.0, rig_seconds = 0.0;
     long n, k;
     int cmd[2];
     const fmi2ValueReference vr_road[2] = {R_Z_ROAD, R_V_ROAD}, vr_xv[2] = {R_X, R_V}, vr_body[2] = {R_Z_BODY, R_A_BODY};
@@ -161,8 +161,12 @@ int main(int argc, char **argv)
         if (k == n) {
             break;
         }
+        t0 = seconds();
         check(strut.do_step(strut.c, t, h, fmi2True), "strut doStep", t);
+        t1 = seconds();
         check(rig.do_step(rig.c, t, h, fmi2True), "rig doStep", t);
+        strut_seconds += t1 - t0;
+        rig_seconds += seconds() - t1;
     }
     elapsed = seconds() - start;
     check(strut.terminate(strut.c), "strut terminate", (double)n * h);
@@ -176,6 +180,7 @@ int main(int argc, char **argv)
     }
     free(z_road);
     free(v_road);
-    printf("RESULT {\"steps\": %ld, \"h\": %.17g, \"loop_seconds\": %.9g}\n", n, h, elapsed);
+    printf("RESULT {\"steps\": %ld, \"h\": %.17g, \"loop_seconds\": %.9g, \"strut_step_seconds\": %.9g, "
+           "\"rig_step_seconds\": %.9g}\n", n, h, elapsed, strut_seconds, rig_seconds);
     return 0;
 }

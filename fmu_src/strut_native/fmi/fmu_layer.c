@@ -733,10 +733,9 @@ fmi2Status fmi2DoStep(fmi2Component c, fmi2Real currentCommunicationPoint, fmi2R
     if (inst == NULL) {
         return fmi2Error;
     }
-    model_repr(t, currentCommunicationPoint);
-    model_repr(h, communicationStepSize);
     if (inst->mode == MODE_ERROR) {
-        log_message(inst, fmi2Error, "doStep at t = %s s refused: %s", t, inst->failure);
+        log_message(inst, fmi2Error, "doStep at t = %s s refused: %s", model_repr(t, currentCommunicationPoint),
+                    inst->failure);
         return fmi2Error;
     }
     if (mode_refused(inst, M(MODE_STEP), "fmi2DoStep")) {
@@ -745,6 +744,8 @@ fmi2Status fmi2DoStep(fmi2Component c, fmi2Real currentCommunicationPoint, fmi2R
     status = inst->binding->step(inst->model, currentCommunicationPoint, communicationStepSize, inst->values,
                                  inst->msg);
     if (status != MODEL_OK) {
+        model_repr(t, currentCommunicationPoint);  /* formatted only when needed: it costs microseconds */
+        model_repr(h, communicationStepSize);
         log_message(inst, fmi2Discard, "doStep from t = %s s over h = %s s failed, state kept at t = %s s: %s: %s",
                     t, h, t, model_status_name(status), inst->msg);
         return fmi2Discard;
