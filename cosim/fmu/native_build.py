@@ -89,7 +89,7 @@ class Platform:
 PLATFORMS = {
     "linux64": Platform("linux64", ".so"),
     "win64": Platform("win64", ".dll", ("x86_64-windows-gnu",), link=(), pic=False),
-    "darwin64": Platform("darwin64", ".dylib", ("x86_64-macos", "aarch64-macos")),
+    "darwin64": Platform("darwin64", ".dylib", ("x86_64-macos.11.0", "aarch64-macos.11.0")),  # macOS 11 and later
 }
 
 

@@ -460,3 +460,30 @@ def test_the_status_functions_answer(native_fmus):
         value = fmi2Real()
         status = fmu.fmu.dll.fmi2GetRealStatus(fmu.fmu.component, 2, ctypes.byref(value))  # fmi2LastSuccessfulTime
         assert status == 0 and value.value == pytest.approx(3e-3)
+
+
+def test_the_export_check_catches_an_extra_symbol(tmp_path):
+    from cosim.fmu.model_description import BuildError
+    from cosim.fmu.native_build import PLATFORMS, check_binary
+
+    source = tmp_path / "leaky.c"
+    source.write_text("int helper_left_public(void) { return 1; }\n")
+    library = tmp_path / "leaky.so"
+    subprocess.run(["cc", "-shared", "-fPIC", str(source), "-o", str(library)], check=True)
+    with pytest.raises(BuildError, match=r"missing \['fmi2CancelStep'.*extra \['helper_left_public'\]"):
+        check_binary(PLATFORMS["linux64"], library, "Leaky")
+
+
+def test_cross_compiled_binaries_export_only_fmi2(tmp_path):
+    """win64 (PE) and darwin64 (x86_64 + arm64 Mach-O) through ziglang, checked by the build."""
+    pytest.importorskip("ziglang", reason="cross-compiling needs the ziglang package")
+    from cosim.fmu.native_build import FMI2_FUNCTIONS, NATIVE_FMUS, build_native_one
+
+    built = build_native_one(NATIVE_FMUS[1], tmp_path, ("linux64", "win64", "darwin64"))
+    reports = {r.platform: r for r in built.binaries}
+    assert set(reports) == {"linux64", "win64", "darwin64"}
+    assert reports["darwin64"].architectures == ["darwin64/arm64", "darwin64/x86_64"]
+    assert all(r.exported == sorted(FMI2_FUNCTIONS) for r in reports.values())
+    with zipfile.ZipFile(built.fmu) as zf:
+        names = zf.namelist()
+    assert {"binaries/win64/SprungMassRig.dll", "binaries/darwin64/SprungMassRig.dylib"} <= set(names)
