@@ -49,14 +49,17 @@ def main() -> None:
           f"best of {args.repeat}")
     with tempfile.TemporaryDirectory(prefix="bench_native_") as tmp:
         host = compile_host(Path(tmp))
-        runs = [run_host(host, paths, road, t_end, h, 0, 1, Path(tmp), record=False)[0] for _ in range(args.repeat)]
-    best = min(runs, key=lambda r: r["loop_seconds"])
-    strut_us = 1e6 * best["strut_step_seconds"] / steps
-    rig_us = 1e6 * best["rig_step_seconds"] / steps
-    loop_us = 1e6 * best["loop_seconds"] / steps
-    print(f"  C host   {t_end / best['loop_seconds']:8.0f} simulated s per wall-clock s "
-          f"({loop_us:.2f} us per 1 ms step: strut doStep {strut_us:.2f} us, rig doStep {rig_us:.3f} us, "
-          f"the rest {loop_us - strut_us - rig_us:.2f} us: sets, gets and the strut outputs evaluated in them)")
+        loop = min(run_host(host, paths, road, t_end, h, 0, 1, Path(tmp), record=False)[0]["loop_seconds"]
+                   for _ in range(args.repeat))
+        split = min((run_host(host, paths, road, t_end, h, 0, 1, Path(tmp), record=False, split=True)[0]
+                     for _ in range(args.repeat)), key=lambda r: r["loop_seconds"])
+    strut_us = 1e6 * split["strut_step_seconds"] / steps
+    rig_us = 1e6 * split["rig_step_seconds"] / steps
+    split_us = 1e6 * split["loop_seconds"] / steps
+    print(f"  C host   {t_end / loop:8.0f} simulated s per wall-clock s ({1e6 * loop / steps:.2f} us per 1 ms step)")
+    print(f"    with each doStep timed: {split_us:.2f} us per step: strut doStep {strut_us:.2f} us, rig doStep "
+          f"{rig_us:.3f} us, the rest {split_us - strut_us - rig_us:.2f} us (sets, gets and the strut outputs "
+          f"evaluated in them, the clock reads)")
     best_fmpy = float("inf")
     for _ in range(args.repeat):
         start = time.perf_counter()

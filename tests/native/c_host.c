@@ -2,12 +2,12 @@
  * driven through function pointers, in the loop of cosim.fmu.hosting.run_sdof (t_k = k h: road into
  * the rig, rig x and v into the strut, strut F into the rig, then both step).
  *
- *   c_host STRUT_DIR STRUT_GUID RIG_DIR RIG_GUID ROAD_FILE H N SPRING DAMPER OUT_FILE|-
+ *   c_host STRUT_DIR STRUT_GUID RIG_DIR RIG_GUID ROAD_FILE H N SPRING DAMPER OUT_FILE|- [SPLIT]
  *
  * *_DIR: an extracted FMU (binaries/linux64/<Model>.so, resources/). ROAD_FILE: N + 1 lines
  * "z_road v_road" at t_k. Writes N + 1 lines "t z_road z_body a_body x v F" (%.17g) to OUT_FILE
- * ("-": none), then "RESULT {...}" on stdout with the wall-clock time of the loop and of the two
- * FMUs' doStep calls in it. Exit code 0 on success, 1 on a failed call (its FMU's log is on stderr). */
+ * ("-": none), then "RESULT {...}" on stdout with the wall-clock time of the loop and, with SPLIT = 1,
+ * of the two FMUs' doStep calls in it (the clock reads then cost some 5 % of the loop). Exit code 0 on success, 1 on a failed call (its FMU's log is on stderr). */
 #define _POSIX_C_SOURCE 200809L
 #include <dlfcn.h>
 #include <math.h>
@@ -109,10 +109,13 @@ int main(int argc, char **argv)
     const fmi2ValueReference vr_road[2] = {R_Z_ROAD, R_V_ROAD}, vr_xv[2] = {R_X, R_V}, vr_body[2] = {R_Z_BODY, R_A_BODY};
     const fmi2ValueReference vr_F_strut[1] = {R_F_STRUT}, vr_strut_xv[2] = {S_X, S_V};
     const fmi2ValueReference vr_cmd[2] = {S_SPRING, S_DAMPER}, vr_F[1] = {S_F};
-    if (argc != 11) {
-        fprintf(stderr, "usage: %s STRUT_DIR STRUT_GUID RIG_DIR RIG_GUID ROAD_FILE H N SPRING DAMPER OUT|-\n", argv[0]);
+    int split;
+    if (argc != 11 && argc != 12) {
+        fprintf(stderr, "usage: %s STRUT_DIR STRUT_GUID RIG_DIR RIG_GUID ROAD_FILE H N SPRING DAMPER OUT|- [SPLIT]\n",
+                argv[0]);
         return 2;
     }
+    split = argc == 12 && atoi(argv[11]) == 1;
     h = atof(argv[6]);
     n = atol(argv[7]);
     cmd[0] = atoi(argv[8]);
@@ -161,12 +164,17 @@ int main(int argc, char **argv)
         if (k == n) {
             break;
         }
-        t0 = seconds();
-        check(strut.do_step(strut.c, t, h, fmi2True), "strut doStep", t);
-        t1 = seconds();
-        check(rig.do_step(rig.c, t, h, fmi2True), "rig doStep", t);
-        strut_seconds += t1 - t0;
-        rig_seconds += seconds() - t1;
+        if (split) {
+            t0 = seconds();
+            check(strut.do_step(strut.c, t, h, fmi2True), "strut doStep", t);
+            t1 = seconds();
+            check(rig.do_step(rig.c, t, h, fmi2True), "rig doStep", t);
+            strut_seconds += t1 - t0;
+            rig_seconds += seconds() - t1;
+        } else {
+            check(strut.do_step(strut.c, t, h, fmi2True), "strut doStep", t);
+            check(rig.do_step(rig.c, t, h, fmi2True), "rig doStep", t);
+        }
     }
     elapsed = seconds() - start;
     check(strut.terminate(strut.c), "strut terminate", (double)n * h);

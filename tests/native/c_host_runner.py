@@ -35,7 +35,7 @@ def extract(fmu: Path, folder: Path) -> tuple[Path, str]:
 
 
 def run_host(exe: Path, paths: dict[str, Path], road, t_end: float, h: float, spring: int, damper: int,
-             work: Path, record: bool = True) -> tuple[dict, dict[str, np.ndarray] | None]:
+             work: Path, record: bool = True, split: bool = False) -> tuple[dict, dict[str, np.ndarray] | None]:
     """Run the host on the road signal sampled at t_k = k h; returns its RESULT and the rows."""
     n = int(round(t_end / h))
     strut_dir, strut_guid = extract(paths["HydroPneumaticStrut"], work / "strut")
@@ -47,7 +47,7 @@ def run_host(exe: Path, paths: dict[str, Path], road, t_end: float, h: float, sp
             f.write(f"{z!r} {v!r}\n")
     out_file = work / "host_out.txt" if record else None
     run = subprocess.run([str(exe), str(strut_dir), strut_guid, str(rig_dir), rig_guid, str(road_file), repr(h),
-                          str(n), str(spring), str(damper), str(out_file) if record else "-"],
+                          str(n), str(spring), str(damper), str(out_file) if record else "-", "1" if split else "0"],
                          capture_output=True, text=True, timeout=300)
     if run.returncode != 0:
         raise RuntimeError(f"c_host failed ({run.returncode}): {run.stderr[-2000:]}")

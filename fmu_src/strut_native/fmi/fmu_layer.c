@@ -47,6 +47,8 @@ typedef struct Instance {
     unsigned char *scratch;        /* outputs being evaluated */
     unsigned char *explicitly_set; /* by row */
     unsigned char *fresh;          /* by row: inputs set since the last step */
+    size_t *outputs;               /* the rows of the outputs */
+    size_t output_count;
     void *model;
     int parameters_changed;        /* before initialisation: the model lags the parameters */
     int outputs_stale;
@@ -275,14 +277,12 @@ static void rebuild_if_needed(Instance *inst)
     inst->model = model;
 }
 
-static void copy_outputs(const FmuVariableTable *table, unsigned char *to, const unsigned char *from)
+static void copy_outputs(const Instance *inst, unsigned char *to, const unsigned char *from)
 {
     size_t i;
-    for (i = 0; i < table->count; i++) {
-        const FmuVariable *v = &table->variables[i];
-        if (v->causality == FMU_OUTPUT) {
-            memcpy(to + v->offset, from + v->offset, v->type == FMU_REAL ? sizeof(double) : sizeof(int));
-        }
+    for (i = 0; i < inst->output_count; i++) {
+        const FmuVariable *v = &inst->table->variables[inst->outputs[i]];
+        memcpy(to + v->offset, from + v->offset, v->type == FMU_REAL ? sizeof(double) : sizeof(int));
     }
 }
 
@@ -296,30 +296,29 @@ static void note_output_problem(Instance *inst, const char *problem)
     }
 }
 
-/* Evaluate the outputs if the inputs or the state changed; non-finite results are not taken. */
+/* Evaluate the outputs if the inputs or the state changed; non-finite results are not taken.
+ * The binding writes every output member of scratch (its other members are not read). */
 static void update_outputs(Instance *inst)
 {
-    const FmuVariableTable *table = inst->table;
     size_t i;
     rebuild_if_needed(inst);
     if (!inst->outputs_stale || inst->model == NULL) {
         return;
     }
-    memcpy(inst->scratch, inst->values, table->values_size);
     if (inst->binding->outputs(inst->model, inst->values, inst->fresh, inst->scratch, inst->msg) != MODEL_OK) {
         note_output_problem(inst, inst->msg);
         return;
     }
-    for (i = 0; i < table->count; i++) {
-        const FmuVariable *v = &table->variables[i];
-        if (v->causality == FMU_OUTPUT && v->type == FMU_REAL && !isfinite(*real_at(inst->scratch, v))) {
+    for (i = 0; i < inst->output_count; i++) {
+        const FmuVariable *v = &inst->table->variables[inst->outputs[i]];
+        if (v->type == FMU_REAL && !isfinite(*real_at(inst->scratch, v))) {
             char problem[128];
             snprintf(problem, sizeof problem, "non-finite output %s = %g", v->name, *real_at(inst->scratch, v));
             note_output_problem(inst, problem);
             return;
         }
     }
-    copy_outputs(table, inst->values, inst->scratch);
+    copy_outputs(inst, inst->values, inst->scratch);
     inst->outputs_stale = 0;
     inst->reported[0] = '\0';
 }
@@ -429,6 +428,7 @@ static void free_instance(Instance *inst)
     free(inst->scratch);
     free(inst->explicitly_set);
     free(inst->fresh);
+    free(inst->outputs);
     free(inst->name);
     free(inst->resource_dir);
     free(inst);
@@ -440,6 +440,7 @@ fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2Str
 {
     const FmuVariableTable *table = &FMU_VARIABLES;
     Instance probe, *inst;
+    size_t i;
     (void)visible;
     memset(&probe, 0, sizeof probe);
     probe.table = table;
@@ -476,11 +477,17 @@ fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2Str
     inst->scratch = calloc(1, table->values_size);
     inst->explicitly_set = calloc(1, table->count);
     inst->fresh = calloc(1, table->count);
+    inst->outputs = calloc(table->count, sizeof(size_t));
     if (inst->name == NULL || inst->values == NULL || inst->scratch == NULL || inst->explicitly_set == NULL ||
-        inst->fresh == NULL || !set_start_values(inst)) {
+        inst->fresh == NULL || inst->outputs == NULL || !set_start_values(inst)) {
         log_message(&probe, fmi2Error, "fmi2Instantiate: out of memory");
         free_instance(inst);
         return NULL;
+    }
+    for (i = 0; i < table->count; i++) {
+        if (table->variables[i].causality == FMU_OUTPUT) {
+            inst->outputs[inst->output_count++] = i;
+        }
     }
     inst->mode = MODE_INSTANTIATED;
     inst->parameters_changed = 1;
