@@ -92,7 +92,7 @@ def variables_c(model_identifier: str, guid: str, variables: tuple[Variable, ...
         f"sizeof({values_type}), {len(variables)}u, variables}};",
         "",
         "/* Never called: it fails to compile (-Werror) if a member has another C type than its variable. */",
-        f"void fmu_variable_types_check({values_type} *v);",
+        f"FMU_INTERNAL void fmu_variable_types_check({values_type} *v);",
         f"void fmu_variable_types_check({values_type} *v)",
         "{",
         "    double *real;",

@@ -487,3 +487,23 @@ def test_cross_compiled_binaries_export_only_fmi2(tmp_path):
     with zipfile.ZipFile(built.fmu) as zf:
         names = zf.namelist()
     assert {"binaries/win64/SprungMassRig.dll", "binaries/darwin64/SprungMassRig.dylib"} <= set(names)
+
+
+def test_fmpy_compile_rebuilds_the_fmu_from_its_sources(native_fmus, tmp_path):
+    """sources/ and <SourceFiles> are enough for a tool to build the binary again (FMPy: CMake)."""
+    if shutil.which("cmake") is None:
+        pytest.skip("fmpy compile needs cmake")
+    from fmpy import simulate_fmu
+
+    rebuilt = tmp_path / f"{RIG}.fmu"
+    rebuilt.write_bytes(native_fmus[RIG].read_bytes())
+    with zipfile.ZipFile(rebuilt) as zf:
+        original = zf.read(f"binaries/linux64/{RIG}.so")
+    subprocess.run([sys.executable, "-m", "fmpy.cli", "compile", str(rebuilt)], check=True,
+                   capture_output=True, text=True, timeout=300)
+    with zipfile.ZipFile(rebuilt) as zf:
+        assert zf.read(f"binaries/linux64/{RIG}.so") != original
+    runs = [simulate_fmu(str(path), stop_time=0.5, output_interval=1e-3, start_values={"F_strut": 32000.0},
+                         output=["z_body", "a_body"]) for path in (rebuilt, native_fmus[RIG])]
+    np.testing.assert_array_equal(runs[0]["z_body"], runs[1]["z_body"])
+    assert runs[0]["z_body"][-1] > 0.0

@@ -77,11 +77,20 @@ typedef struct FmuModel {
     model_status (*set_state)(void *model, const void *blob, char *msg);  /* refuses a malformed blob */
 } FmuModel;
 
-extern const FmuVariableTable FMU_VARIABLES;  /* generated */
-extern const FmuModel FMU_MODEL;              /* the binding */
+/* Hidden even where the build does not pass -fvisibility=hidden (a rebuild from sources/ with
+ * another tool): each FMU has its own FMU_VARIABLES and FMU_MODEL, and a host that loads two
+ * FMUs with RTLD_GLOBAL must not bind one FMU's references to the other's. */
+#if defined(__GNUC__) && !defined(_WIN32)
+#define FMU_INTERNAL __attribute__((visibility("hidden")))
+#else
+#define FMU_INTERNAL
+#endif
+
+FMU_INTERNAL extern const FmuVariableTable FMU_VARIABLES;  /* generated */
+FMU_INTERNAL extern const FmuModel FMU_MODEL;              /* the binding */
 
 /* The table row of a variable by name (NULL if none): bindings resolve the rows they need once. */
-const FmuVariable *fmu_variable(const FmuVariableTable *table, const char *name);
-size_t fmu_row(const FmuVariableTable *table, const char *name);  /* (size_t)-1 if none */
+FMU_INTERNAL const FmuVariable *fmu_variable(const FmuVariableTable *table, const char *name);
+FMU_INTERNAL size_t fmu_row(const FmuVariableTable *table, const char *name);  /* (size_t)-1 if none */
 
 #endif
