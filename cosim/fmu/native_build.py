@@ -232,7 +232,8 @@ def pe_exports(data: bytes) -> list[str]:
     pe = struct.unpack_from("<I", data, 0x3C)[0]
     if data[pe:pe + 4] != b"PE\0\0":
         raise BuildError("not a PE image")
-    sections, optional_size = struct.unpack_from("<H", data, pe + 6)[0], struct.unpack_from("<H", data, pe + 20)[0]
+    sections = struct.unpack_from("<H", data, pe + 6)[0]
+    optional_size = struct.unpack_from("<H", data, pe + 20)[0]
     optional = pe + 24
     magic = struct.unpack_from("<H", data, optional)[0]
     directories = optional + (112 if magic == 0x20B else 96)
@@ -249,7 +250,8 @@ def pe_exports(data: bytes) -> list[str]:
     if export_rva == 0:
         return []
     directory = offset(export_rva)
-    count, names_rva = struct.unpack_from("<I", data, directory + 24)[0], struct.unpack_from("<I", data, directory + 32)[0]
+    count = struct.unpack_from("<I", data, directory + 24)[0]  # NumberOfNames
+    names_rva = struct.unpack_from("<I", data, directory + 32)[0]  # AddressOfNames
     names = []
     for i in range(count):
         at = offset(struct.unpack_from("<I", data, offset(names_rva) + 4 * i)[0])

@@ -18,7 +18,8 @@ from cosim.inputs.signals import actuator_step
 TESTS = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(TESTS))
 
-pytestmark = pytest.mark.skipif(shutil.which("cc") is None, reason="no C compiler 'cc': the native FMUs cannot be built")
+pytestmark = pytest.mark.skipif(shutil.which("cc") is None,
+                                reason="no C compiler 'cc': the native FMUs cannot be built")
 
 SNAPSHOTS = TESTS / "snapshots"
 DISCARD, ERROR = 2, 3

@@ -23,7 +23,8 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 from c_host_runner import compile_host, run_host  # noqa: E402
 from hosting import EMIT, host_result  # noqa: E402
 
-pytestmark = pytest.mark.skipif(shutil.which("cc") is None, reason="no C compiler 'cc': the native FMUs cannot be built")
+pytestmark = pytest.mark.skipif(shutil.which("cc") is None,
+                                reason="no C compiler 'cc': the native FMUs cannot be built")
 
 CHILDREN = 200
 
