@@ -162,7 +162,8 @@ def test_binaries_export_only_fmi2_and_need_only_libc_and_libm(native_fmus, tmp_
         report = check_binary(PLATFORMS["linux64"], tmp_path / "binaries" / "linux64" / f"{name}.so", name)
         assert report.exported == sorted(FMI2_FUNCTIONS) and len(report.exported) == 44
         assert set(report.needed) <= {"libc.so.6", "libm.so.6"}
-        assert report.glibc is not None and tuple(map(int, report.glibc.split("."))) <= (2, 34)
+        # docs/native.md promises glibc 2.29 (exp and pow carry that version); nothing newer may creep in.
+        assert report.glibc is not None and tuple(map(int, report.glibc.split("."))) <= (2, 29)
 
 
 # -- the same results as the Python flavour ------------------------------------------------------------
