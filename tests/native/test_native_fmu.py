@@ -343,6 +343,29 @@ def test_an_invalid_parameter_is_an_error_at_exit_initialisation(native_fmus, fm
         assert refused.value.status == ERROR
 
 
+@pytest.mark.parametrize("name, parameters, inputs", [
+    (STRUT, {}, {"x": -0.2, "v": 0.0}), (STRUT, {}, {"x": float("nan")}), (STRUT, {}, {"spring_cmd": 2}),
+    (STRUT, {"spring_cmd_start": 1, "V_floor_fraction": 0.6}, {"x": -0.05}),
+    (STRUT, {"p_static": -1.0}, None), (STRUT, {"tau_thermal": float("inf")}, None),
+    (RIG, {}, {"v_road": float("nan")}), (RIG, {"v_bearing": -1.0}, None),
+])
+def test_both_flavours_word_their_errors_alike(native_fmus, built_fmus, name, parameters, inputs):
+    """A refused step (fmi2Discard in both) or initialisation (fmi2Error in the native flavour,
+    a logged error in the Python one): the same message, word for word."""
+    messages = []
+    for paths in (native_fmus, built_fmus):
+        with FmuInstance(paths[name]) as fmu:
+            try:
+                fmu.initialize(0.0, **parameters)
+                fmu.set(**inputs)
+                fmu.do_step(0.02, 1e-3)
+            except FmuError:
+                pass
+            messages.append(fmu.messages[-1])
+    assert "failed" in messages[0]
+    assert messages[0] == messages[1]
+
+
 def test_calls_in_the_wrong_state_or_on_the_wrong_variable_are_errors(native_fmus):
     with FmuInstance(native_fmus[STRUT]) as fmu:
         with pytest.raises(FmuError, match="not allowed in instantiated") as failure:
