@@ -30,14 +30,14 @@ import zipfile
 from dataclasses import dataclass, field
 from pathlib import Path
 
-import strut_fmi
+import strut_native
 from strut_fmi import table as tables
 
 from cosim.fmu.model_description import (BuildError, native_skeleton, rewrite_model_description,
                                          slave_metadata)
 from cosim.fmu.native_codegen import table_digest_text, variables_c
 
-NATIVE_SRC = Path(strut_fmi.__file__).resolve().parents[1] / "strut_native"
+NATIVE_SRC = strut_native.SOURCE_DIR
 PHYSICS_DIR = NATIVE_SRC / "physics"
 FMI_DIR = NATIVE_SRC / "fmi"
 
@@ -203,9 +203,10 @@ def compile_binary(sources_dir: Path, include: Path, platform: Platform, target:
     with tempfile.TemporaryDirectory(prefix=f"zig_{model}_") as tmp:
         for zig_target in platform.zig_targets:
             out = Path(tmp) / f"{zig_target}{platform.suffix}"
-            env_cache = {"ZIG_GLOBAL_CACHE_DIR": str(Path(tempfile.gettempdir()) / "strut-zig-cache")}
+            # zig builds its C runtime for a target once and keeps it in this cache (minutes, cold).
+            env = {"ZIG_GLOBAL_CACHE_DIR": str(Path(tempfile.gettempdir()) / "strut-zig-cache"), **os.environ}
             command = [*zig, "cc", "-target", zig_target, *flags, *c_files, "-o", str(out), *platform.link]
-            run = subprocess.run(command, capture_output=True, text=True, timeout=900, env={**os.environ, **env_cache})
+            run = subprocess.run(command, capture_output=True, text=True, timeout=900, env=env)
             if run.returncode != 0:
                 raise BuildError(f"{model}: zig cc -target {zig_target} failed:\n{run.stdout}{run.stderr}")
             slices.append(out.read_bytes())
