@@ -532,3 +532,20 @@ def test_fmpy_compile_rebuilds_the_fmu_from_its_sources(native_fmus, tmp_path):
                          output=["z_body", "a_body"]) for path in (rebuilt, native_fmus[RIG])]
     np.testing.assert_array_equal(runs[0]["z_body"], runs[1]["z_body"])
     assert runs[0]["z_body"][-1] > 0.0
+
+
+def test_log_categories_choose_what_reaches_the_logger(native_fmus):
+    with FmuInstance(native_fmus[STRUT]) as fmu:
+        fmu.initialize(0.0)
+        fmu.fmu.setDebugLogging(True, ["logStatusError"])
+        fmu.set(x=float("nan"))
+        fmu.get("F")  # a warning: not chosen
+        with pytest.raises(FmuError):
+            fmu.do_step(0.0, 1e-3)  # a discard: not chosen either
+        assert fmu.messages == []
+        with pytest.raises(Exception):  # noqa: B017 - fmpy's FMICallException
+            fmu.fmu.setDebugLogging(True, ["logEverything"])
+        assert "unknown log category logEverything" in fmu.messages[-1]
+        fmu.fmu.setDebugLogging(True, [])
+        with pytest.raises(FmuError, match="input x = nan"):
+            fmu.do_step(0.0, 1e-3)

@@ -37,7 +37,8 @@ typedef struct Instance {
     const FmuModel *binding;
     fmi2CallbackLogger logger;
     fmi2ComponentEnvironment environment;
-    int logging_on;
+    int logging_on;                /* fmi2OK messages too (there are none yet) */
+    unsigned categories;           /* bit i: CATEGORIES[i] is logged */
     char *name;
     char *resource_dir;
     Mode mode;
@@ -129,14 +130,20 @@ static const char *type_name(FmuType type)
 
 /* ---- logging ------------------------------------------------------------------------------------- */
 
-static const char *category_of(fmi2Status status)
+/* The LogCategories of modelDescription.xml (cosim/fmu/model_description.py), in this order. */
+static const char *const CATEGORIES[] = {"logStatusWarning", "logStatusDiscard", "logStatusError",
+                                         "logStatusFatal", "logAll"};
+#define CATEGORY_COUNT 5u
+#define ALL_CATEGORIES ((1u << CATEGORY_COUNT) - 1u)
+
+static unsigned category_of(fmi2Status status)
 {
     switch (status) {
-    case fmi2Warning: return "logStatusWarning";
-    case fmi2Discard: return "logStatusDiscard";
-    case fmi2Error: return "logStatusError";
-    case fmi2Fatal: return "logStatusFatal";
-    default: return "logAll";
+    case fmi2Warning: return 0;
+    case fmi2Discard: return 1;
+    case fmi2Error: return 2;
+    case fmi2Fatal: return 3;
+    default: return 4;
     }
 }
 
@@ -146,7 +153,9 @@ static void log_message(const Instance *inst, fmi2Status status, const char *for
     char text[2 * NOTE_LEN + 256], escaped[4 * NOTE_LEN + 512];
     size_t i, j, n;
     va_list args;
-    if (inst == NULL || inst->logger == NULL || (status == fmi2OK && !inst->logging_on)) {
+    unsigned category = category_of(status);
+    if (inst == NULL || inst->logger == NULL || (status == fmi2OK && !inst->logging_on) ||
+        !(inst->categories & (1u << category))) {
         return;
     }
     n = (size_t)snprintf(text, sizeof text, "%s '%s': ", inst->table->model_identifier, inst->name);
@@ -163,7 +172,7 @@ static void log_message(const Instance *inst, fmi2Status status, const char *for
         }
     }
     escaped[j] = '\0';
-    inst->logger(inst->environment, inst->name, status, category_of(status), escaped);
+    inst->logger(inst->environment, inst->name, status, CATEGORIES[category], escaped);
 }
 
 static fmi2Status fail(const Instance *inst, fmi2Status status, const char *call, const char *format, ...)
@@ -444,6 +453,7 @@ fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2Str
     (void)visible;
     memset(&probe, 0, sizeof probe);
     probe.table = table;
+    probe.categories = ALL_CATEGORIES;
     probe.name = (char *)(instanceName != NULL ? instanceName : "?");
     probe.logger = functions != NULL ? functions->logger : NULL;
     probe.environment = functions != NULL ? functions->componentEnvironment : NULL;
@@ -471,6 +481,7 @@ fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2Str
     inst->logger = probe.logger;
     inst->environment = probe.environment;
     inst->logging_on = loggingOn ? 1 : 0;
+    inst->categories = ALL_CATEGORIES;
     inst->name = copy_string(instanceName);
     inst->resource_dir = path_of_uri(fmuResourceLocation);
     inst->values = calloc(1, table->values_size);
@@ -510,16 +521,35 @@ const char *fmi2GetVersion(void)
     return fmi2Version;
 }
 
+/* loggingOn governs the fmi2OK messages only: warnings and errors are not debug logging.
+ * Categories, if given, choose which of the model description's LogCategories reach the logger. */
 fmi2Status fmi2SetDebugLogging(fmi2Component c, fmi2Boolean loggingOn, size_t nCategories,
                                const fmi2String categories[])
 {
     Instance *inst = (Instance *)c;
-    (void)nCategories;
-    (void)categories;
+    unsigned chosen = 0, j;
+    size_t i;
     if (inst == NULL) {
         return fmi2Error;
     }
+    if (nCategories > 0 && categories == NULL) {
+        return fail(inst, fmi2Error, "fmi2SetDebugLogging", "%lu categories but no array", (unsigned long)nCategories);
+    }
+    for (i = 0; i < nCategories; i++) {
+        for (j = 0; j < CATEGORY_COUNT; j++) {
+            if (categories[i] != NULL && strcmp(categories[i], CATEGORIES[j]) == 0) {
+                break;
+            }
+        }
+        if (j == CATEGORY_COUNT) {
+            return fail(inst, fmi2Error, "fmi2SetDebugLogging", "unknown log category %s (the model description "
+                        "lists logStatusWarning, logStatusDiscard, logStatusError, logStatusFatal, logAll)",
+                        categories[i] != NULL ? categories[i] : "(null)");
+        }
+        chosen |= 1u << j;
+    }
     inst->logging_on = loggingOn ? 1 : 0;
+    inst->categories = nCategories == 0 || (chosen & (1u << 4)) ? ALL_CATEGORIES : chosen;
     return fmi2OK;
 }
 
