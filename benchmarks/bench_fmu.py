@@ -1,6 +1,6 @@
 """Speed of the two FMUs coupled: simulated seconds per wall-clock second, fmpy and libcosim.
 
-    python benchmarks/bench_fmu.py [--repeat 3] [--profile] [--fmu-dir build/fmu]
+    python benchmarks/bench_fmu.py [--repeat 3] [--profile] [--fmu-dir build/fmu] [--flavour python|native]
 
 The strut FMU (BWR gas, damper on, spring off) on the rig FMU at a 1 ms communication step,
 over the seed's Belgian paving (100 m, S(n) = 2e-5 n^-2) at 25 km/h: 14.4 s of simulated
@@ -45,15 +45,17 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeat", type=int, default=3)
     parser.add_argument("--fmu-dir", type=Path, default=ROOT / "build" / "fmu")
+    parser.add_argument("--flavour", choices=("python", "native"), default="python",
+                        help="FMU flavour (default python; benchmarks/bench_native.py times the native FMUs in C)")
     parser.add_argument("--profile", action="store_true", help="print the top of a cProfile of the fmpy run")
     parser.add_argument("--no-libcosim", action="store_true")
     args = parser.parse_args()
-    paths = ensure_built(args.fmu_dir)
+    paths = ensure_built(args.fmu_dir, args.flavour)
     road = random_road(25.0)
     t_end, h = road.duration, 1e-3
     print(f"machine: {machine()}")
-    print(f"strut + rig FMUs, BWR, damper on, 1 ms steps, Belgian paving at 25 km/h: {t_end:g} s simulated, "
-          f"best of {args.repeat}")
+    print(f"strut + rig FMUs ({args.flavour}), BWR, damper on, 1 ms steps, Belgian paving at 25 km/h: {t_end:g} s "
+          f"simulated, best of {args.repeat}")
     fmpy_run = lambda: run_sdof(paths, road, t_end, h, spring_cmd=0, damper_cmd=1)  # noqa: E731
     library_run = lambda: simulate_cosim(Strut(), SprungMass(RigParameters()), road, t_end, h, 0, 1)  # noqa: E731
     fmpy_ratio = best_ratio(fmpy_run, t_end, args.repeat)

@@ -1,6 +1,6 @@
 """The harness's own cost per step, against a bare fmpy loop over the same FMUs.
 
-    python benchmarks/bench_harness.py [--repeat 3] [--fmu-dir build/fmu]
+    python benchmarks/bench_harness.py [--repeat 3] [--fmu-dir build/fmu] [--flavour python|native]
 
 Same case as bench_fmu.py: strut + rig FMUs, BWR gas, damper on, 1 ms steps, 14.4 s of the
 Belgian paving at 25 km/h. Timed, best of the repeats, instantiation included:
@@ -46,8 +46,10 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeat", type=int, default=3)
     parser.add_argument("--fmu-dir", type=Path, default=ROOT / "build" / "fmu")
+    parser.add_argument("--flavour", choices=("python", "native"), default="python",
+                        help="FMU flavour (default python; benchmarks/bench_native.py times the native FMUs in C)")
     args = parser.parse_args()
-    paths = ensure_built(args.fmu_dir)
+    paths = ensure_built(args.fmu_dir, args.flavour)
     road = random_road(25.0)
     t_end, h = road.duration, 1e-3
     steps = round(t_end / h)
