@@ -549,3 +549,34 @@ def test_log_categories_choose_what_reaches_the_logger(native_fmus):
         fmu.fmu.setDebugLogging(True, [])
         with pytest.raises(FmuError, match="input x = nan"):
             fmu.do_step(0.0, 1e-3)
+
+
+def _fnv1a(data: bytes) -> int:
+    value = 1469598103934665603
+    for byte in data:
+        value = ((value ^ byte) * 1099511628211) % 2**64
+    return value
+
+
+def test_a_forged_state_with_a_good_checksum_is_still_refused_whole(native_fmus):
+    """A serialised state whose model part is garbage but whose checksum was recomputed: the
+    physics refuses it at fmi2SetFMUstate, and the instance keeps its own state."""
+    import struct
+
+    with FmuInstance(native_fmus[STRUT]) as reference:
+        reference.initialize(0.0)
+        expected = sine_drive(reference, 60)
+    with FmuInstance(native_fmus[STRUT]) as fmu:
+        fmu.initialize(0.0)
+        before = sine_drive(fmu, 30)
+        data = bytearray(fmu.serialize_state(fmu.get_state()))
+        guid_length = struct.unpack_from("<I", data, 8)[0]
+        values_size, count, model_size = struct.unpack_from("<QQQ", data, 12 + guid_length)
+        model_at = 12 + guid_length + 24 + 24 + values_size + 2 * count
+        data[model_at:model_at + 64] = b"\xff" * 64  # the physics' magic, version and size, and more
+        data[-8:] = struct.pack("<Q", _fnv1a(bytes(data[:-8])))
+        forged = fmu.deserialize_state(bytes(data))
+        with pytest.raises(FmuError, match="keeps the state it had"):
+            fmu.set_state(forged)
+        after = sine_drive(fmu, 30, k0=30)
+        np.testing.assert_array_equal(np.vstack([before, after]), expected)

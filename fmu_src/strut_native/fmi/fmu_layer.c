@@ -778,6 +778,9 @@ fmi2Status fmi2DoStep(fmi2Component c, fmi2Real currentCommunicationPoint, fmi2R
     if (mode_refused(inst, M(MODE_STEP), "fmi2DoStep")) {
         return fmi2Error;
     }
+    if (inst->model == NULL) {
+        return fail(inst, fmi2Error, "fmi2DoStep", "no model (a restored state without one?)");
+    }
     status = inst->binding->step(inst->model, currentCommunicationPoint, communicationStepSize, inst->values,
                                  inst->msg);
     if (status != MODEL_OK) {
@@ -1332,7 +1335,7 @@ fmi2Status fmi2DeSerializeFMUstate(fmi2Component c, const fmi2Byte serializedSta
         *string_at(state->values, v) = state->strings[i];
     }
     if (r.short_read || r.at + 8 != r.n || mode < MODE_INSTANTIATED || mode > MODE_ERROR ||
-        (has_model != 0 && has_model != 1)) {
+        (has_model != 0 && has_model != 1) || (mode == MODE_STEP && !has_model)) {
         free_state(state);
         return fail(inst, fmi2Error, call, "cannot read the serialised FMU state: malformed");
     }
