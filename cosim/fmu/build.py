@@ -1,6 +1,7 @@
 """Build the HydroPneumaticStrut and SprungMassRig FMUs (``strut-cosim build``, ``build_fmu.py``).
 
-Steps per FMU:
+Two flavours: ``<out>/python/`` (this module) and ``<out>/native/`` (:mod:`cosim.fmu.native_build`).
+Steps per FMU of the Python flavour:
 
 1. stage the slave script with copies of :mod:`strut_physics` and :mod:`strut_fmi` beside it;
 2. let pythonfmu (pinned 0.7.0) build the FMU from the staged script;
@@ -23,15 +24,15 @@ import tempfile
 import zipfile
 from dataclasses import dataclass
 from pathlib import Path
-from xml.dom import minidom
-from xml.etree import ElementTree as ET
 
 import strut_fmi
 import strut_physics
 from strut_fmi import table as tables
-from strut_fmi.units import BASE_UNITS, base_exponents
+
+from cosim.fmu.model_description import BuildError, rewrite_model_description  # noqa: F401 - re-exported
 
 DEFAULT_OUT = Path("build") / "fmu"
+FLAVOURS = ("native", "python")
 
 
 @dataclass(frozen=True)
@@ -45,10 +46,6 @@ FMUS = (
     FmuSpec("HydroPneumaticStrut", "hydropneumatic_strut_slave.py", tables.STRUT_VARIABLES),
     FmuSpec("SprungMassRig", "sprung_mass_rig_slave.py", tables.RIG_VARIABLES),
 )
-
-
-class BuildError(RuntimeError):
-    """The FMU could not be built or failed its checks."""
 
 
 def _copy_package(package, dest: Path) -> None:
@@ -74,75 +71,6 @@ def stage(spec: FmuSpec, staging: Path) -> Path:
     script = staging / f"{source.stem}_{digest.hexdigest()[:12]}.py"
     shutil.copy2(source, script)
     return script
-
-
-def _fmt(value) -> str:
-    if isinstance(value, bool):
-        return "true" if value else "false"
-    if isinstance(value, float):
-        return f"{value:.16g}"
-    return str(value)
-
-
-def _unit_definitions(variables) -> ET.Element:
-    node = ET.Element("UnitDefinitions")
-    for unit in sorted({v.unit for v in variables if v.unit}):
-        unit_node = ET.SubElement(node, "Unit", name=unit)
-        exponents = base_exponents(unit)
-        ET.SubElement(unit_node, "BaseUnit", {b: str(exponents[b]) for b in BASE_UNITS if b in exponents})
-    return node
-
-
-def rewrite_model_description(xml_text: bytes, variables) -> bytes:
-    """The pythonfmu model description with every attribute the table knows added."""
-    root = ET.fromstring(xml_text)
-    model_variables = root.find("ModelVariables")
-    scalars = model_variables.findall("ScalarVariable")
-    if [s.get("name") for s in scalars] != [v.name for v in variables]:
-        raise BuildError("pythonfmu registered the variables in another order than the table")
-    for vr, (node, var) in enumerate(zip(scalars, variables)):
-        if int(node.get("valueReference")) != vr:
-            raise BuildError(f"{var.name}: value reference {node.get('valueReference')} is not its table row {vr}")
-        node.set("description", var.description)
-        node.set("causality", var.causality)
-        node.set("variability", var.variability)
-        if var.initial:
-            node.set("initial", var.initial)
-        elif "initial" in node.attrib:
-            del node.attrib["initial"]
-        type_node = node.find(var.type)
-        if type_node is None:
-            raise BuildError(f"{var.name}: pythonfmu wrote no <{var.type}> element")
-        type_node.attrib.clear()
-        if var.unit:
-            type_node.set("unit", var.unit)
-        if var.causality != "output":
-            type_node.set("start", _fmt(var.start))
-        if var.min is not None:
-            type_node.set("min", _fmt(var.min))
-        if var.max is not None:
-            type_node.set("max", _fmt(var.max))
-    # UnitDefinitions come right after the CoSimulation element (FMI 2.0 schema order).
-    children = list(root)
-    position = next(i for i, child in enumerate(children) if child.tag == "CoSimulation") + 1
-    root.insert(position, _unit_definitions(variables))
-    structure = root.find("ModelStructure")
-    for child in list(structure):
-        structure.remove(child)
-    index = {v.name: i + 1 for i, v in enumerate(variables)}  # ModelStructure counts from 1
-    outputs = ET.SubElement(structure, "Outputs")
-    initial_unknowns = []
-    for var in variables:
-        if var.causality == "output":
-            ET.SubElement(outputs, "Unknown", index=str(index[var.name]),
-                          dependencies=" ".join(str(index[name]) for name in var.depends_on))
-            initial_unknowns.append(var)
-    if initial_unknowns:
-        node = ET.SubElement(structure, "InitialUnknowns")
-        for var in initial_unknowns:  # no dependencies attribute: may depend on every known
-            ET.SubElement(node, "Unknown", index=str(index[var.name]))
-    pretty = minidom.parseString(ET.tostring(root, encoding="utf-8")).toprettyxml(indent="  ", encoding="UTF-8")
-    return b"\n".join(line for line in pretty.splitlines() if line.strip())
 
 
 def _replace_in_zip(fmu: Path, member: str, data: bytes) -> None:
@@ -217,16 +145,55 @@ def sha256(path: Path) -> str:
     return hashlib.sha256(Path(path).read_bytes()).hexdigest()
 
 
+def parse_platforms(text: str | None) -> tuple[str, ...]:
+    """``--platforms win64,darwin64``: the native binaries beside linux64 (which is always built)."""
+    from cosim.fmu.native_build import PLATFORMS
+
+    names = tuple(p.strip() for p in (text or "").split(",") if p.strip())
+    unknown = [p for p in names if p not in PLATFORMS]
+    if unknown:
+        raise BuildError(f"--platforms {text!r}: {unknown} not in {sorted(PLATFORMS)}")
+    return names
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    """The options of ``strut-cosim build`` and ``build_fmu.py``."""
+    parser.add_argument("--out", type=Path, default=DEFAULT_OUT,
+                        help="FMU folder (default: build/fmu/); the FMUs go to <out>/native/ and <out>/python/")
+    parser.add_argument("--flavour", choices=(*FLAVOURS, "both"), default="both",
+                        help="native (C, no Python at run time), python (pythonfmu; runs CoolProp) or both "
+                             "(default; without a C compiler only python, with a note)")
+    parser.add_argument("--platforms", default="",
+                        help="native binaries to cross-compile beside linux64 with the ziglang package, "
+                             "comma-separated: win64, darwin64 (x86_64 and arm64 in one file)")
+
+
 def run(args: argparse.Namespace) -> int:
+    flavours = FLAVOURS if args.flavour == "both" else (args.flavour,)
+    out = Path(args.out)
+    have_fmutool = fmutool_path() is not None
+    checks = "fmpy validate" + (", fmutool -check" if have_fmutool else "")
     try:
-        paths = build_all(args.out)
+        platforms = parse_platforms(args.platforms)
+        for flavour in flavours:
+            if flavour == "python":
+                for path in build_all(out / "python"):
+                    print(f"built {path}  (sha256 {sha256(path)[:16]}; {checks}: no problems)")
+                continue
+            from cosim.fmu.native_build import build_native_all, c_compiler
+
+            if c_compiler() is None and args.flavour == "both":
+                print("note: no C compiler found (cc or $CC): the native FMUs are not built", file=sys.stderr)
+                continue
+            for built in build_native_all(out / "native", platforms):
+                print(f"built {built.fmu}  (sha256 {sha256(built.fmu)[:16]}; {checks}: no problems)")
+                for binary in built.binaries:
+                    extra = (f"; needs {', '.join(binary.needed)}, GLIBC {binary.glibc} at most"
+                             if binary.platform == "linux64" else "")
+                    print(f"  {binary.platform}: exports the 44 fmi2 functions and nothing else{extra}")
     except BuildError as exc:
         print(f"strut-cosim build: {exc}", file=sys.stderr)
         return 1
-    have_fmutool = fmutool_path() is not None
-    checks = "fmpy validate" + (", fmutool -check" if have_fmutool else "")
-    for path in paths:
-        print(f"built {path}  (sha256 {sha256(path)[:16]}; {checks}: no problems)")
     if not have_fmutool:
         print("note: fmutool is not installed, so only fmpy validate ran (pip install fmu-manipulation-toolbox)")
     return 0
@@ -234,5 +201,5 @@ def run(args: argparse.Namespace) -> int:
 
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="build_fmu.py", description=__doc__.splitlines()[0])
-    parser.add_argument("--out", type=Path, default=DEFAULT_OUT, help="FMU folder (default: build/fmu/)")
+    add_arguments(parser)
     return run(parser.parse_args(argv))
