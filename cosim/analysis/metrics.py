@@ -14,33 +14,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from cosim.common.checks import finite_array, number, positive
+
 # ISO 2631-1:1997 Table A.2, weighting Wk (vertical, z-axis): corner frequencies [Hz] and quality factors.
 WK_F1, WK_F2 = 0.4, 100.0  # band limiting: high-pass and low-pass, 2nd-order Butterworth (Q = 1/sqrt 2)
 WK_F3, WK_F4, WK_Q4 = 12.5, 12.5, 0.63  # acceleration-velocity transition
 WK_F5, WK_Q5, WK_F6, WK_Q6 = 2.37, 0.91, 3.35, 0.91  # upward step
 WK_MIN_FS = 250.0  # [Hz] lowest sample rate wk_filter accepts (2.5 x the 100 Hz band limit)
-
-
-def _finite_array(name: str, x, func: str, min_size: int = 1, ndim: int | None = None) -> np.ndarray:
-    """``x`` as a float array, refused when too short, of the wrong dimension or not finite."""
-    arr = np.asarray(x, dtype=float)
-    if ndim is not None and arr.ndim != ndim:
-        raise ValueError(f"{func}: {name} must be {ndim}-D, got shape {arr.shape}")
-    if arr.size < min_size:
-        raise ValueError(f"{func}: {name} has {arr.size} samples, needs at least {min_size}")
-    bad = ~np.isfinite(arr)
-    if bad.any():
-        first = int(np.flatnonzero(bad.ravel())[0])
-        raise ValueError(f"{func}: {name} holds {int(bad.sum())} non-finite values (first at flat index {first}: "
-                         f"{float(arr.ravel()[first])!r})")
-    return arr
-
-
-def _positive_finite(name: str, value, func: str) -> float:
-    v = float(value)
-    if not (math.isfinite(v) and v > 0.0):
-        raise ValueError(f"{func}: {name} = {value!r} must be a finite number > 0")
-    return v
 
 
 # --------------------------------------------------------------------------------------------------
@@ -49,13 +29,13 @@ def _positive_finite(name: str, value, func: str) -> float:
 
 def rms(x) -> float:
     """Root mean square ``sqrt(mean(x^2))`` over all elements of ``x``, in the unit of ``x``."""
-    arr = _finite_array("x", x, "rms")
+    arr = finite_array("rms", "x", x)
     return float(np.sqrt(np.mean(arr * arr)))
 
 
 def peak(x) -> float:
     """Peak value ``max |x|`` over all elements of ``x``, in the unit of ``x``."""
-    arr = _finite_array("x", x, "peak")
+    arr = finite_array("peak", "x", x)
     return float(np.max(np.abs(arr)))
 
 
@@ -125,7 +105,7 @@ def wk_filter(fs: float):
 
     fs = float(fs)
     if not (math.isfinite(fs) and fs >= WK_MIN_FS):
-        raise ValueError(f"wk_filter: fs = {fs!r} Hz; the Wk weighting needs fs >= {WK_MIN_FS:g} Hz "
+        raise ValueError(f"wk_filter: fs = {number(fs)} Hz; the Wk weighting needs fs >= {WK_MIN_FS:g} Hz "
                          f"(its band limit is {WK_F2:g} Hz)")
     sos = np.empty((4, 6))
     for row, (num, den) in enumerate(_wk_sections(lambda fc: 2.0 * fs * math.tan(math.pi * fc / fs))):
@@ -146,7 +126,7 @@ def wk_weighted(a, fs: float) -> np.ndarray:
     """
     from scipy import signal  # noqa: PLC0415
 
-    arr = _finite_array("a", a, "wk_weighted", ndim=1)
+    arr = finite_array("wk_weighted", "a", a, ndim=1)
     return signal.sosfilt(wk_filter(fs), arr)
 
 
@@ -158,8 +138,8 @@ def weighted_rms(a, fs: float, weighting: bool = True) -> float:
     """
     if weighting:
         return rms(wk_weighted(a, fs))
-    _positive_finite("fs", fs, "weighted_rms")
-    return rms(_finite_array("a", a, "weighted_rms", ndim=1))
+    positive("weighted_rms", "fs", fs)
+    return rms(finite_array("weighted_rms", "a", a, ndim=1))
 
 
 def vdv(a, fs: float, weighting: bool = True) -> float:
@@ -169,8 +149,8 @@ def vdv(a, fs: float, weighting: bool = True) -> float:
     over the whole record. Wk-weighted by :func:`wk_weighted` unless ``weighting=False``
     (then the unweighted dose of ``a`` itself).
     """
-    fs_ = _positive_finite("fs", fs, "vdv")
-    aw = wk_weighted(a, fs_) if weighting else _finite_array("a", a, "vdv", ndim=1)
+    fs_ = positive("vdv", "fs", fs)
+    aw = wk_weighted(a, fs_) if weighting else finite_array("vdv", "a", a, ndim=1)
     return float((np.sum(aw ** 4) / fs_) ** 0.25)
 
 
@@ -228,8 +208,8 @@ def step_response_frequency(t, y, t_step: float | None = None) -> StepResponse:
     from scipy.signal import find_peaks  # noqa: PLC0415
 
     func = "step_response_frequency"
-    t = _finite_array("t", t, func, min_size=8, ndim=1)
-    y = _finite_array("y", y, func, min_size=8, ndim=1)
+    t = finite_array(func, "t", t, min_size=8, ndim=1)
+    y = finite_array(func, "y", y, min_size=8, ndim=1)
     if t.shape != y.shape:
         raise ValueError(f"{func}: t and y differ in length ({len(t)} and {len(y)})")
     if np.any(np.diff(t) <= 0.0):
@@ -237,18 +217,19 @@ def step_response_frequency(t, y, t_step: float | None = None) -> StepResponse:
     if t_step is None:
         t_step = float(t[0])
     elif not (math.isfinite(t_step) and t[0] <= t_step < t[-1]):
-        raise ValueError(f"{func}: t_step = {t_step!r} s lies outside the record [{t[0]!r}, {t[-1]!r}) s")
+        raise ValueError(f"{func}: t_step = {number(t_step)} s lies outside the record "
+                         f"[{number(t[0])}, {number(t[-1])}) s")
     before = t < t_step
     y0 = float(np.mean(y[before])) if before.any() else float(y[0])
     ta, ya = t[~before], y[~before]
     if len(ta) < 8:
-        raise ValueError(f"{func}: only {len(ta)} samples after t_step = {t_step!r} s, needs at least 8")
+        raise ValueError(f"{func}: only {len(ta)} samples after t_step = {number(t_step)} s, needs at least 8")
 
     tail = ya[-max(3, len(ya) // 10):]
     y_inf = float(np.mean(tail))
     step = y_inf - y0
     if step == 0.0 or abs(step) <= 10.0 * _noise_sigma(ya):
-        raise ValueError(f"{func}: no step in y (final {y_inf!r} against initial {y0!r})")
+        raise ValueError(f"{func}: no step in y (final {number(y_inf)} against initial {number(y0)})")
 
     threshold = max(0.01 * abs(step), 10.0 * _noise_sigma(ya))
     maxima, _ = find_peaks(ya, prominence=threshold)
@@ -335,26 +316,26 @@ def transmissibility(t_or_fs, x_in, x_out, nperseg: int | None = None) -> Transm
     from scipy import signal  # noqa: PLC0415
 
     func = "transmissibility"
-    u = _finite_array("x_in", x_in, func, min_size=32, ndim=1)
-    v = _finite_array("x_out", x_out, func, min_size=32, ndim=1)
+    u = finite_array(func, "x_in", x_in, min_size=32, ndim=1)
+    v = finite_array(func, "x_out", x_out, min_size=32, ndim=1)
     if u.shape != v.shape:
         raise ValueError(f"{func}: x_in and x_out differ in length ({len(u)} and {len(v)})")
     if np.ndim(t_or_fs) == 0:
-        fs = _positive_finite("t_or_fs", t_or_fs, func)
+        fs = positive(func, "t_or_fs", np.asarray(t_or_fs).item())  # a 0-d array too
     else:
-        t = _finite_array("t_or_fs", t_or_fs, func, min_size=2, ndim=1)
+        t = finite_array(func, "t_or_fs", t_or_fs, min_size=2, ndim=1)
         if t.shape != u.shape:
             raise ValueError(f"{func}: the time vector has {len(t)} samples, x_in {len(u)}")
         dt = np.diff(t)
         if np.any(dt <= 0.0) or np.ptp(dt) > 1e-6 * float(np.mean(dt)):
-            raise ValueError(f"{func}: the time vector must be uniformly increasing (steps {dt.min()!r} to "
-                             f"{dt.max()!r} s)")
+            raise ValueError(f"{func}: the time vector must be uniformly increasing (steps {number(dt.min())} to "
+                             f"{number(dt.max())} s)")
         fs = 1.0 / float(np.mean(dt))
     n = len(u)
     if nperseg is None:
         nperseg = 2 ** int(math.floor(math.log2(n / 4)))
     if not (isinstance(nperseg, (int, np.integer)) and 8 <= nperseg <= n):
-        raise ValueError(f"{func}: nperseg = {nperseg!r} must be an integer in [8, {n}]")
+        raise ValueError(f"{func}: nperseg = {number(nperseg)} must be an integer in [8, {n}]")
     kw = dict(fs=fs, window="hann", nperseg=int(nperseg), noverlap=int(nperseg) // 2, detrend="constant")
     f, pxx = signal.welch(u, **kw)
     _, pyy = signal.welch(v, **kw)
@@ -389,8 +370,8 @@ def compare(measured, simulated) -> Comparison:
     different lengths, fewer than 2 samples, non-finite values and a measured signal of zero RMS.
     """
     func = "compare"
-    m = _finite_array("measured", measured, func, min_size=2, ndim=1)
-    s = _finite_array("simulated", simulated, func, min_size=2, ndim=1)
+    m = finite_array(func, "measured", measured, min_size=2, ndim=1)
+    s = finite_array(func, "simulated", simulated, min_size=2, ndim=1)
     if m.shape != s.shape:
         raise ValueError(f"{func}: measured and simulated differ in length ({len(m)} and {len(s)})")
     rms_m = rms(m)
@@ -422,8 +403,8 @@ def energy_per_cycle(x, F, cycles: float | None = None) -> float:
     from scipy.signal import find_peaks  # noqa: PLC0415
 
     func = "energy_per_cycle"
-    xa = _finite_array("x", x, func, min_size=3, ndim=1)
-    fa = _finite_array("F", F, func, min_size=3, ndim=1)
+    xa = finite_array(func, "x", x, min_size=3, ndim=1)
+    fa = finite_array(func, "F", F, min_size=3, ndim=1)
     if xa.shape != fa.shape:
         raise ValueError(f"{func}: x and F differ in length ({len(xa)} and {len(fa)})")
     if cycles is None:
@@ -436,7 +417,7 @@ def energy_per_cycle(x, F, cycles: float | None = None) -> float:
         if n == 0:
             raise ValueError(f"{func}: no full cycle found in x; pass cycles explicitly")
     else:
-        n = _positive_finite("cycles", cycles, func)
+        n = positive(func, "cycles", cycles)
     xc, fc = np.append(xa, xa[0]), np.append(fa, fa[0])
     work = float(np.sum(0.5 * (fc[1:] + fc[:-1]) * np.diff(xc)))  # closed integral F dx
     return -work / n

@@ -1,4 +1,4 @@
-"""Input signals of the seed's test protocols (more arrive with the harness, issue 4).
+"""Input signals of the seed's test protocols.
 
 Conventions. x is the strut extension from its static length (+ = rebound), z_road the actuator
 displacement (+ = up); with the strut's top held still x = -z_road. A ``Signal`` is a callable
@@ -19,6 +19,8 @@ import math
 import numbers
 from typing import TYPE_CHECKING, Callable
 
+from cosim.common.checks import finite, number, positive, require
+
 if TYPE_CHECKING:
     import pandas as pd
 
@@ -29,19 +31,6 @@ Signal = Callable[[float], tuple[float, float, float]]  # t -> (displacement, ve
 ISO8608_N0 = 0.1
 ISO8608_GD_N0 = {"A": 16e-6, "B": 64e-6, "C": 256e-6, "D": 1024e-6, "E": 4096e-6, "F": 16384e-6,
                  "G": 65536e-6, "H": 262144e-6}
-
-
-def _require(function: str, name: str, value, ok: bool, what: str) -> None:
-    if not ok:
-        raise ValueError(f"{function}: {name} = {value!r} must be {what}")
-
-
-def _positive(function: str, name: str, value: float) -> None:
-    _require(function, name, value, math.isfinite(value) and value > 0.0, "finite and > 0")
-
-
-def _finite(function: str, name: str, value: float) -> None:
-    _require(function, name, value, math.isfinite(value), "finite")
 
 
 class TimedSignal:
@@ -82,16 +71,17 @@ def actuator_step(amplitude: float = 0.03, t0: float = 0.1, f_n: float = 6.0, ze
     """
     if overshoot:
         if not (0.0 < zeta < 1.0 and f_n > 0.0):
-            raise ValueError(f"actuator_step: zeta = {zeta!r} must lie in (0, 1) and f_n = {f_n!r} Hz be > 0")
+            raise ValueError(f"actuator_step: zeta = {number(zeta)} must lie in (0, 1) and f_n = {number(f_n)} Hz "
+                             "be > 0")
         if rise_time is not None:
-            raise ValueError(f"actuator_step: rise_time = {rise_time!r} s applies only to overshoot=False")
-    _finite("actuator_step", "amplitude", amplitude)
-    _finite("actuator_step", "t0", t0)
+            raise ValueError(f"actuator_step: rise_time = {number(rise_time)} s applies only to overshoot=False")
+    finite("actuator_step", "amplitude", amplitude)
+    finite("actuator_step", "t0", t0)
     if not overshoot:
         if rise_time is None:
-            _positive("actuator_step", "f_n", f_n)
+            positive("actuator_step", "f_n", f_n)
             rise_time = 0.5 / f_n
-        _positive("actuator_step", "rise_time", rise_time)
+        positive("actuator_step", "rise_time", rise_time)
         return _cosine_ramp(amplitude, t0, rise_time)
 
     w = 2.0 * math.pi * f_n
@@ -144,8 +134,8 @@ def sine_by_speed(speed: float, amplitude: float = 0.1, cycles: int = 2, t0: flo
     from -speed to 0, as it jumps from 0 to -speed at t0). With the strut's top held still the
     actuator's displacement is z_road = -x.
     """
-    _positive("sine_by_speed", "speed", speed)
-    _positive("sine_by_speed", "amplitude", amplitude)
+    positive("sine_by_speed", "speed", speed)
+    positive("sine_by_speed", "amplitude", amplitude)
     return sine(amplitude, speed / (2.0 * math.pi * amplitude), cycles, t0)
 
 
@@ -162,10 +152,10 @@ def sine_sweep(amplitude: float = 0.015, f0: float = 0.1, f1: float = 15.0, dura
     sweeps down.
     """
     function = "sine_sweep"
-    _finite(function, "amplitude", amplitude)
-    _positive(function, "f0", f0)
-    _positive(function, "f1", f1)
-    _positive(function, "duration", duration)
+    finite(function, "amplitude", amplitude)
+    positive(function, "f0", f0)
+    positive(function, "f1", f1)
+    positive(function, "duration", duration)
     rate = (f1 - f0) / duration  # Hz/s
     two_pi = 2.0 * math.pi
 
@@ -222,20 +212,20 @@ def workspace_test(speed: float, stroke: float = 0.1, segments: int = 4, rest: f
     import pandas as pd
 
     function = "workspace_test"
-    _positive(function, "speed", speed)
-    _positive(function, "stroke", stroke)
-    _require(function, "segments", segments, isinstance(segments, numbers.Integral) and not isinstance(segments, bool)
+    positive(function, "speed", speed)
+    positive(function, "stroke", stroke)
+    require(function, "segments", segments, isinstance(segments, numbers.Integral) and not isinstance(segments, bool)
              and segments >= 1, "an integer >= 1")
     segments = int(segments)
-    _require(function, "rest", rest, math.isfinite(rest) and rest >= 0.0, "finite and >= 0")
-    _positive(function, "dt", dt)
+    require(function, "rest", rest, math.isfinite(rest) and rest >= 0.0, "finite and >= 0")
+    positive(function, "dt", dt)
     t_ramp = stroke / (segments * speed)
     n_ramp, n_rest = round(t_ramp / dt), round(rest / dt)
     if n_ramp < 1 or abs(n_ramp * dt - t_ramp) > 1e-9 * t_ramp:
-        raise ValueError(f"{function}: dt = {dt!r} s must divide the ramp time stroke / (segments speed) "
-                         f"= {t_ramp!r} s")
+        raise ValueError(f"{function}: dt = {number(dt)} s must divide the ramp time stroke / (segments speed) "
+                         f"= {number(t_ramp)} s")
     if abs(n_rest * dt - rest) > 1e-9 * max(rest, dt):
-        raise ValueError(f"{function}: dt = {dt!r} s must divide rest = {rest!r} s")
+        raise ValueError(f"{function}: dt = {number(dt)} s must divide rest = {number(rest)} s")
 
     directions = [-1] * segments + [1] * (2 * segments) + [-1] * segments
     fraction = np.arange(n_ramp) / n_ramp
@@ -271,8 +261,8 @@ def to_frame(signal: Signal, duration: float | None = None, dt: float = 1.0e-3, 
         duration = getattr(signal, "duration", None)
         if duration is None:
             raise ValueError(f"{function}: duration = None, and the signal {signal!r} has no duration attribute")
-    _require(function, "duration", duration, math.isfinite(duration) and duration >= 0.0, "finite and >= 0")
-    _positive(function, "dt", dt)
+    require(function, "duration", duration, math.isfinite(duration) and duration >= 0.0, "finite and >= 0")
+    positive(function, "dt", dt)
     if column == "x":
         v_name, a_name = "v", "a"
     elif isinstance(column, str) and column.startswith("z_") and len(column) > 2:
@@ -337,7 +327,7 @@ def iso8608_coefficient(road_class: str, w: float = 2.0) -> float:
     if key not in ISO8608_GD_N0:
         raise ValueError(f"iso8608_coefficient: road_class = {road_class!r} is not an ISO 8608 class; "
                          f"valid: {', '.join(ISO8608_GD_N0)}")
-    _finite("iso8608_coefficient", "w", w)
+    finite("iso8608_coefficient", "w", w)
     return ISO8608_GD_N0[key] * ISO8608_N0**w
 
 
@@ -360,28 +350,29 @@ def random_road(speed_kmh: float = 25.0, length: float = 100.0, C: float | None 
     import numpy as np
 
     if C is not None and road_class is not None:
-        raise ValueError(f"random_road: give C = {C!r} or road_class = {road_class!r}, not both")
+        raise ValueError(f"random_road: give C = {number(C)} or road_class = {road_class!r}, not both")
     if road_class is not None:
         C = iso8608_coefficient(road_class, w)
     elif C is None:
         C = 2.0e-5
     for name, value in (("speed_kmh", speed_kmh), ("length", length), ("C", C), ("n_max", n_max), ("dt", dt)):
-        if not (math.isfinite(value) and value > 0.0):
-            raise ValueError(f"random_road: {name} = {value!r} must be finite and > 0")
-    _finite("random_road", "w", w)
+        positive("random_road", name, value)
+    finite("random_road", "w", w)
     speed = speed_kmh / 3.6
     duration = length / speed
     k_max = int(math.floor(n_max * length))
     if k_max < 1:
-        raise ValueError(f"random_road: n_max = {n_max!r} cycles/m is below the track's lowest line 1/{length} m")
+        raise ValueError(f"random_road: n_max = {number(n_max)} cycles/m is below the track's lowest line "
+                         f"1/{number(length)} m")
     k_min = 1
     if n_min is not None:
         if not (math.isfinite(n_min) and n_min * length >= 1.0 - 1e-9):
-            raise ValueError(f"random_road: n_min = {n_min!r} cycles/m must be at least the track's lowest line "
-                             f"1/{length} m (make the track longer)")
+            raise ValueError(f"random_road: n_min = {number(n_min)} cycles/m must be at least the track's lowest line "
+                             f"1/{number(length)} m (make the track longer)")
         k_min = int(math.ceil(n_min * length - 1e-9))
         if k_min > k_max:
-            raise ValueError(f"random_road: n_min = {n_min!r} cycles/m leaves no line up to n_max = {n_max!r}")
+            raise ValueError(f"random_road: n_min = {number(n_min)} cycles/m leaves no line up to "
+                             f"n_max = {number(n_max)}")
     k = np.arange(k_min, k_max + 1)
     n = k / length
     amplitude = np.sqrt(2.0 * C * n ** (-w) / length)
@@ -405,11 +396,11 @@ def sine(amplitude: float, frequency: float, cycles: int, t0: float = 0.0) -> Ti
     (section 3.4, Figure 3-13) drive the strut with it.
     """
     function = "sine"
-    _positive(function, "amplitude", amplitude)
-    _positive(function, "frequency", frequency)
-    _require(function, "cycles", cycles, isinstance(cycles, (int, float)) and not isinstance(cycles, bool)
+    positive(function, "amplitude", amplitude)
+    positive(function, "frequency", frequency)
+    require(function, "cycles", cycles, isinstance(cycles, (int, float)) and not isinstance(cycles, bool)
              and math.isfinite(cycles) and cycles >= 1 and float(cycles).is_integer(), "a whole number >= 1")
-    _require(function, "t0", t0, math.isfinite(t0) and t0 >= 0.0, "finite and >= 0")
+    require(function, "t0", t0, math.isfinite(t0) and t0 >= 0.0, "finite and >= 0")
     w = 2.0 * math.pi * frequency  # rad/s
     speed = w * amplitude
     t1 = t0 + int(cycles) / frequency
