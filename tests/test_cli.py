@@ -31,10 +31,11 @@ def test_demo_reports_each_stage_and_keeps_going_past_a_broken_one(tmp_path, mon
 
 def test_demo_exit_status_is_about_running_unless_strict():
     from cosim.seed.report import exit_status
-    from cosim.seed.reproduce import Finding
+    from cosim.seed.reproduce import Criterion, Finding
 
-    fail = Finding("x", "t", "s", "o", "c", False)
-    good = Finding("y", "t", "s", "o", "c", True)
+    fail = Finding("x", {"v": 2.0}, (Criterion("band", ("v",), high=1.0),))
+    good = Finding("y", {"v": 0.5}, (Criterion("band", ("v",), high=1.0),))
+    assert (fail.passed, good.passed) == (False, True)
     assert exit_status([good, fail], []) == 0
     assert exit_status([good, fail], [], strict=True) == 1
     assert exit_status([good], ["stage: error"]) == 1

@@ -10,8 +10,8 @@ import pytest
 
 CP = pytest.importorskip("CoolProp.CoolProp")
 
-from cosim.seed.polytropic import (SEED_N_BAND, anelastic_comparison, cycle_metrics, exponent_table, run_sine,
-                              write_polytropic_report)
+from cosim.seed.polytropic import SEED_N_BAND, anelastic_comparison, cycle_metrics, exponent_table, run_sine
+from cosim.seed.report import write_polytropic_report
 from cosim.inputs.signals import sine
 
 STRUT = "HydroPneumaticStrut"
@@ -173,8 +173,10 @@ def test_anelastic_loops_follow_the_real_gas_at_1_and_4_Hz(real_gas, strut_fmu):
 def test_report_writes_its_table_figures_and_markdown(strut_fmu, tmp_path):
     import pandas as pd
 
-    markdown, files = write_polytropic_report(tmp_path, frequencies=(0.25, 1.0), amplitudes=(0.010,),
-                                              settle=SHORT_SETTLE, strut_fmu=strut_fmu)
+    report, files = write_polytropic_report(tmp_path, frequencies=(0.25, 1.0), amplitudes=(0.010,),
+                                            settle=SHORT_SETTLE, strut_fmu=strut_fmu)
+    assert report == tmp_path / "polytropic_report.md"
+    markdown = report.read_text()
     assert [p.name for p in files] == ["polytropic_exponents.csv", "polytropic_anelastic.csv",
                                        "polytropic_exponents.png", "polytropic_loops.png"]
     for path in files[2:]:

@@ -1,4 +1,4 @@
-"""The seed's reported results, reproduced with default parameters (issue 5): one test per result,
+"""The seed's reported results, reproduced with default parameters: one test per result,
 on the same runs ``strut-cosim demo`` reports. The bounds are written out here, not imported, so a
 change of the report's criteria cannot make these pass. Where the model does not reproduce a
 result, the test is a strict xfail whose reason says why (and the report says the same)."""
@@ -44,14 +44,17 @@ def test_step_natural_frequency_spring_off_within_0_9_to_1_3_Hz(steps):
 
 
 def test_step_natural_frequency_spring_on_within_1_35_to_2_1_Hz_near_adiabatic(steps):
-    values = steps["step_fn_spring_on"].values
+    finding = steps["step_fn_spring_on"]
+    values, diagnostics = finding.values, finding.diagnostics
     assert 1.35 <= values["natural_frequency_Hz"] <= 2.1
+    assert finding.passed is True
     # The explanation of the seed's 1.5 Hz, checked: the model sits at its adiabatic end, and a
     # near-isothermal gas would bring it to the isothermal end, where the seed's number lies.
-    middle = 0.5 * (values["linearised_isothermal_Hz"] + values["linearised_adiabatic_Hz"])
+    middle = 0.5 * (diagnostics["linearised_isothermal_Hz"] + diagnostics["linearised_adiabatic_Hz"])
     assert values["natural_frequency_Hz"] > middle
-    assert values["near_isothermal_natural_frequency_Hz"] == pytest.approx(values["linearised_isothermal_Hz"], rel=0.05)
-    assert abs(values["near_isothermal_natural_frequency_Hz"] - 1.5) < 0.15
+    near_isothermal = diagnostics["near_isothermal_natural_frequency_Hz"]
+    assert near_isothermal == pytest.approx(diagnostics["linearised_isothermal_Hz"], rel=0.05)
+    assert abs(near_isothermal - 1.5) < 0.15
 
 
 def test_linearised_band_matches_the_coolprop_numbers_of_the_design_card():
@@ -83,12 +86,13 @@ def test_belgian_paving_spring_off_is_smoother_than_spring_on_with_damper_on(bel
 
 
 def test_belgian_paving_karnopp_is_smoother_than_damper_on_with_spring_off(belgian):
-    values = belgian["belgian_karnopp_improvement"].values
+    finding = belgian["belgian_karnopp_improvement"]
+    values, diagnostics = finding.values, finding.diagnostics
     assert values["rms_karnopp"] < values["rms_damper_on"]
     # The report's reasons for 8 % rather than 44 %, checked: the valve delay costs the law, and the
     # illustrative soft damper bounds what switching to it can give.
-    assert values["rms_karnopp_instant_valves"] < values["rms_karnopp"]
-    assert values["rms_damper_off"] < values["rms_damper_on"]
+    assert diagnostics["rms_karnopp_instant_valves"] < values["rms_karnopp"]
+    assert diagnostics["rms_damper_off"] < values["rms_damper_on"]
 
 
 @pytest.mark.xfail(strict=True, reason=(
@@ -128,11 +132,11 @@ def test_ride_height_raises_the_body_by_20_mm_within_20_s(ride_height):
 
 def test_ride_height_law_does_raise_the_body(ride_height):
     # What does hold: the strut stands higher than on the passive run, and the oil is moved both ways.
-    values = ride_height["ride_height_raise"].values
-    assert values["raise_end_m"] > 0.005
-    assert values["settled_max_m"] > 0.02 and values["settled_min_m"] < 0.0
+    finding = ride_height["ride_height_raise"]
+    assert finding.values["raise_end_m"] > 0.005
+    assert finding.diagnostics["settled_max_m"] > 0.02 and finding.diagnostics["settled_min_m"] < 0.0
     # The report's reason, checked: with valves that switch at once the same law gets there.
-    assert values["raise_instant_valves_m"] >= 0.020
+    assert finding.diagnostics["raise_instant_valves_m"] >= 0.020
 
 
 def test_polytropic_exponent_lies_within_1_45_to_1_70(polytropic):
@@ -149,3 +153,29 @@ def test_thermal_hysteresis_visible_at_0_25_Hz_and_negligible_from_1_Hz(polytrop
 
 def test_anelastic_loops_follow_the_real_gas_at_1_to_4_Hz(polytropic):
     assert polytropic["anelastic_match"].values["max_dF_fraction_fast"] < 0.02
+
+
+def test_the_verdicts_are_the_criteria_applied_to_the_numbers(steps, belgian, sweep, ride_height):
+    # What the report prints as pass or FAIL: this model's verdicts, read from the findings.
+    findings = {**steps, **belgian, **sweep, **ride_height}
+    assert {i: f.passed for i, f in findings.items()} == {
+        "step_fn_spring_off": True, "step_fn_spring_on": True, "step_damper_off_underdamped": True,
+        "step_damper_on_one_cycle": True, "belgian_spring_improvement": True, "belgian_karnopp_improvement": True,
+        "sweep_resonance_band": False, "sweep_best_isolation": True, "sweep_spring_on_damper_off_abort": None,
+        "ride_height_raise": False}
+    for finding in findings.values():
+        assert finding.passed == (all(c.holds(finding.values) for c in finding.criteria) if finding.criteria
+                                  else None)
+
+
+def test_a_criterion_judges_a_band_a_direction_or_the_lowest():
+    values = {"a": 1.0, "b": 2.0, "c": float("nan")}
+    assert reproduce.Criterion("band", ("a", "b"), 1.0, 2.0).holds(values)
+    assert not reproduce.Criterion("band", ("a", "b"), high=1.5).holds(values)
+    assert not reproduce.Criterion("band", ("c",), low=0.0).holds(values)  # NaN is never within a band
+    assert reproduce.Criterion("direction", ("a", "b")).holds(values)
+    assert not reproduce.Criterion("direction", ("b", "a")).holds(values)
+    assert reproduce.Criterion("lowest", ("a", "b", "c")).holds(values)
+    assert not reproduce.Criterion("lowest", ("b", "a")).holds(values)
+    with pytest.raises(ValueError, match="judges = 'ratio'"):
+        reproduce.Criterion("ratio", ("a",))

@@ -8,19 +8,18 @@ with a series spring ``k1`` = 3e3 N/m and damper ``c`` = 2.5e3 N s/m in parallel
 - :func:`exponent_table`: n, fit quality, loss per cycle and loss factor per (frequency, amplitude);
 - :func:`anelastic_comparison`: the real-gas and anelastic struts on the same motion;
 - :func:`plot_exponents` (Figure 3-13), :func:`plot_loops` (Table 3-1);
-- :func:`study`: both, written as tables and figures; :func:`write_polytropic_report`: the same
-  with a Markdown section;
-  ``python -m cosim.seed.polytropic [--out DIR]`` runs it.
+- :func:`study`: both, written as tables and figures; :func:`thermal_damping`: the loss factors
+  against the "visible" and "negligible" thresholds.
+
+``strut-cosim polytropic`` runs the study and writes its Markdown section
+(:func:`cosim.seed.report.write_polytropic_report`).
 
 The method is in :func:`exponent_table`'s docstring and ``docs/polytropic.md``.
 """
 
 from __future__ import annotations
 
-import argparse
 import math
-import sys
-import time as wallclock
 from dataclasses import asdict, dataclass
 from pathlib import Path
 
@@ -29,6 +28,9 @@ import numpy as np
 from strut_physics.parameters import StrutParameters
 
 from cosim.analysis.metrics import energy_per_cycle
+from cosim.common import interrupt
+from cosim.common.checks import number, positive, require
+from cosim.common.progress import iterate
 from cosim.fmu.hosting import STRUT, ensure_built
 from cosim.harness.controllers import PASSIVE
 from cosim.harness.master import simulate
@@ -61,7 +63,7 @@ def charge(table) -> tuple[float, float, float]:
     return float(parameters["p_static"]), float(parameters["V1_static"]), float(parameters["V2_static"])
 
 
-def _charge_words(table) -> str:
+def charge_words(table) -> str:
     p, v1, v2 = charge(table)
     rig = {6.33e6: "the characterisation rig's charge", 9.42e6: "the SDOF rig's charge"}.get(p, "a charge")
     return f"{rig} ({p / 1e6:g} MPa, {v1 * 1e3:g} l + {v2 * 1e3:g} l)"
@@ -79,12 +81,6 @@ class SineRun:
     cycle: object  # pandas.DataFrame: the master's rows for t in [t_end - 1/f, t_end), 1/(f h) of them
 
 
-def _positive(name: str, value: float, unit: str) -> float:
-    if isinstance(value, bool) or not isinstance(value, (int, float)) or not (math.isfinite(value) and value > 0.0):
-        raise ValueError(f"{name} = {value!r} {unit} must be a finite number > 0")
-    return float(value)
-
-
 def step_for(frequency: float, h: float | None = None) -> float:
     """The communication step [s] for a sine of ``frequency`` [Hz].
 
@@ -92,14 +88,14 @@ def step_for(frequency: float, h: float | None = None) -> float:
     cycle above, always a whole number of steps per cycle, so the evaluated cycle lies on the grid.
     A given ``h`` must divide the period itself.
     """
-    period = 1.0 / _positive("frequency", frequency, "Hz")
+    period = 1.0 / positive("step_for", "frequency", frequency)
     if h is None:
         return period / max(STEPS_PER_CYCLE_MIN, math.ceil(period / H_MAX - 1e-9))
-    _positive("h", h, "s")
+    positive("step_for", "h", h)
     steps = round(period / h)
     if steps < 1 or abs(steps * h - period) > 1e-9 * period:
-        raise ValueError(f"h = {h!r} s must divide the period 1/f = {period!r} s of f = {frequency!r} Hz "
-                         "into a whole number of steps")
+        raise ValueError(f"step_for: h = {number(h)} s must divide the period 1/f = {number(period)} s of "
+                         f"f = {number(frequency)} Hz into a whole number of steps")
     return float(h)
 
 
@@ -109,8 +105,9 @@ def run_parameters(parameters: dict | None = None) -> dict:
     return {**preset("characterisation_rig"), **dict(parameters or {})}
 
 
-def _default_strut_fmu() -> Path:
-    return ensure_built()[STRUT]
+def default_strut_fmu(fmu_dir: Path | None = None) -> Path:
+    """The strut FMU in ``fmu_dir`` (default: build/fmu/), built there if missing."""
+    return (ensure_built() if fmu_dir is None else ensure_built(Path(fmu_dir)))[STRUT]
 
 
 def run_sine(frequency: float, amplitude: float, parameters: dict | None = None, spring: str = "off",
@@ -123,40 +120,58 @@ def run_sine(frequency: float, amplitude: float, parameters: dict | None = None,
     ``settle`` [s] defaults to 4 ``tau_thermal``; ``h`` to :func:`step_for`. An FMU failure raises
     ``RuntimeError`` with the case and the FMU's message.
     """
-    frequency = _positive("frequency", frequency, "Hz")
-    amplitude = _positive("amplitude", amplitude, "m")
-    if spring not in PASSIVE:  # "off": valve open, both accumulators; "on": stiff
-        raise ValueError(f"spring = {spring!r} must be one of {list(PASSIVE)}")
+    frequency = positive("run_sine", "frequency", frequency)
+    amplitude = positive("run_sine", "amplitude", amplitude)
+    require("run_sine", "spring", spring, spring in PASSIVE, f"one of {list(PASSIVE)}")  # "off": valve open
     params = run_parameters(parameters)
     typed = StrutParameters.from_mapping(params)
-    if settle is None:
-        settle = SETTLE_TIME_CONSTANTS * typed.tau_thermal
-        if settle > SETTLE_MAX:
-            raise ValueError(f"settle = {SETTLE_TIME_CONSTANTS:g} tau_thermal = {settle!r} s (tau_thermal = "
-                             f"{typed.tau_thermal!r} s) is longer than {SETTLE_MAX:g} s: give settle explicitly")
-    elif isinstance(settle, bool) or not isinstance(settle, (int, float)) or not (math.isfinite(settle)
-                                                                                   and settle >= 0.0):
-        raise ValueError(f"settle = {settle!r} s must be a finite number >= 0")
+    settle = _settle_time(settle, typed.tau_thermal)
     h = step_for(frequency, h)
-    steps = round(1.0 / (frequency * h))
     settle_cycles = math.ceil(settle * frequency - 1e-9)
-    cycles = settle_cycles + 1
     description = f"{amplitude * 1e3:g} mm sine at {frequency:g} Hz, compression first"
+    frame = _simulate_sine(frequency, amplitude, settle_cycles + 1, h, spring, params, description,
+                           strut_fmu or default_strut_fmu())
+    return SineRun(frequency, amplitude, h, settle_cycles / frequency, typed.R_flow, _last_cycle(frame, frequency, h))
+
+
+def _settle_time(settle: float | None, tau_thermal: float) -> float:
+    """``settle`` [s] checked, or 4 ``tau_thermal`` by default (refused beyond :data:`SETTLE_MAX`)."""
+    if settle is None:
+        settle = SETTLE_TIME_CONSTANTS * tau_thermal
+        if settle > SETTLE_MAX:
+            raise ValueError(f"run_sine: settle = {SETTLE_TIME_CONSTANTS:g} tau_thermal = {number(settle)} s "
+                             f"(tau_thermal = {number(tau_thermal)} s) is longer than {SETTLE_MAX:g} s: give settle "
+                             "explicitly")
+        return settle
+    ok = not isinstance(settle, bool) and isinstance(settle, (int, float)) and math.isfinite(settle) and settle >= 0.0
+    require("run_sine", "settle", settle, ok, "a finite number >= 0 [s]")
+    return float(settle)
+
+
+def _simulate_sine(frequency: float, amplitude: float, cycles: int, h: float, spring: str, params: dict,
+                   description: str, strut_fmu: Path):
+    """The master's rows of ``cycles`` whole cycles of the sine, strut alone; an FMU failure raises."""
     motion = SignalMotion(signals.sine(amplitude, frequency, cycles), description)
     commands = {"spring_cmd": CommandSchedule.constant(PASSIVE[spring]), "damper_cmd": CommandSchedule.constant(0)}
-    result = simulate({STRUT: strut_fmu or _default_strut_fmu()}, motion, cycles / frequency, h, mode=Mode.RIG,
-                      commands=commands, parameters=params, description=description)
+    result = simulate({STRUT: strut_fmu}, motion, cycles / frequency, h, mode=Mode.RIG, commands=commands,
+                      parameters=params, description=description)
+    if result.interrupted:
+        interrupt.check()
     if not result.ok:
         failure = result.failure
         raise RuntimeError(f"{description} ({params.get('gas_model', 'bwr')}): the strut FMU failed at "
-                           f"t = {failure.time} s in {failure.call}: {failure.message}")
-    frame = result.frame
-    if len(frame) != cycles * steps + 1:  # the grid must end on the last cycle's end
-        raise RuntimeError(f"{description}: {len(frame)} rows, expected {cycles} cycles of {steps} steps + 1")
-    # The last row (t_end) is left out: the sine's velocity drops to 0 there, and the cycle's
-    # first row stands for it (the loop integrals close the loop back to it).
-    cycle = frame.iloc[-steps - 1:-1].reset_index(drop=True)
-    return SineRun(frequency, amplitude, h, settle_cycles / frequency, typed.R_flow, cycle)
+                           f"t = {number(failure.time)} s in {failure.call}: {failure.message}")
+    steps = round(1.0 / (frequency * h))
+    if len(result.frame) != cycles * steps + 1:  # the grid must end on the last cycle's end
+        raise RuntimeError(f"{description}: {len(result.frame)} rows, expected {cycles} cycles of {steps} steps + 1")
+    return result.frame
+
+
+def _last_cycle(frame, frequency: float, h: float):
+    """The rows of the last whole cycle, its end row left out: the sine's velocity drops to 0 there,
+    and the cycle's first row stands for it (the loop integrals close the loop back to it)."""
+    steps = round(1.0 / (frequency * h))
+    return frame.iloc[-steps - 1:-1].reset_index(drop=True)
 
 
 def cycle_metrics(run: SineRun) -> dict:
@@ -189,32 +204,17 @@ def exponent_table(frequencies=FREQUENCIES, amplitudes=AMPLITUDES, spring: str =
                    settle: float | None = None, strut_fmu: Path | None = None):
     """The seed's polytropic exponent (Figure 3-13) per frequency [Hz] and amplitude [m].
 
-    Method (as the seed derived n from its real-gas "characterisation" model):
+    The strut FMU alone (rig mode) on the characterisation rig's charge (:func:`run_parameters`,
+    ``parameters`` on top; default gas: real-gas BWR, tau_thermal 6 s), spring valve ``spring``,
+    driven by :func:`run_sine` for ``settle`` (default 4 tau_thermal) and evaluated on the next
+    whole cycle (:func:`cycle_metrics`). Step ``h``: by default :func:`step_for`. The method, and
+    the measurements behind the settle time and the step, are in ``docs/polytropic.md``.
 
-    - The strut FMU alone (rig mode), on the characterisation rig's charge (6.33 MPa, 0.33 l +
-      0.70 l, no damper; ``parameters`` on top, default gas model: real-gas BWR, tau_thermal 6 s),
-      spring valve ``spring`` ("off": open, both accumulators in the circuit), driven by
-      ``x = -A sin(2 pi f t)``, compression first.
-    - Settling: the run starts at ambient temperature and leaves an offset in the mean gas
-      temperature that decays as ``exp(-t / tau_thermal)``. Each run settles for ``settle``
-      (default 4 tau_thermal = 24 s), rounded up to whole cycles, and is evaluated on the one whole
-      cycle after that. Measured (0.25 Hz, 30 mm): n = 1.5062 after 8 s, 1.5093 after 20 s,
-      1.5098 after 32 s; the exponential decay leaves about 3e-4 in n after 4 tau.
-    - Step ``h``: by default :func:`step_for`, 1 ms up to 2 Hz and 500 steps per cycle above.
-      Measured (4 Hz, 30 mm): from 250 to 2000 steps per cycle n changes by 4e-6 and the loss per
-      cycle by 0.05 %.
-    - ``n``: accumulator 1 holds a fixed gas mass, so its (V1, p1) cycle is the gas's own process;
-      n is the least-squares slope of ln p1 against ln V1 over the cycle, negated; ``n_r2`` is that
-      fit's coefficient of determination (1 on a polytrope, lower as the hysteresis loop opens).
-    - ``loss_per_cycle_J``: ``-closed integral F_gas dx`` over the cycle
-      (:func:`cosim.analysis.metrics.energy_per_cycle`); ``loss_factor`` = loss / (pi F_a X), F_a = half the
-      peak-to-peak of F_gas (``F_a_N``), X the amplitude: the standard loss factor.
-    - The loss split: ``F_gas = A p_junction`` carries the pipes' flow loss as well as the gas, so
-      ``thermal_loss_J`` = ``-closed integral (p1 dV1 + p2 dV2)`` (the heat the gas rejects per
-      cycle: the thermal damping, ``thermal_loss_factor`` on the same F_a X), ``flow_loss_J`` =
-      ``R_flow closed integral (Q1^2 + Q2^2) dt``, and ``other_loss_J`` what is left: the energy
-      balance's error for the thermal gas models, the series damper for the anelastic one.
-
+    Columns: ``n`` (the negated slope of ln p1 against ln V1 over the cycle) and ``n_r2`` (its
+    fit's R^2); ``loss_per_cycle_J`` (``-closed integral F_gas dx``) and ``loss_factor`` (loss /
+    (pi F_a X), ``F_a_N`` half the peak-to-peak of F_gas); ``thermal_loss_J`` (``-closed integral
+    (p1 dV1 + p2 dV2)``, the heat the gas rejects) and ``thermal_loss_factor``; ``flow_loss_J``
+    (``R_flow closed integral (Q1^2 + Q2^2) dt``) and ``other_loss_J``, what is left.
     Also ``h_s``, ``settle_s``, ``p1_min_Pa``/``p1_max_Pa``, ``T1_min_K``/``T1_max_K``. One row
     per case; ``attrs``: ``spring``, ``parameters`` (the runs' strut parameters) and ``loops``,
     ``{(frequency_Hz, amplitude_m): (x, F_gas)}`` of each last cycle (for
@@ -224,10 +224,11 @@ def exponent_table(frequencies=FREQUENCIES, amplitudes=AMPLITUDES, spring: str =
 
     cases = [(float(f), float(a)) for f in frequencies for a in amplitudes]
     if not cases:
-        raise ValueError(f"frequencies = {frequencies!r} and amplitudes = {amplitudes!r} give no case")
-    strut_fmu = strut_fmu or _default_strut_fmu()
+        raise ValueError(f"exponent_table: frequencies = {frequencies!r} and amplitudes = {amplitudes!r} give no "
+                         "case")
+    strut_fmu = strut_fmu or default_strut_fmu()
     rows, loops = [], {}
-    for f, a in _progress(cases, progress, "polytropic exponent"):
+    for f, a in iterate(cases, progress, "polytropic exponent", total=len(cases)):
         run = run_sine(f, a, parameters, spring, h, settle, strut_fmu)
         rows.append({"frequency_Hz": f, "amplitude_m": a, "h_s": run.h_s, "settle_s": run.settle_s,
                      **cycle_metrics(run)})
@@ -237,19 +238,11 @@ def exponent_table(frequencies=FREQUENCIES, amplitudes=AMPLITUDES, spring: str =
     return table
 
 
-def _progress(cases: list, enabled: bool, label: str):
-    if not enabled:
-        return cases
-    from tqdm import tqdm  # noqa: PLC0415
-
-    return tqdm(cases, desc=label, unit="case", leave=False)
-
-
 def _row(table, frequency: float, amplitude: float):
     match = table[np.isclose(table["frequency_Hz"], frequency) & np.isclose(table["amplitude_m"], amplitude)]
     if len(match) != 1:
-        raise ValueError(f"the exponent table has {len(match)} rows for frequency = {frequency!r} Hz, "
-                         f"amplitude = {amplitude!r} m; it has frequencies {sorted(set(table['frequency_Hz']))} "
+        raise ValueError(f"the exponent table has {len(match)} rows for frequency = {number(frequency)} Hz, "
+                         f"amplitude = {number(amplitude)} m; it has frequencies {sorted(set(table['frequency_Hz']))} "
                          f"and amplitudes {sorted(set(table['amplitude_m']))}")
     return match.iloc[0]
 
@@ -275,10 +268,10 @@ def anelastic_comparison(table, frequencies=SEED_FREQUENCIES, amplitudes=AMPLITU
     parameters = dict(table.attrs.get("parameters") or run_parameters())
     spring = table.attrs.get("spring", "off")
     known = table.attrs.get("loops") or {}
-    strut_fmu = strut_fmu or _default_strut_fmu()
+    strut_fmu = strut_fmu or default_strut_fmu()
     cases = [_row(table, f, a) for f in frequencies for a in amplitudes]
     rows, loops = [], {}
-    for row in _progress(cases, progress, "anelastic comparison"):
+    for row in iterate(cases, progress, "anelastic comparison", total=len(cases)):
         f, a, n = float(row["frequency_Hz"]), float(row["amplitude_m"]), float(row["n"])
         same_motion = dict(spring=spring, h=float(row["h_s"]), settle=float(row["settle_s"]), strut_fmu=strut_fmu)
         if (f, a) in known:
@@ -288,20 +281,31 @@ def anelastic_comparison(table, frequencies=SEED_FREQUENCIES, amplitudes=AMPLITU
             x, F_real = real.cycle["x"].to_numpy(), real.cycle["F_gas"].to_numpy()
         anelastic = run_sine(f, a, {**parameters, "gas_model": "anelastic", "polytropic_n": n,
                                     "anelastic_k1": SEED_K1, "anelastic_c": SEED_C}, **same_motion)
-        x_an, F_an = anelastic.cycle["x"].to_numpy(), anelastic.cycle["F_gas"].to_numpy()
-        if not np.array_equal(x, x_an):
-            raise RuntimeError(f"f = {f} Hz, amplitude = {a} m: the anelastic run did not repeat the real gas's "
-                               "motion (a table from other FMUs or another step?)")
-        reference = math.pi * 0.5 * float(np.ptp(F_real)) * a
-        loss_real, loss_an = energy_per_cycle(x, F_real, cycles=1), energy_per_cycle(x, F_an, cycles=1)
-        rows.append({"frequency_Hz": f, "amplitude_m": a, "n": n, "loss_real_J": loss_real,
-                     "loss_anelastic_J": loss_an, "loss_factor_real": loss_real / reference,
-                     "loss_factor_anelastic": loss_an / reference,
-                     "max_dF_fraction": float(np.max(np.abs(F_an - F_real)) / np.ptp(F_real))})
+        F_an = _same_motion_force(anelastic, x)
+        rows.append({"frequency_Hz": f, "amplitude_m": a, "n": n, **_loop_difference(x, F_real, F_an, a)})
         loops[(f, a)] = {"x": x, "F_gas_real": F_real, "F_gas_anelastic": F_an}
     comparison = pd.DataFrame(rows)
     comparison.attrs.update(loops=loops, parameters=parameters)
     return comparison
+
+
+def _same_motion_force(run: SineRun, x) -> np.ndarray:
+    """The run's F_gas over its cycle, refused unless the run followed the motion ``x``."""
+    if not np.array_equal(x, run.cycle["x"].to_numpy()):
+        raise RuntimeError(f"f = {number(run.frequency_Hz)} Hz, amplitude = {number(run.amplitude_m)} m: the "
+                           "anelastic run did not repeat the real gas's motion (a table from other FMUs or another "
+                           "step?)")
+    return run.cycle["F_gas"].to_numpy()
+
+
+def _loop_difference(x, F_real, F_an, amplitude: float) -> dict:
+    """Losses per cycle of the two loops, as energies and on the real gas's pi F_a X, and the largest
+    force difference as a fraction of the real gas's peak-to-peak."""
+    reference = math.pi * 0.5 * float(np.ptp(F_real)) * amplitude
+    loss_real, loss_an = energy_per_cycle(x, F_real, cycles=1), energy_per_cycle(x, F_an, cycles=1)
+    return {"loss_real_J": loss_real, "loss_anelastic_J": loss_an, "loss_factor_real": loss_real / reference,
+            "loss_factor_anelastic": loss_an / reference,
+            "max_dF_fraction": float(np.max(np.abs(F_an - F_real)) / np.ptp(F_real))}
 
 
 def plot_exponents(table, path: Path | str) -> Path:
@@ -331,7 +335,7 @@ def plot_exponents(table, path: Path | str) -> Path:
     axes[1].set_xlabel("excitation frequency [Hz], log scale")
     axes[0].set_ylabel("polytropic exponent n [-]")
     axes[0].legend(fontsize=8, loc="best")
-    fig.suptitle(f"Polytropic exponent of accumulator 1 (real-gas BWR, {_charge_words(table)}, "
+    fig.suptitle(f"Polytropic exponent of accumulator 1 (real-gas BWR, {charge_words(table)}, "
                  f"spring {table.attrs.get('spring', 'off')})", fontsize=10)
     return _save(fig, path)
 
@@ -368,83 +372,43 @@ def plot_loops(comparison, path: Path | str) -> Path:
             ax.set_xlabel("strut extension x [mm]", fontsize=8)
         if j == 0:
             ax.set_ylabel("gas force F_gas [kN]", fontsize=8)
-    fig.suptitle(f"Real gas against anelastic model (seed Table 3-1), {_charge_words(comparison)}", fontsize=10)
+    fig.suptitle(f"Real gas against anelastic model (seed Table 3-1), {charge_words(comparison)}", fontsize=10)
     return _save(fig, path)
 
 
-def _grid_markdown(table, cell) -> list[str]:
-    """Rows frequencies, columns amplitudes, ``cell(row)`` in each."""
-    amplitudes = sorted(set(table["amplitude_m"]))
-    lines = ["| f [Hz] | " + " | ".join(f"{a * 1e3:g} mm" for a in amplitudes) + " |",
-             "|---|" + "---|" * len(amplitudes)]
-    for f in sorted(set(table["frequency_Hz"])):
-        cells = [cell(_row(table, f, a)) for a in amplitudes]
-        lines.append(f"| {f:g} | " + " | ".join(cells) + " |")
-    return lines
+@dataclass(frozen=True)
+class ThermalDamping:
+    """A loss factor against the thresholds fixed in advance (None where the table has no case):
+    ``visible``, at least :data:`VISIBLE_LOSS_FACTOR` at 0.25 Hz; ``negligible``, at most
+    :data:`NEGLIGIBLE_LOSS_FACTOR` at 1 Hz and above; with the loss factor's range in each."""
+
+    visible: bool | None
+    negligible: bool | None
+    low_range: tuple[float, float] | None  # (min, max) at 0.25 Hz
+    high_range: tuple[float, float] | None  # (min, max) at 1 Hz and above
 
 
-def _verdict(table, column: str) -> tuple[str, str]:
-    """Whether the loss factor ``column`` is "visible" at 0.25 Hz and "negligible" at 1 Hz and above."""
+def thermal_damping(table, column: str = "thermal_loss_factor") -> ThermalDamping:
+    """:class:`ThermalDamping` of the loss factor ``column`` of an :func:`exponent_table`:
+    "thermal_loss_factor" (the gas alone) or "loss_factor" (the whole x-F_gas loop)."""
     low = table[np.isclose(table["frequency_Hz"], 0.25)][column]
     high = table[table["frequency_Hz"] >= 1.0 - 1e-12][column]
-    visible = ("not evaluated (no 0.25 Hz case)" if low.empty else
-               f"{'yes' if low.min() >= VISIBLE_LOSS_FACTOR else 'no'} ({100 * low.min():.2f}-{100 * low.max():.2f} %)")
-    negligible = ("not evaluated (no case at 1 Hz or above)" if high.empty else
-                  f"{'yes' if high.max() <= NEGLIGIBLE_LOSS_FACTOR else 'no'} "
-                  f"({100 * high.min():.2f}-{100 * high.max():.2f} %)")
-    return visible, negligible
+    low_range = None if low.empty else (float(low.min()), float(low.max()))
+    high_range = None if high.empty else (float(high.min()), float(high.max()))
+    return ThermalDamping(None if low_range is None else low_range[0] >= VISIBLE_LOSS_FACTOR,
+                          None if high_range is None else high_range[1] <= NEGLIGIBLE_LOSS_FACTOR,
+                          low_range, high_range)
 
 
-def polytropic_markdown(table, comparison) -> str:
-    """The Markdown section of :func:`write_polytropic_report`."""
+def exponents_in_band(table) -> bool:
+    """Every n of the table within :data:`SEED_N_BAND`."""
     lo, hi = SEED_N_BAND
-    inside = bool(((table["n"] >= lo) & (table["n"] <= hi)).all())
-    lines = [
-        "## Polytropic exponent and thermal damping (seed section 3.4, Figure 3-13, Table 3-1)", "",
-        f"The strut FMU alone on {_charge_words(table)}, no damper, "
-        f"spring {table.attrs.get('spring', 'off')}, real-gas BWR, tau_thermal 6 s, driven by "
-        "x = -A sin(2 pi f t); each run settles for 4 tau_thermal (whole cycles) and is evaluated on the "
-        "next whole cycle. n is the least-squares slope of ln p1 against ln V1 over that cycle, negated "
-        "(accumulator 1 is a closed gas mass). Method: `docs/polytropic.md`.", "",
-        "Polytropic exponent n (fit R^2 at least "
-        f"{table['n_r2'].min():.5f}):", "",
-        *_grid_markdown(table, lambda r: f"{r['n']:.3f}"), "",
-        f"Every n within {lo:.2f}-{hi:.2f}: **{'yes' if inside else 'no'}** (measured {table['n'].min():.3f}-"
-        f"{table['n'].max():.3f}). The seed's Figure 3-13 shows about 1.5-1.63."
-        + (f" Nitrogen's real-gas isentropic exponent at the static charge, {charge(table)[0] / 1e6:g} MPa and "
-           f"293 K, is {N2_ISENTROPIC_EXPONENT[charge(table)[0]]} (CoolProp 8.0.0): the adiabatic end that n "
-           "approaches." if charge(table)[0] in N2_ISENTROPIC_EXPONENT else ""), "",
-        "Loss factor loss / (pi F_a X) of the x-F_gas loop, and in brackets its thermal part "
-        "(the heat the gas rejects per cycle, -closed integral p dV; the rest is the pipes' flow loss R_flow):", "",
-        *_grid_markdown(table, lambda r: f"{100 * r['loss_factor']:.2f} % "
-                                         f"({100 * r['thermal_loss_factor']:.2f} %)"), "",
-    ]
-    visible, negligible = _verdict(table, "loss_factor")
-    visible_thermal, negligible_thermal = _verdict(table, "thermal_loss_factor")
-    lines += [
-        f"Thermal damping verdict (fixed in advance: \"visible\" loss factor >= {100 * VISIBLE_LOSS_FACTOR:g} % "
-        f"at 0.25 Hz, \"negligible\" <= {100 * NEGLIGIBLE_LOSS_FACTOR:g} % at 1 Hz and above):", "",
-        "| loss factor of | visible at 0.25 Hz | negligible at >= 1 Hz |", "|---|---|---|",
-        f"| the x-F_gas loop (thermal + flow loss) | {visible} | {negligible} |",
-        f"| the gas alone (thermal damping) | {visible_thermal} | {negligible_thermal} |", "",
-        "F_gas = A p_junction includes the pressure drop of the pipes' linear flow loss "
-        "(R_flow, the seed's \"damping\" gain), whose share of the loop grows with frequency, while the "
-        "thermal part falls as 1/(omega tau).", "",
-    ]
-    if comparison is not None and len(comparison):
-        lines += [
-            f"Real gas against the anelastic model (n from the table, k1 = {SEED_K1:g} N/m, c = {SEED_C:g} N s/m), "
-            "on the same motion:", "",
-            "| f [Hz] | X [mm] | n | loss, real gas [J] | loss, anelastic [J] | max abs F_gas difference / "
-            "F_gas peak-to-peak |", "|---|---|---|---|---|---|",
-        ]
-        for _, r in comparison.sort_values(["frequency_Hz", "amplitude_m"]).iterrows():
-            lines.append(f"| {r['frequency_Hz']:g} | {r['amplitude_m'] * 1e3:g} | {r['n']:.3f} | "
-                         f"{r['loss_real_J']:.3f} | {r['loss_anelastic_J']:.3f} | {100 * r['max_dF_fraction']:.2f} % |")
-        lines.append("")
-    lines += ["Figures: `polytropic_exponents.png` (Figure 3-13), `polytropic_loops.png` (Table 3-1); "
-              "data: `polytropic_exponents.csv`, `polytropic_anelastic.csv`.", ""]
-    return "\n".join(lines)
+    return bool(((table["n"] >= lo) & (table["n"] <= hi)).all())
+
+
+def isentropic_exponent(table) -> float | None:
+    """Nitrogen's real-gas isentropic exponent at the table's static charge, where tabulated."""
+    return N2_ISENTROPIC_EXPONENT.get(charge(table)[0])
 
 
 def study(out_dir: Path | str, frequencies=FREQUENCIES, amplitudes=AMPLITUDES, parameters: dict | None = None,
@@ -455,7 +419,7 @@ def study(out_dir: Path | str, frequencies=FREQUENCIES, amplitudes=AMPLITUDES, p
     the comparison and the files written. ``parameters`` as for :func:`exponent_table`."""
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
-    strut_fmu = strut_fmu or _default_strut_fmu()
+    strut_fmu = strut_fmu or default_strut_fmu()
     table = exponent_table(frequencies, amplitudes, parameters=parameters, progress=progress, settle=settle,
                            strut_fmu=strut_fmu)
     seed_frequencies = [f for f in SEED_FREQUENCIES if np.isclose(table["frequency_Hz"], f).any()]
@@ -467,32 +431,3 @@ def study(out_dir: Path | str, frequencies=FREQUENCIES, amplitudes=AMPLITUDES, p
     if len(comparison):
         files.append(plot_loops(comparison, out / "polytropic_loops.png"))
     return table, comparison, files
-
-
-def write_polytropic_report(out_dir: Path | str, progress: bool = False, frequencies=FREQUENCIES,
-                            amplitudes=AMPLITUDES, settle: float | None = None,
-                            strut_fmu: Path | None = None) -> tuple[str, list[Path]]:
-    """:func:`study` on the characterisation rig's charge; returns its Markdown section and files."""
-    table, comparison, files = study(out_dir, frequencies, amplitudes, progress=progress, settle=settle,
-                                     strut_fmu=strut_fmu)
-    return polytropic_markdown(table, comparison), files
-
-
-def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(prog="python -m cosim.seed.polytropic",
-                                     description="The seed's polytropic exponent (Figure 3-13) and real-gas "
-                                                 "against anelastic loops (Table 3-1) on the strut FMU.")
-    parser.add_argument("--out", default="out", help="folder for the CSV, figures and polytropic_report.md")
-    parser.add_argument("--quiet", action="store_true", help="no progress bar")
-    args = parser.parse_args(argv)
-    started = wallclock.perf_counter()
-    markdown, files = write_polytropic_report(args.out, progress=not args.quiet and sys.stderr.isatty())
-    report = Path(args.out) / "polytropic_report.md"
-    report.write_text(markdown)
-    print(markdown)
-    print(f"wrote {', '.join(str(p) for p in [*files, report])} in {wallclock.perf_counter() - started:.0f} s")
-    return 0
-
-
-if __name__ == "__main__":
-    sys.exit(main())

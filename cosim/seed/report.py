@@ -1,22 +1,25 @@
 """``strut-cosim demo``: the seed's programme on the FMUs, and ``report.md`` that puts each result
-beside the seed's number with a verdict.
+beside the seed's number with a verdict; ``strut-cosim polytropic``: the polytropic study's section.
 
-Stages run one after the other; a stage that raises is reported as an error and the others still
-run, so nothing computed is lost. Every run is written under ``<out>/runs/`` (Parquet results
-with JSON sidecars) and the figures under ``<out>/``.
+The numbers and verdicts come from :mod:`cosim.seed.reproduce` (and :mod:`cosim.seed.polytropic`);
+every word of the report is written here. Stages run one after the other; a stage that raises is
+reported as an error and the others still run, so nothing computed is lost. Every run is written
+under ``<out>/runs/`` (Parquet results with JSON sidecars) and the figures under ``<out>/``.
 """
 
 from __future__ import annotations
 
+import math
 import sys
 import time as wallclock
 import traceback
+from dataclasses import dataclass
 from datetime import datetime, timezone
 from pathlib import Path
 
-from cosim.seed import reproduce
 from cosim.common.machine import machine
-from cosim.seed.reproduce import Finding
+from cosim.seed import reproduce
+from cosim.seed.reproduce import Criterion, Finding
 
 STAGES = (
     ("steps (43 mm, four passive states, and a near-isothermal check)", reproduce.step_findings),
@@ -27,6 +30,7 @@ STAGES = (
 )
 
 
+# -- the demo ----------------------------------------------------------------------------------------
 def run_demo(out: Path = Path("out"), fmu_dir: Path | None = None, progress: bool = True,
              log=print) -> tuple[Path, list[Finding], list[str]]:
     """Run every stage, write ``<out>/report.md``; returns the report, the findings and the errors."""
@@ -39,111 +43,33 @@ def run_demo(out: Path = Path("out"), fmu_dir: Path | None = None, progress: boo
     log(f"FMUs: {fmu_dir} (built if missing)")
     ensure_built(fmu_dir)
     settings = {"fmu_dir": fmu_dir, "fmt": "parquet"}
-    stages = STAGES
     findings: list[Finding] = []
     errors: list[str] = []
-    for i, (title, stage) in enumerate(stages, 1):
-        log(f"[{i}/{len(stages)}] {title} ...")
-        t0 = wallclock.perf_counter()
-        try:
-            found = stage(out / "runs", progress=progress, **settings)
-        except Exception as exc:  # noqa: BLE001 - report it and go on with the other stages
-            errors.append(f"{title}: {type(exc).__name__}: {exc}")
-            log(f"    error: {type(exc).__name__}: {exc}")
-            traceback.print_exc(file=sys.stderr)
-            continue
+    for i, (title, stage) in enumerate(STAGES, 1):
+        log(f"[{i}/{len(STAGES)}] {title} ...")
+        found, error = _run_stage(title, stage, out / "runs", progress, settings, log)
         findings.extend(found)
-        for f in found:
-            verdict = "info" if f.passed is None else ("pass" if f.passed else "FAIL")
-            log(f"    {verdict:4s}  {f.title}: {f.ours}")
-        log(f"    ({wallclock.perf_counter() - t0:.0f} s)")
-    speeds = _run_speeds(out / "runs", since=started_epoch)
-    findings.append(reproduce.speed_finding(speeds))
-    wall = wallclock.perf_counter() - started
-    report = write_report(out / "report.md", findings, errors, wall)
+        errors.extend([error] if error else [])
+    findings.append(reproduce.speed_finding(reproduce.run_speeds(out / "runs", since=started_epoch)))
+    report = write_report(out / "report.md", findings, errors, wallclock.perf_counter() - started)
     return report, findings, errors
 
 
-def _run_speeds(folder: Path, since: float = 0.0) -> list[float]:
-    """The speeds of the SDOF runs written since ``since`` (epoch s), from their sidecars; runs left
-    in the folder by an earlier demo do not count."""
-    import json  # noqa: PLC0415
-
-    speeds = []
-    for side in sorted(Path(folder).glob("*.json")):
-        if side.stat().st_mtime < since:
-            continue
-        try:
-            run = json.loads(side.read_text()).get("run", {})
-        except (OSError, ValueError):
-            continue
-        if run.get("mode") == "sdof" and run.get("speed_sim_s_per_s"):
-            speeds.append(float(run["speed_sim_s_per_s"]))
-    return speeds
-
-
-def _verdict(f: Finding) -> str:
-    return "info" if f.passed is None else ("**pass**" if f.passed else "**FAIL**")
-
-
-def write_report(path: Path, findings: list[Finding], errors: list[str], wall_s: float) -> Path:
-    from cosim import __version__  # noqa: PLC0415
-
-    path = Path(path)
-    judged = [f for f in findings if f.passed is not None]
-    passed = sum(bool(f.passed) for f in judged)
-    lines = [
-        "# The seed's results, reproduced on the strut FMU",
-        "",
-        f"hydropneumatic-strut-fmu {__version__}, {datetime.now(timezone.utc):%Y-%m-%d %H:%M} UTC, "
-        f"{machine()}. Default parameters throughout (MODEL.md section 4: the SDOF rig's charge; the "
-        f"polytropic rows also run the characterisation rig's); nothing was tuned to meet a criterion. "
-        f"Run time {wall_s:.0f} s.",
-        "",
-        f"**{passed} of {len(judged)} judged results reproduce**"
-        + (f"; {len(errors)} stage(s) failed to run" if errors else "") + ". The criteria were fixed before the "
-        "runs (issue 5); where a result does not reproduce, the reason found is under it.",
-        "",
-        "Seed: C. L. Giliomee, *Analysis of a four state switchable hydro-pneumatic spring and damper system*, "
-        "University of Pretoria, 2005. Its figures are lost; its numbers come from its text "
-        "(`reference_data/seed_results.csv`).",
-        "",
-        "| result | seed | this model | criterion | verdict |",
-        "|---|---|---|---|---|",
-    ]
-    for f in findings:
-        cells = (f.title, f.seed, f.ours, f.criterion, _verdict(f))
-        lines.append("| " + " | ".join(c.replace("|", "\\|") for c in cells) + " |")
-    if errors:
-        lines += ["", "## Stages that did not run", ""] + [f"- {e}" for e in errors]
-    lines += ["", "## Notes and figures", ""]
-    shown: set[Path] = set()
-    for f in findings:
-        new = [figure for figure in dict.fromkeys(f.figures) if figure not in shown]
-        if not f.explanation and not new:
-            continue
-        lines += [f"### {f.title}", ""]
-        if f.explanation:
-            lines += [f.explanation, ""]
-        for figure in new:
-            shown.add(figure)
-            lines += [f"![{Path(figure).stem}]({_relative(figure, path.parent)})", ""]
-    lines += ["## How to check this yourself", "",
-              "- `strut-cosim run --protocol step-43 --spring off,on --damper off,on` repeats the step stage;",
-              "- `strut-cosim validate` replays the seed's programme (`reference_data/cases/`) against the "
-              "simulated reference outputs; add a measured trace there to validate against the rig "
-              "(docs/validation.md);",
-              "- every run of this report is in `runs/` with a sidecar of its inputs, parameters and FMU checksums."]
-    path.parent.mkdir(parents=True, exist_ok=True)
-    path.write_text("\n".join(lines) + "\n", encoding="utf-8")
-    return path
-
-
-def _relative(figure: Path, base: Path) -> str:
+def _run_stage(title: str, stage, runs: Path, progress: bool, settings: dict, log) -> tuple[list[Finding], str]:
+    """One stage's findings, logged; or none and the error, when it raises."""
+    t0 = wallclock.perf_counter()
     try:
-        return str(Path(figure).resolve().relative_to(Path(base).resolve()))
-    except ValueError:
-        return str(figure)
+        found = stage(runs, progress=progress, **settings)
+    except Exception as exc:  # noqa: BLE001 - report it and go on with the other stages
+        log(f"    error: {type(exc).__name__}: {exc}")
+        traceback.print_exc(file=sys.stderr)
+        return [], f"{title}: {type(exc).__name__}: {exc}"
+    for f in found:
+        verdict = "info" if f.passed is None else ("pass" if f.passed else "FAIL")
+        text = render(f)
+        log(f"    {verdict:4s}  {text.title}: {text.ours}")
+    log(f"    ({wallclock.perf_counter() - t0:.0f} s)")
+    return found, ""
 
 
 def exit_status(findings: list[Finding], errors: list[str], strict: bool = False) -> int:
@@ -156,10 +82,508 @@ def exit_status(findings: list[Finding], errors: list[str], strict: bool = False
 
 def summary_line(findings: list[Finding], errors: list[str]) -> str:
     judged = [f for f in findings if f.passed is not None]
-    failed = [f.title for f in judged if not f.passed]
+    failed = [render(f).title for f in judged if not f.passed]
     text = f"{len(judged) - len(failed)} of {len(judged)} judged results reproduce"
     if failed:
         text += "; not reproduced: " + "; ".join(failed)
     if errors:
         text += f"; {len(errors)} stage(s) failed"
     return text
+
+
+# -- report.md ---------------------------------------------------------------------------------------
+def write_report(path: Path, findings: list[Finding], errors: list[str], wall_s: float) -> Path:
+    """``report.md``: a table of every finding, the stages that did not run, notes and figures."""
+    path = Path(path)
+    texts = [render(f) for f in findings]
+    lines = _header_lines(findings, errors, wall_s)
+    for f, text in zip(findings, texts):
+        cells = (text.title, text.seed, text.ours, text.criterion, _verdict(f))
+        lines.append("| " + " | ".join(c.replace("|", "\\|") for c in cells) + " |")
+    if errors:
+        lines += ["", "## Stages that did not run", ""] + [f"- {e}" for e in errors]
+    lines += ["", "## Notes and figures", ""] + _notes_lines(findings, texts, path.parent) + _check_lines()
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text("\n".join(lines) + "\n", encoding="utf-8")
+    return path
+
+
+def _verdict(f: Finding) -> str:
+    return "info" if f.passed is None else ("**pass**" if f.passed else "**FAIL**")
+
+
+def _header_lines(findings: list[Finding], errors: list[str], wall_s: float) -> list[str]:
+    from cosim import __version__  # noqa: PLC0415
+
+    judged = [f for f in findings if f.passed is not None]
+    passed = sum(bool(f.passed) for f in judged)
+    return [
+        "# The seed's results, reproduced on the strut FMU",
+        "",
+        f"hydropneumatic-strut-fmu {__version__}, {datetime.now(timezone.utc):%Y-%m-%d %H:%M} UTC, "
+        f"{machine()}. Default parameters throughout (MODEL.md section 4: the SDOF rig's charge; the "
+        f"polytropic rows also run the characterisation rig's); nothing was tuned to meet a criterion. "
+        f"Run time {wall_s:.0f} s.",
+        "",
+        f"**{passed} of {len(judged)} judged results reproduce**"
+        + (f"; {len(errors)} stage(s) failed to run" if errors else "") + ". The criteria were fixed before the "
+        "runs; where a result does not reproduce, the reason found is under it.",
+        "",
+        "Seed: C. L. Giliomee, *Analysis of a four state switchable hydro-pneumatic spring and damper system*, "
+        "University of Pretoria, 2005. Its figures are lost; its numbers come from its text "
+        "(`reference_data/seed_results.csv`).",
+        "",
+        "| result | seed | this model | criterion | verdict |",
+        "|---|---|---|---|---|",
+    ]
+
+
+def _notes_lines(findings: list[Finding], texts: list, base: Path) -> list[str]:
+    """Each finding's reason and the figures not shown yet, under its title."""
+    lines: list[str] = []
+    shown: set[Path] = set()
+    for f, text in zip(findings, texts):
+        new = [figure for figure in dict.fromkeys(f.figures) if figure not in shown]
+        if not text.reason and not new:
+            continue
+        lines += [f"### {text.title}", ""]
+        if text.reason:
+            lines += [text.reason, ""]
+        for figure in new:
+            shown.add(figure)
+            lines += [f"![{Path(figure).stem}]({_relative(figure, base)})", ""]
+    return lines
+
+
+def _check_lines() -> list[str]:
+    return ["## How to check this yourself", "",
+            f"- `strut-cosim run --protocol {reproduce.STEP} --spring off,on --damper off,on` repeats the step "
+            "stage;",
+            "- `strut-cosim validate` replays the seed's programme (`reference_data/cases/`) against the "
+            "simulated reference outputs; add a measured trace there to validate against the rig "
+            "(docs/validation.md);",
+            "- `strut-cosim polytropic` repeats the polytropic-exponent study on its own (docs/polytropic.md);",
+            "- every run of this report is in `runs/` with a sidecar of its inputs, parameters and FMU checksums."]
+
+
+def _relative(figure: Path, base: Path) -> str:
+    try:
+        return str(Path(figure).resolve().relative_to(Path(base).resolve()))
+    except ValueError:
+        return str(figure)
+
+
+# -- a finding in words --------------------------------------------------------------------------------
+@dataclass(frozen=True)
+class Text:
+    """A finding in words: the cells of its row in the report and the reason under it."""
+
+    title: str
+    seed: str
+    ours: str
+    criterion: str
+    reason: str = ""
+
+
+def render(f: Finding) -> Text:
+    """The words for a finding (a finding the report has no words for is shown by its numbers)."""
+    renderer = RENDERERS.get(f.id)
+    if renderer is None:
+        values = "; ".join(f"{k} {_num(v)}" for k, v in f.values.items())
+        return Text(f.id, "", values, "; ".join(_criterion_words(c) for c in f.criteria) or "reported")
+    return renderer(f)
+
+
+def _num(value) -> str:
+    return f"{value:.4g}" if isinstance(value, float) else str(value)
+
+
+def _criterion_words(c: Criterion) -> str:
+    names = ", ".join(c.quantities)
+    if c.judges == "direction":
+        return f"{c.quantities[0]} below {c.quantities[1]}"
+    if c.judges == "lowest":
+        return f"{c.quantities[0]} the lowest of {names}"
+    return f"{names} within [{c.low}, {c.high}]"
+
+
+def _sci(x: float) -> str:
+    """``3e3``, ``2.5e3``: a number as the seed writes it."""
+    mantissa, exponent = f"{x:.3e}".split("e")
+    return f"{float(mantissa):g}e{int(exponent)}"
+
+
+def _pct(x: float, digits: int = 0) -> str:
+    return f"{100 * x:.{digits}f} %" if math.isfinite(x) else "n/a"
+
+
+def _step_fn(f: Finding) -> Text:
+    v, d, c = f.values, f.diagnostics, f.criteria[0]
+    spring = f.id.rsplit("_", 1)[1]
+    ours = (f"f_n {v['natural_frequency_Hz']:.2f} Hz (damped {v['damped_frequency_Hz']:.2f} Hz, zeta "
+            f"{v['damping_ratio']:.2f}); linearised: {d['linearised_isothermal_Hz']:.2f} Hz isothermal to "
+            f"{d['linearised_adiabatic_Hz']:.2f} Hz adiabatic")
+    reason = _step_fn_reason(f) if "near_isothermal_natural_frequency_Hz" in d else ""
+    return Text(f"step {reproduce.STEP[-2:]} mm: natural frequency, spring {spring}, damper off",
+                f"about {f.seed.value:g} Hz ({f.seed.source})", ours, f"f_n within {c.low:g}-{c.high:g} Hz",
+                reason)
+
+
+def _step_fn_reason(f: Finding) -> str:
+    v, d = f.values, f.diagnostics
+    return (
+        f"The seed measured about {f.seed.value:g} Hz on the rig; the model gives {v['natural_frequency_Hz']:.2f} Hz. "
+        f"With tau = {d['tau_thermal_s']:g} s a {f.seed.value:g}-2 Hz oscillation has omega tau = "
+        f"{d['omega_tau_at_seed_frequency']:.0f}: the gas has no time to exchange heat and runs near its "
+        f"adiabatic end ({d['linearised_adiabatic_Hz']:.2f} Hz linearised), so the model cannot fall to "
+        f"{f.seed.value:g} Hz with the seed's time constant. The same step with tau = {d['near_isothermal_tau_s']:g} s "
+        f"(near-isothermal gas) gives f_n {d['near_isothermal_natural_frequency_Hz']:.2f} Hz, next to the "
+        f"isothermal {d['linearised_isothermal_Hz']:.2f} Hz and the seed's {f.seed.value:g} Hz. So the rig's "
+        "spring was softer than an adiabatic nitrogen charge: either the heat exchange of the real accumulators "
+        f"is much faster than tau = {d['tau_thermal_s']:g} s suggests, or compliance the model leaves out (hoses, "
+        "seals, oil with entrained air) softens the circuit; a measured pressure-volume loop at 1-2 Hz would tell "
+        f"the two apart. Reading the period off a plot gives the damped frequency, {v['damped_frequency_Hz']:.2f} "
+        f"Hz, hardly lower. Defaults are left as the seed gives them (tau = {d['tau_thermal_s']:g} s).")
+
+
+def _underdamped(f: Finding) -> Text:
+    v = f.values
+    ours = "; ".join(f"spring {s}: zeta {v[f'zeta_spring_{s}']:.2f}, {v[f'extrema_spring_{s}']} extrema, "
+                     f"overshoot {v[f'overshoot_spring_{s}']:.0%}" for s in ("off", "on"))
+    zeta, extrema = f.criteria
+    return Text("step: damper off is underdamped", f.seed.statement, ours,
+                f"zeta < {zeta.high:g} and at least {extrema.low:g} extrema after the step, both springs")
+
+
+def _one_cycle(f: Finding) -> Text:
+    v, d, limit = f.values, f.diagnostics, f.criteria[0].high
+    ours = "peak after one full cycle, of the step: " + "; ".join(
+        f"spring {s}: {v[f'second_overshoot_spring_{s}_damper_on']:.1%} with damper on "
+        f"({v[f'second_overshoot_spring_{s}_damper_off']:.0%} off)" for s in ("off", "on"))
+    excursions = ", ".join(f"spring {s}: {d[f'excursion_after_one_period_spring_{s}']:.0%}" for s in ("off", "on"))
+    reason = ("The criterion reads \"damped out within one cycle\" as: after one full cycle (overshoot, undershoot) "
+              "the next peak is negligible. Another reading, the largest excursion later than one natural period "
+              "(1/f_n of the damper-off run) after the step start, gives " + excursions + " of the step; for the "
+              "stiff spring that instant falls on the first undershoot (the rise takes a quarter period, so the "
+              "first cycle is not over yet). Both numbers are shown so the reader can judge.")
+    return Text("step: damper on damps the motion within one cycle", f.seed.statement, ours,
+                f"damper on: the peak after one full cycle within {limit:.0%} of the step, both springs", reason)
+
+
+BELGIAN_COMMON = (
+    "The seed's two spring-off damper-on runs disagree ({a:g} and {b:g} m/s^2), so compare ratios, not absolutes. "
+    "The default damper tables are illustrative (the seed's measured ones are lost) and the road is a reading of "
+    "its roughness (S(n) = 2e-5 n^-2, lines to 2 cycles/m), so absolute RMS values are not expected to match.")
+
+
+def _belgian_common() -> str:
+    from cosim.seed.reported import by_id  # noqa: PLC0415
+
+    return BELGIAN_COMMON.format(a=by_id("belgian_rms_spring_off_damper_on").value,
+                                 b=by_id("belgian_rms_damper_on_spring_off").value)
+
+
+def _belgian_spring(f: Finding) -> Text:
+    from cosim.seed.reported import by_id  # noqa: PLC0415
+
+    v = f.values
+    off, on = by_id("belgian_rms_spring_off_damper_on").value, by_id("belgian_rms_spring_on_damper_on").value
+    return Text("Belgian paving 25 km/h, damper on: spring off against spring on",
+                f"RMS a_body {off:g} (off) vs {on:g} (on) m/s^2: {f.seed.value:g} % better",
+                f"RMS a_body {v['rms_spring_off']:.2f} (off) vs {v['rms_spring_on']:.2f} (on) m/s^2: "
+                f"{v['improvement']:.0%} better", "RMS a_body lower with the spring off", _belgian_common())
+
+
+def _belgian_karnopp(f: Finding) -> Text:
+    from cosim.seed.reported import by_id  # noqa: PLC0415
+
+    v, d = f.values, f.diagnostics
+    on, karnopp = by_id("belgian_rms_damper_on_spring_off").value, by_id("belgian_rms_karnopp_spring_off").value
+    reason = _belgian_common() + (
+        " Karnopp switches between the two damper settings, so what it can gain over the hard damper is of the "
+        f"order of what the soft setting gains: here the passive soft damper gives {d['rms_damper_off']:.2f} m/s^2, "
+        f"{d['soft_improvement']:.0%} below the hard one, and Karnopp {v['improvement']:.0%}. The seed's "
+        f"{f.seed.value:g} % needs a soft setting much softer, relative to the hard one, than the illustrative "
+        "tables (soft about half of hard in compression above 0.25 m/s, as the seed's text says); with the measured "
+        "tables lost this is the part of the result that cannot be checked. The valve delay (40-145 ms) costs the "
+        "law phase at the 1 Hz body mode: with valves that switch at once (valve_delay_fraction = 0, a diagnostic "
+        f"run) Karnopp gives {d['rms_karnopp_instant_valves']:.2f} m/s^2, {d['instant_improvement']:.0%} better "
+        "than the hard damper, and still not below the passive soft one.")
+    return Text("Belgian paving 25 km/h, spring off: Karnopp against damper on",
+                f"RMS a_body {on:g} (on) vs {karnopp:g} (Karnopp) m/s^2: {f.seed.value:g} % better",
+                f"RMS a_body {v['rms_damper_on']:.2f} (on) vs {v['rms_karnopp']:.2f} (Karnopp) m/s^2: "
+                f"{v['improvement']:.0%} better", "RMS a_body lower with Karnopp control", reason)
+
+
+def _pairs():
+    return [(s, d, f"{s}_{d}") for s, d in reproduce.PASSIVE_PAIRS]
+
+
+def _sweep_band(f: Finding) -> Text:
+    v, c = f.values, f.criteria[0]
+    ours = "; ".join(f"spring {s}, damper {d}: {v[f'resonance_{k}_Hz']:.2f} Hz (|H| {v[f'magnitude_{k}']:.2f})"
+                     for s, d, k in _pairs())
+    return Text("sine sweep: resonance of every passive configuration", f.seed.statement, ours,
+                f"peak of |z_body/z_road| (coherence >= {reproduce.MIN_COHERENCE:g}) within {c.low:g}-{c.high:g} Hz, "
+                "every configuration", _sweep_reason(f))
+
+
+def _sweep_reason(f: Finding) -> str:
+    v, d, c = f.values, f.diagnostics, f.criteria[0]
+    low = (f"Below about 0.4 Hz |H1| rises steeply: passing its resonance, the progressive gas spring rides up (the "
+           f"stiff undamped run's mean body position moves by {d['mean_position_drift_m'] * 1e3:.0f} mm), a slow "
+           f"motion the road does not have, so H1 there is no transmissibility; the peak search starts at "
+           f"{reproduce.RESONANCE_SEARCH_HZ[0]:g} Hz.")
+    outside = [(s, dd, k) for s, dd, k in _pairs()
+               if not Criterion("band", (f"resonance_{k}_Hz",), c.low, c.high).holds(v)]
+    if not outside:
+        return low
+    notes = {"off_on": (
+        "Damping moves the peak of a base-excited system's transmissibility below its natural frequency (linear: "
+        "f_peak = f_n sqrt((sqrt(1 + 8 zeta^2) - 1) / (4 zeta^2)), 0.91 f_n at zeta = 0.35); the soft spring's "
+        f"natural frequency is {d['linearised_isothermal_Hz_spring_off']:.2f}-"
+        f"{d['linearised_adiabatic_Hz_spring_off']:.2f} Hz linearised, so with the hard (illustrative) damper "
+        "its peak lands near 1 Hz."),
+        "on_on": (
+        "The stiff spring with the hard damper peaks near its linearised adiabatic natural frequency "
+        f"({d['linearised_adiabatic_Hz_spring_on']:.2f} Hz), on the band's upper edge at this resolution.")}
+    return " ".join([
+        low, "Outside the band: " + ", ".join(f"spring {s}, damper {dd} at {v[f'resonance_{k}_Hz']:.2f} Hz"
+                                              for s, dd, k in outside)
+        + f" (spectral lines {d['spectral_resolution_Hz']:.3f} Hz apart).",
+        *[notes[k] for _, _, k in outside if k in notes],
+        "The damper tables are illustrative (the seed's measured ones are lost); other tables would move these "
+        "peaks. The seed's band is a reading of a lost figure, so a peak one or two spectral lines outside it is "
+        "a near miss, but it is counted as a miss."])
+
+
+def _sweep_isolation(f: Finding) -> Text:
+    low, high = reproduce.CRITERIA["isolation_band_Hz"]
+    ours = f"mean |H| over {low:g}-{high:g} Hz: " + "; ".join(
+        f"spring {s}, damper {d}: {f.values[f'isolation_{k}']:.3f}" for s, d, k in _pairs())
+    best = f.criteria[0].quantities[0].removeprefix("isolation_").split("_")
+    return Text("sine sweep: best isolation above resonance", f.seed.statement, ours,
+                f"spring {best[0]}, damper {best[1]} has the lowest mean |H| over {low:g}-{high:g} Hz")
+
+
+def _sweep_abort(f: Finding) -> Text:
+    v = f.values
+    return Text("sine sweep: spring on, damper off", f.seed.statement,
+                f"resonance |H| {v['resonance_magnitude']:.1f} at {v['resonance_Hz']:.2f} Hz, the largest of the "
+                f"four; peak stroke {v['peak_abs_x_m'] * 1e3:.0f} mm, peak strut force {v['peak_F_N'] / 1e3:.0f} kN",
+                "reported (the rig's actuator force limit is not in the model)")
+
+
+def _ride_height(f: Finding) -> Text:
+    v, limit = f.values, f.criteria[0].low
+    t0, t1 = v["t_end_s"] - v["window_s"], v["t_end_s"]
+    return Text("ride height over Belgian paving at 20 km/h (spring height control, damper off)",
+                f"raised by {f.seed.value:g} mm within 20 s",
+                f"x {v['raise_end_m'] * 1e3:.1f} mm above the passive run over t = {t0:.0f}-{t1:.0f} s; "
+                f"settled height from the oil moved {v['settled_end_m'] * 1e3:.1f} mm",
+                f"mean of x above the passive run's >= {limit * 1e3:g} mm over the last {v['window_s']:g} s of the "
+                f"{t1:.0f} s run", _ride_height_reason(f))
+
+
+def _ride_height_reason(f: Finding) -> str:
+    v, d = f.values, f.diagnostics
+    return (
+        f"Over the last {v['window_s']:g} s the strut stands {v['raise_end_m'] * 1e3:.1f} mm higher than on the "
+        "same road with the valves passive; the height the body would settle at from the oil moved, (V2 - "
+        f"V2_static) / A, is {v['settled_end_m'] * 1e3:.1f} mm at the end (spring valve closed "
+        f"{d['closed_fraction']:.0%} of the time). The two differ because a progressive gas spring, stiff and "
+        "undamped here (damper off, as in the seed's configuration 10), rides higher the harder it is shaken. The "
+        "law regulates the 0.1 Hz low-passed strut displacement to 25 mm, so it stops moving oil once that "
+        "reading, which includes this rise, is reached. And the oil does not stay moved: the settled height swings "
+        f"between {d['settled_min_m'] * 1e3:.0f} and {d['settled_max_m'] * 1e3:.0f} mm during the run. The valve "
+        "opens when p2 exceeds p1 by the 2 bar dead band, but it takes 70-170 ms to act, and by then the road has "
+        "often swung the pressures round, so oil flows back into accumulator 2. With valves that switch at once "
+        f"(valve_delay_fraction = 0, a diagnostic run) the same law raises the strut by "
+        f"{d['raise_instant_valves_m'] * 1e3:.1f} mm. The seed reports the same weakness: the strategy \"works "
+        "well for big suspension inputs, but not very well when accumulator pressure fluctuates rapidly\" (section "
+        "4.6.4). The road here reads rougher than the seed's track (the Belgian paving rows: RMS body acceleration "
+        "well above the seed's), which makes it worse. The law's dead band, target and filter are this project's "
+        "(the seed gives none); they were not tuned to this result.")
+
+
+def _speed(f: Finding) -> Text:
+    d = f.diagnostics
+    return Text("speed of the SDOF model", "5-10 CPU minutes per 10 s simulated (Pentium II, 333 MHz): "
+                f"{d['seed_speed_min']:.3f}-{d['seed_speed_max']:.3f} simulated s per s",
+                f"{f.values['speed']:.1f} simulated s per wall-clock s (median of the runs here; BWR gas, 1 ms "
+                "steps, fmpy)", "reported")
+
+
+def _exponent(f: Finding) -> Text:
+    v, d, c = f.values, f.diagnostics, f.criteria[0]
+    n_char = ", ".join(f"{n:.3f} at {fr:g} Hz" for n, fr in zip(v["n_characterisation"],
+                                                                   v["frequencies_characterisation_Hz"]))
+    reason = (
+        "n is the negated slope of ln p1 against ln V1 over one cycle after 24 s of settling (docs/polytropic.md). "
+        f"Nitrogen's real-gas isentropic exponent is {d['isentropic_exponent_sdof']:.2f} at 9.42 MPa and "
+        f"{d['isentropic_exponent_characterisation']:.2f} at 6.33 MPa (CoolProp), the values n approaches: with "
+        "tau = 6 s even 0.25 Hz is nearly adiabatic (omega tau = 9.4), so n varies little with frequency and "
+        "amplitude, while the seed's Figure 3-13 shows it rising from about 1.5 to 1.63. The seed's Table 3-1 force "
+        "axes (3.1-3.3e4 N at 10 mm) show its loops at the SDOF charge, which is why the table here is run there; "
+        "its legend values (1.518-1.629) bracket these.")
+    tables = f.tables
+    if "exponents" in tables:
+        reason += "\n\n" + "\n".join(_polytropic_body(tables["exponents"], tables.get("anelastic")))
+    return Text("polytropic exponent from the real-gas model, 0.25-4 Hz, 10-30 mm",
+                "about 1.5-1.63 (Figure 3-13); Table 3-1 labels n = 1.518-1.629",
+                f"n = {v['n_min']:.3f}-{v['n_max']:.3f} at the SDOF charge (9.42 MPa); {n_char} at the "
+                "characterisation rig's 6.33 MPa (20 mm)", f"every n within {c.low:g}-{c.high:g}", reason)
+
+
+def _thermal(f: Finding) -> Text:
+    v, d = f.values, f.diagnostics
+    visible, negligible = f.criteria[0].low, f.criteria[1].high
+    return Text("thermal damping: the gas's hysteresis loop", f.seed.statement,
+                f"loss factor of the gas's own loop {100 * v['thermal_loss_factor_0.25Hz_min']:.2f}-"
+                f"{_pct(v['thermal_loss_factor_0.25Hz_max'], 2)} at 0.25 Hz, at most "
+                f"{_pct(v['thermal_loss_factor_high_max'], 2)} at 1-4 Hz",
+                f"visible: loss factor >= {_pct(visible)} at 0.25 Hz; negligible: <= {_pct(negligible)} at 1 Hz "
+                "and above",
+                "Loss factor = energy lost per cycle / (pi F_a X), the gas's share being the heat it rejects "
+                "(-closed integral of p dV over both accumulators). The loop of the strut force F_gas = A p_junction "
+                f"is wider at 1-4 Hz ({100 * d['loop_loss_factor_high_min']:.1f}-"
+                f"{_pct(d['loop_loss_factor_high_max'], 1)}): that is the pipes' linear flow loss R_flow, which "
+                "grows with frequency, not thermal damping.")
+
+
+def _anelastic(f: Finding) -> Text:
+    from cosim.seed.polytropic import SEED_C, SEED_K1  # noqa: PLC0415
+
+    v = f.values
+    return Text(f"anelastic model (n from the table, k1 {_sci(SEED_K1)} N/m, c {_sci(SEED_C)} N s/m) against the "
+                "real gas",
+                "matches the real-gas model at higher excitation frequencies (section 6, Table 3-1)",
+                f"largest force difference {_pct(v['max_dF_fraction_fast'], 1)} of the loop's force range at 1-4 Hz, "
+                f"{_pct(v['max_dF_fraction_slow'], 1)} at 0.25 Hz; loss per cycle at 0.25 Hz "
+                f"{v['loss_ratio_slow']:.0%} of the real gas's", "reported",
+                "At 1-4 Hz the series damper is nearly rigid (omega c / k1 = 5-21), so the series spring k1 adds to "
+                "the gas's stiffness, and that is most of the difference between the loops. At 0.25 Hz the seed's "
+                f"k1 and c dissipate {v['loss_ratio_slow']:.0%} of what the real gas does at this charge.")
+
+
+RENDERERS = {
+    "step_fn_spring_off": _step_fn, "step_fn_spring_on": _step_fn, "step_damper_off_underdamped": _underdamped,
+    "step_damper_on_one_cycle": _one_cycle, "belgian_spring_improvement": _belgian_spring,
+    "belgian_karnopp_improvement": _belgian_karnopp, "sweep_resonance_band": _sweep_band,
+    "sweep_best_isolation": _sweep_isolation, "sweep_spring_on_damper_off_abort": _sweep_abort,
+    "ride_height_raise": _ride_height, "cpu_time": _speed, "polytropic_exponent_range": _exponent,
+    "thermal_hysteresis": _thermal, "anelastic_match": _anelastic,
+}
+
+
+# -- the polytropic study's section (strut-cosim polytropic) ---------------------------------------------
+def write_polytropic_report(out_dir: Path | str, progress: bool = False, frequencies=None, amplitudes=None,
+                            settle: float | None = None, strut_fmu: Path | None = None,
+                            fmu_dir: Path | None = None) -> tuple[Path, list[Path]]:
+    """:func:`cosim.seed.polytropic.study` on the characterisation rig's charge, and its Markdown
+    section in ``<out_dir>/polytropic_report.md``; returns that file and the study's tables and
+    figures. ``frequencies``, ``amplitudes`` default to the study's; the strut FMU is ``strut_fmu``,
+    else the one in ``fmu_dir`` (built there if missing)."""
+    from cosim.seed import polytropic  # noqa: PLC0415
+
+    strut_fmu = strut_fmu or polytropic.default_strut_fmu(fmu_dir)
+    table, comparison, files = polytropic.study(out_dir, frequencies or polytropic.FREQUENCIES,
+                                                amplitudes or polytropic.AMPLITUDES, progress=progress,
+                                                settle=settle, strut_fmu=strut_fmu)
+    path = Path(out_dir) / "polytropic_report.md"
+    path.write_text(polytropic_markdown(table, comparison), encoding="utf-8")
+    return path, files
+
+
+def polytropic_markdown(table, comparison) -> str:
+    """The polytropic study as a Markdown section: exponents, loss factors, the thermal-damping
+    verdict and the anelastic comparison."""
+    heading = "## Polytropic exponent and thermal damping (seed section 3.4, Figure 3-13, Table 3-1)"
+    return "\n".join([heading, "", *_polytropic_body(table, comparison)])
+
+
+def _polytropic_body(table, comparison) -> list[str]:
+    lines = _exponent_lines(table) + _loss_lines(table)
+    if comparison is not None and len(comparison):
+        lines += _anelastic_lines(comparison)
+    return lines + ["Figures: `polytropic_exponents.png` (Figure 3-13), `polytropic_loops.png` (Table 3-1); "
+                    "data: `polytropic_exponents.csv`, `polytropic_anelastic.csv`.", ""]
+
+
+def _grid_lines(table, cell) -> list[str]:
+    """Rows frequencies, columns amplitudes, ``cell(row)`` in each."""
+    amplitudes = sorted(set(table["amplitude_m"]))
+    lines = ["| f [Hz] | " + " | ".join(f"{a * 1e3:g} mm" for a in amplitudes) + " |",
+             "|---|" + "---|" * len(amplitudes)]
+    for frequency in sorted(set(table["frequency_Hz"])):
+        rows = [table[(table["frequency_Hz"] == frequency) & (table["amplitude_m"] == a)] for a in amplitudes]
+        lines.append(f"| {frequency:g} | " + " | ".join(cell(r.iloc[0]) if len(r) else "" for r in rows) + " |")
+    return lines
+
+
+def _exponent_lines(table) -> list[str]:
+    from cosim.seed import polytropic  # noqa: PLC0415
+
+    lo, hi = polytropic.SEED_N_BAND
+    isentropic = polytropic.isentropic_exponent(table)
+    p_static = polytropic.charge(table)[0]
+    return [
+        f"The strut FMU alone on {polytropic.charge_words(table)}, no damper, spring "
+        f"{table.attrs.get('spring', 'off')}, real-gas BWR, tau_thermal 6 s, driven by x = -A sin(2 pi f t); each "
+        "run settles for 4 tau_thermal (whole cycles) and is evaluated on the next whole cycle. n is the "
+        "least-squares slope of ln p1 against ln V1 over that cycle, negated (accumulator 1 is a closed gas mass). "
+        "Method: `docs/polytropic.md`.", "",
+        f"Polytropic exponent n (fit R^2 at least {table['n_r2'].min():.5f}):", "",
+        *_grid_lines(table, lambda r: f"{r['n']:.3f}"), "",
+        f"Every n within {lo:.2f}-{hi:.2f}: **{'yes' if polytropic.exponents_in_band(table) else 'no'}** (measured "
+        f"{table['n'].min():.3f}-{table['n'].max():.3f}). The seed's Figure 3-13 shows about 1.5-1.63."
+        + ("" if isentropic is None else f" Nitrogen's real-gas isentropic exponent at the static charge, "
+           f"{p_static / 1e6:g} MPa and 293 K, is {isentropic} (CoolProp 8.0.0): the adiabatic end that n "
+           "approaches."), "",
+    ]
+
+
+def _damping_cells(verdict) -> tuple[str, str]:
+    """The "visible" and "negligible" cells of a :class:`cosim.seed.polytropic.ThermalDamping`."""
+    def cell(ok, bounds, missing):
+        if ok is None:
+            return f"not evaluated ({missing})"
+        return f"{'yes' if ok else 'no'} ({100 * bounds[0]:.2f}-{100 * bounds[1]:.2f} %)"
+
+    return (cell(verdict.visible, verdict.low_range, "no 0.25 Hz case"),
+            cell(verdict.negligible, verdict.high_range, "no case at 1 Hz or above"))
+
+
+def _loss_lines(table) -> list[str]:
+    from cosim.seed import polytropic  # noqa: PLC0415
+
+    loop = _damping_cells(polytropic.thermal_damping(table, "loss_factor"))
+    gas = _damping_cells(polytropic.thermal_damping(table, "thermal_loss_factor"))
+    return [
+        "Loss factor loss / (pi F_a X) of the x-F_gas loop, and in brackets its thermal part (the heat the gas "
+        "rejects per cycle, -closed integral p dV; the rest is the pipes' flow loss R_flow):", "",
+        *_grid_lines(table, lambda r: f"{100 * r['loss_factor']:.2f} % ({100 * r['thermal_loss_factor']:.2f} %)"),
+        "",
+        f"Thermal damping verdict (fixed in advance: \"visible\" loss factor >= "
+        f"{100 * polytropic.VISIBLE_LOSS_FACTOR:g} % at 0.25 Hz, \"negligible\" <= "
+        f"{100 * polytropic.NEGLIGIBLE_LOSS_FACTOR:g} % at 1 Hz and above):", "",
+        "| loss factor of | visible at 0.25 Hz | negligible at >= 1 Hz |", "|---|---|---|",
+        f"| the x-F_gas loop (thermal + flow loss) | {loop[0]} | {loop[1]} |",
+        f"| the gas alone (thermal damping) | {gas[0]} | {gas[1]} |", "",
+        "F_gas = A p_junction includes the pressure drop of the pipes' linear flow loss (R_flow, the seed's "
+        "\"damping\" gain), whose share of the loop grows with frequency, while the thermal part falls as "
+        "1/(omega tau).", "",
+    ]
+
+
+def _anelastic_lines(comparison) -> list[str]:
+    from cosim.seed.polytropic import SEED_C, SEED_K1  # noqa: PLC0415
+
+    lines = [f"Real gas against the anelastic model (n from the table, k1 = {SEED_K1:g} N/m, c = {SEED_C:g} N s/m), "
+             "on the same motion:", "",
+             "| f [Hz] | X [mm] | n | loss, real gas [J] | loss, anelastic [J] | max abs F_gas difference / "
+             "F_gas peak-to-peak |", "|---|---|---|---|---|---|"]
+    for _, r in comparison.sort_values(["frequency_Hz", "amplitude_m"]).iterrows():
+        lines.append(f"| {r['frequency_Hz']:g} | {r['amplitude_m'] * 1e3:g} | {r['n']:.3f} | {r['loss_real_J']:.3f} "
+                     f"| {r['loss_anelastic_J']:.3f} | {100 * r['max_dF_fraction']:.2f} % |")
+    return lines + [""]
