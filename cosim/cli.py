@@ -24,6 +24,21 @@ def _demo(args: argparse.Namespace) -> int:
     return exit_status(findings, errors, strict=args.strict)
 
 
+def _polytropic(args: argparse.Namespace) -> int:
+    from cosim.seed.report import write_polytropic_report  # noqa: PLC0415 - pandas, fmpy load here
+
+    out = writable_folder(args.out)
+    try:
+        report, files = write_polytropic_report(out, progress=not args.quiet and sys.stderr.isatty(),
+                                                fmu_dir=Path(args.fmu_dir))
+    except RuntimeError as exc:  # an FMU failed in a run: its case and message
+        print(f"strut-cosim polytropic: error: {exc}", file=sys.stderr)
+        return 1
+    print(report.read_text(encoding="utf-8"))
+    print("wrote " + ", ".join(str(p) for p in [*files, report]))
+    return 0
+
+
 def _parameter(text: str) -> tuple[str, object]:
     """NAME=VALUE on the command line: an integer, a number, true/false, or else a string."""
     name, sep, value = text.partition("=")
@@ -136,9 +151,18 @@ def build_parser() -> argparse.ArgumentParser:
         prog="strut-cosim",
         description="Semi-active hydro-pneumatic strut (Giliomee 2005): simulation and validation.")
     sub = parser.add_subparsers(dest="command", required=True)
+    for add in (_add_build, _add_run, _add_validate, _add_demo, _add_polytropic):
+        add(sub)
+    return parser
+
+
+def _add_build(sub) -> None:
     build = sub.add_parser("build", help="build the HydroPneumaticStrut and SprungMassRig FMUs into build/fmu/")
     build.add_argument("--out", type=Path, default=Path("build") / "fmu", help="FMU folder (default: build/fmu/)")
     build.set_defaults(func=_build)
+
+
+def _add_run(sub) -> None:
     run = sub.add_parser("run", help="one co-simulation from a trace file or a named protocol",
                          description="Drive the strut FMU from a trace file (rig mode: strut displacement x; "
                          "SDOF mode: actuator displacement z_road under the rig FMU) or a protocol of the seed's "
@@ -170,6 +194,9 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--no-plot", action="store_true", help="skip the figure")
     run.add_argument("--quiet", action="store_true", help="no progress bar")
     run.set_defaults(func=_run)
+
+
+def _add_validate(sub) -> None:
     check = sub.add_parser("validate", help="run a folder of traces against their tolerances (exit code: the "
                            "number of failing cases, capped at 100)",
                            description="Run every trace with a sidecar under FOLDER through the FMUs, compare the "
@@ -187,6 +214,9 @@ def build_parser() -> argparse.ArgumentParser:
                        "provenance.kind simulated (a harness run's results); skipped by default")
     check.add_argument("--quiet", action="store_true", help="no progress bar")
     check.set_defaults(func=_validate)
+
+
+def _add_demo(sub) -> None:
     demo = sub.add_parser("demo", help="the main job: the seed's test programme on the FMUs, and out/report.md "
                           "with each result beside the seed's", description="Build the FMUs if needed, run the "
                           "seed's steps, Belgian paving, sine sweep, ride-height and polytropic programme, and write "
@@ -197,7 +227,18 @@ def build_parser() -> argparse.ArgumentParser:
     demo.add_argument("--strict", action="store_true", help="exit 1 when a result does not reproduce")
     demo.add_argument("--quiet", action="store_true", help="no progress bars")
     demo.set_defaults(func=_demo)
-    return parser
+
+
+def _add_polytropic(sub) -> None:
+    poly = sub.add_parser("polytropic", help="the polytropic-exponent study alone: Figure 3-13 and Table 3-1 on the "
+                          "strut FMU", description="Run the strut FMU alone on the characterisation rig's charge "
+                          "through sines of 0.25-4 Hz and 10-30 mm, fit the polytropic exponent, compare the real gas "
+                          "with the anelastic model, and write the tables, figures and polytropic_report.md. See "
+                          "docs/polytropic.md.")
+    poly.add_argument("--out", default="out", help="results folder (default: out/)")
+    poly.add_argument("--fmu-dir", default=str(Path("build") / "fmu"), help="FMU folder; built there if missing")
+    poly.add_argument("--quiet", action="store_true", help="no progress bars")
+    poly.set_defaults(func=_polytropic)
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -225,8 +266,8 @@ def entry_point() -> None:
     Everything is written and flushed by then. Skipping teardown guards against a rare abort in
     it ("corrupted double-linked list", about 1 in 8 demo runs here) that comes from native state
     the pythonfmu FMUs leave in the host (upstream pythonfmu #228 reports the same after fmpy
-    simulations). One cause was found and fixed in the slave scripts (see CHANGELOG 0.2.0); the
-    rest is not found, and without this an finished run could still end with exit code 134.
+    simulations); its cause is not known, and without this a finished run could end with exit
+    code 134.
     """
     code = main()
     sys.stdout.flush()

@@ -41,10 +41,29 @@ def test_demo_exit_status_is_about_running_unless_strict():
     assert exit_status([good], ["stage: error"]) == 1
 
 
+def test_polytropic_subcommand_calls_the_study_and_prints_its_section(tmp_path, monkeypatch, capsys):
+    from cosim.seed import report
+
+    calls = []
+
+    def study(out, progress=False, fmu_dir=None):
+        calls.append((Path(out), fmu_dir))
+        path = Path(out) / "polytropic_report.md"
+        path.write_text("## Polytropic exponent\n")
+        return path, [Path(out) / "polytropic_exponents.csv"]
+
+    monkeypatch.setattr(report, "write_polytropic_report", study)
+    assert main(["polytropic", "--out", str(tmp_path), "--fmu-dir", str(tmp_path / "fmu"), "--quiet"]) == 0
+    assert calls == [(tmp_path, tmp_path / "fmu")]
+    printed = capsys.readouterr().out
+    assert "## Polytropic exponent" in printed and "polytropic_report.md" in printed
+
+
 def test_console_script_help_lists_only_working_subcommands():
     result = subprocess.run([sys.executable, "-m", "cosim.cli", "--help"], capture_output=True, text=True)
     assert result.returncode == 0
     assert "demo" in result.stdout and "build" in result.stdout and "run" in result.stdout
+    assert "polytropic" in result.stdout
 
 
 def test_build_subcommand_and_build_script_write_both_fmus(tmp_path, capsys):
