@@ -49,7 +49,8 @@ def run_demo(out: Path = Path("out"), fmu_dir: Path | None = None, progress: boo
         log(f"[{i}/{len(STAGES)}] {title} ...")
         found, error = _run_stage(title, stage, out / "runs", progress, settings, log)
         findings.extend(found)
-        errors.extend([error] if error else [])
+        if error:
+            errors.append(error)
     findings.append(reproduce.speed_finding(reproduce.run_speeds(out / "runs", since=started_epoch)))
     report = write_report(out / "report.md", findings, errors, wallclock.perf_counter() - started)
     return report, findings, errors
