@@ -1,12 +1,11 @@
-"""Build the HydroPneumaticStrut and SprungMassRig FMUs into build/fmu/ (see cosim/fmu/build.py).
+"""Build the FMUs into build/fmu/native/ and build/fmu/python/: the same as ``strut-cosim build``.
 
-Same as ``strut-cosim build``:
-``python build_fmu.py [--out FOLDER] [--flavour native|python|both] [--platforms win64,darwin64]``.
+``python build_fmu.py [--out FOLDER] [--flavour native|python|both] [--platforms win64,darwin64]``
 """
 
 import sys
 
-from cosim.fmu.build import main
+from cosim.cli import main
 
 if __name__ == "__main__":
-    sys.exit(main())
+    sys.exit(main(["build", *sys.argv[1:]]))

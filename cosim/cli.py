@@ -11,7 +11,7 @@ from pathlib import Path
 from strut_physics import StrutModelError
 
 from cosim.common import interrupt
-from cosim.common.files import writable_folder
+from cosim.common.files import sha256_of, writable_folder
 from cosim.harness.controllers import DAMPER_SETTINGS, SPRING_SETTINGS
 from cosim.inputs.protocols import PROTOCOLS
 
@@ -21,7 +21,7 @@ def _demo(args: argparse.Namespace) -> int:
 
     writable_folder(args.out)
     report, findings, errors = run_demo(Path(args.out), Path(args.fmu_dir),
-                                        progress=not args.quiet and sys.stderr.isatty())
+                                        progress=not args.quiet and sys.stderr.isatty(), flavour=_flavour(args))
     print(f"{summary_line(findings, errors)}. Wrote {report}")
     if interrupt.requested():
         print("strut-cosim demo: interrupted: the report covers the stages that ran", file=sys.stderr)
@@ -35,7 +35,7 @@ def _polytropic(args: argparse.Namespace) -> int:
     out = writable_folder(args.out)
     try:
         report, files = write_polytropic_report(out, progress=not args.quiet and sys.stderr.isatty(),
-                                                fmu_dir=Path(args.fmu_dir))
+                                                fmu_dir=Path(args.fmu_dir), flavour=_flavour(args))
     except RuntimeError as exc:  # an FMU failed in a run: its case and message
         print(f"strut-cosim polytropic: error: {exc}", file=sys.stderr)
         return 1
@@ -73,7 +73,8 @@ def _run(args: argparse.Namespace) -> int:
 
     writable_folder(args.out)
     settings = dict(mode=args.mode, h=args.step, t_end=args.t_end, parameters=dict(args.param), fmt=args.format,
-                    progress=not args.quiet and sys.stderr.isatty(), fmu_dir=Path(args.fmu_dir))
+                    progress=not args.quiet and sys.stderr.isatty(), fmu_dir=Path(args.fmu_dir),
+                    flavour=_flavour(args))
     springs, dampers = args.spring or [None], args.damper or [None]
     if len(springs) * len(dampers) > 1:
         pairs = [(s or "off", d or "off") for s, d in itertools.product(springs, dampers)]
@@ -120,7 +121,7 @@ def _validate(args: argparse.Namespace) -> int:
     folder, out = Path(args.folder), writable_folder(args.out)
     results, found = validate.validate_folder(folder, Path(args.fmu_dir), out, jobs=args.jobs,
                                               progress=not args.quiet and sys.stderr.isatty(), keep=args.keep,
-                                              include_simulated=args.include_simulated)
+                                              include_simulated=args.include_simulated, flavour=_flavour(args))
     simulated = [p for p, why in found.skipped if "simulated" in why]
     if simulated:
         print(f"strut-cosim validate: skipped {len(simulated)} trace(s) of simulated results (provenance.kind "
@@ -145,8 +146,27 @@ def _validate(args: argparse.Namespace) -> int:
 
 def _build(args: argparse.Namespace) -> int:
     from cosim.fmu import build  # noqa: PLC0415 - pythonfmu and fmpy load only when building
+    from cosim.fmu.compliance import fmutool_path  # noqa: PLC0415
 
-    return build.run(args)
+    checks = "fmpy validate" + (", fmutool -check" if fmutool_path() else "")
+    try:
+        built = build.build_flavours(Path(args.out), args.flavour, build.parse_platforms(args.platforms))
+    except build.BuildError as exc:
+        print(f"strut-cosim build: {exc}", file=sys.stderr)
+        return 1
+    for path in built.python:
+        print(f"built {path}  (sha256 {sha256_of(path)[:16]}; {checks}: no problems)")
+    for native in built.native:
+        print(f"built {native.fmu}  (sha256 {sha256_of(native.fmu)[:16]}; {checks}: no problems)")
+        for binary in native.binaries:
+            extra = (f"; needs {', '.join(binary.needed)}, GLIBC {binary.glibc} at most"
+                     if binary.platform == "linux64" else "")
+            print(f"  {binary.platform}: exports the 44 fmi2 functions and nothing else{extra}")
+    for note in built.notes:
+        print(f"note: {note}", file=sys.stderr)
+    if not fmutool_path():
+        print("note: fmutool is not installed, so only fmpy validate ran (pip install fmu-manipulation-toolbox)")
+    return 0
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -168,6 +188,20 @@ def _add_build(sub) -> None:
     build.add_argument("--platforms", default="",
                        help="native binaries to cross-compile beside linux64 (ziglang package): win64,darwin64")
     build.set_defaults(func=_build)
+
+
+def _add_fmu_options(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--fmu-dir", default=str(Path("build") / "fmu"),
+                        help="FMU folder (default build/fmu/): <dir>/native/, <dir>/python/; built there if missing")
+    parser.add_argument("--flavour", choices=["native", "python"],
+                        help="the FMUs' flavour: native (C; default, the python flavour without a C compiler) or "
+                             "python (pythonfmu; needed for gas_model=coolprop)")
+
+
+def _flavour(args: argparse.Namespace) -> str:
+    from cosim.fmu.hosting import resolve_flavour  # noqa: PLC0415 - fmpy loads only for a command that runs
+
+    return resolve_flavour(args.flavour)
 
 
 def _add_run(sub) -> None:
@@ -195,7 +229,7 @@ def _add_run(sub) -> None:
     run.add_argument("--out", default="out", help="results folder (default: out/)")
     run.add_argument("--name", help="file stem of the results (default: the protocol or the trace's stem + _sim)")
     run.add_argument("--format", choices=["csv", "parquet"], default="csv", help="results file format")
-    run.add_argument("--fmu-dir", default=str(Path("build") / "fmu"), help="FMU folder; built there if missing")
+    _add_fmu_options(run)
     run.add_argument("--no-plot", action="store_true", help="skip the figure")
     run.add_argument("--quiet", action="store_true", help="no progress bar")
     run.set_defaults(func=_run)
@@ -212,7 +246,7 @@ def _add_validate(sub) -> None:
     check.add_argument("--out", default=str(Path("out") / "validate"), help="report folder (default: out/validate/)")
     check.add_argument("--jobs", type=int, default=1, help="worker processes (default 1; the machine's cores at most "
                        "make sense)")
-    check.add_argument("--fmu-dir", default=str(Path("build") / "fmu"), help="FMU folder; built there if missing")
+    _add_fmu_options(check)
     check.add_argument("--keep", action="store_true", help="write every case's simulated results, not only the "
                        "failing ones'")
     check.add_argument("--include-simulated", action="store_true", help="also run traces whose sidecar says "
@@ -228,7 +262,7 @@ def _add_demo(sub) -> None:
                           "out/report.md with the figures. Exit code 1 if a stage fails to run (with --strict, "
                           "also if a result does not reproduce).")
     demo.add_argument("--out", default="out", help="results folder (default: out/)")
-    demo.add_argument("--fmu-dir", default=str(Path("build") / "fmu"), help="FMU folder; built there if missing")
+    _add_fmu_options(demo)
     demo.add_argument("--strict", action="store_true", help="exit 1 when a result does not reproduce")
     demo.add_argument("--quiet", action="store_true", help="no progress bars")
     demo.set_defaults(func=_demo)
@@ -241,7 +275,7 @@ def _add_polytropic(sub) -> None:
                           "with the anelastic model, and write the tables, figures and polytropic_report.md. See "
                           "docs/polytropic.md.")
     poly.add_argument("--out", default="out", help="results folder (default: out/)")
-    poly.add_argument("--fmu-dir", default=str(Path("build") / "fmu"), help="FMU folder; built there if missing")
+    _add_fmu_options(poly)
     poly.add_argument("--quiet", action="store_true", help="no progress bars")
     poly.set_defaults(func=_polytropic)
 

@@ -46,15 +46,16 @@ def test_polytropic_subcommand_calls_the_study_and_prints_its_section(tmp_path, 
 
     calls = []
 
-    def study(out, progress=False, fmu_dir=None):
-        calls.append((Path(out), fmu_dir))
+    def study(out, progress=False, fmu_dir=None, flavour=None):
+        calls.append((Path(out), fmu_dir, flavour))
         path = Path(out) / "polytropic_report.md"
         path.write_text("## Polytropic exponent\n")
         return path, [Path(out) / "polytropic_exponents.csv"]
 
     monkeypatch.setattr(report, "write_polytropic_report", study)
-    assert main(["polytropic", "--out", str(tmp_path), "--fmu-dir", str(tmp_path / "fmu"), "--quiet"]) == 0
-    assert calls == [(tmp_path, tmp_path / "fmu")]
+    assert main(["polytropic", "--out", str(tmp_path), "--fmu-dir", str(tmp_path / "fmu"), "--flavour", "python",
+                 "--quiet"]) == 0
+    assert calls == [(tmp_path, tmp_path / "fmu", "python")]
     printed = capsys.readouterr().out
     assert "## Polytropic exponent" in printed and "polytropic_report.md" in printed
 

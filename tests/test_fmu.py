@@ -73,7 +73,7 @@ def test_the_build_checks_catch_a_broken_model_description(built_fmus, tmp_path)
     """Both checkers the build relies on must be able to fail: break one attribute and see."""
     import zipfile
 
-    from cosim.fmu.build import _replace_in_zip, fmutool_check, validate
+    from cosim.fmu.compliance import fmutool_check, replace_in_zip, validate
 
     broken = tmp_path / "HydroPneumaticStrut.fmu"
     broken.write_bytes(built_fmus[STRUT].read_bytes())
@@ -81,7 +81,7 @@ def test_the_build_checks_catch_a_broken_model_description(built_fmus, tmp_path)
         xml = zf.read("modelDescription.xml").decode()
     start = xml.index('name="spring_cmd"')
     xml = xml[:start] + xml[start:].replace('variability="discrete"', 'variability="continuous"', 1)
-    _replace_in_zip(broken, "modelDescription.xml", xml.encode())
+    replace_in_zip(broken, "modelDescription.xml", xml.encode())
     assert any("spring_cmd" in problem for problem in validate(broken))
     errors = fmutool_check(broken)
     if errors is None:

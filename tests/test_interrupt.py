@@ -35,7 +35,8 @@ def _restore_sigint():
 
 def _command(fmu_dir: Path, out: Path, several: bool) -> list[str]:
     command = [sys.executable, "-c", "from cosim.cli import entry_point; entry_point()", "run", "--protocol",
-               "belgian-25", "--out", str(out), "--fmu-dir", str(fmu_dir), "--no-plot", "--quiet"]
+               "belgian-25", "--out", str(out), "--fmu-dir", str(fmu_dir), "--flavour", "python", "--no-plot",
+               "--quiet"]
     return command + (["--damper", ",".join(CONFIGURATIONS)] if several else [])
 
 
@@ -110,8 +111,8 @@ MOMENTS = ([("start-up", 0.0, False)] * 3 + [("mid-run", d, False) for d in (0.3
            + [("writing", 0.0, True)] * 3)
 
 
-def test_ctrl_c_at_twenty_moments_keeps_complete_files_and_exits_130(built_fmus, tmp_path):
-    fmu_dir = next(iter(built_fmus.values())).parent
+def test_ctrl_c_at_twenty_moments_keeps_complete_files_and_exits_130(built_fmus, fmu_root, tmp_path):
+    fmu_dir = fmu_root  # <root>/python/ holds the Python flavour the runs use
 
     def one(index: int):
         moment, delay, several = MOMENTS[index]

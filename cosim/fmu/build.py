@@ -14,11 +14,8 @@ Steps per FMU of the Python flavour:
 
 from __future__ import annotations
 
-import argparse
 import hashlib
-import os
 import shutil
-import subprocess
 import sys
 import tempfile
 import zipfile
@@ -29,7 +26,9 @@ import strut_fmi
 import strut_physics
 from strut_fmi import table as tables
 
-from cosim.fmu.model_description import BuildError, rewrite_model_description  # noqa: F401 - re-exported
+from cosim.fmu.compliance import fmutool_check, replace_in_zip, validate
+from cosim.fmu.model_description import BuildError, rewrite_model_description
+from cosim.fmu.native_build import PLATFORMS, NativeBuild, build_native_all, c_compiler
 
 DEFAULT_OUT = Path("build") / "fmu"
 FLAVOURS = ("native", "python")
@@ -73,40 +72,8 @@ def stage(spec: FmuSpec, staging: Path) -> Path:
     return script
 
 
-def _replace_in_zip(fmu: Path, member: str, data: bytes) -> None:
-    rebuilt = fmu.with_suffix(".tmp")
-    with zipfile.ZipFile(fmu) as src, zipfile.ZipFile(rebuilt, "w", zipfile.ZIP_DEFLATED) as dst:
-        for item in src.infolist():
-            dst.writestr(item.filename, data if item.filename == member else src.read(item.filename))
-    rebuilt.replace(fmu)
-
-
-def validate(fmu: Path) -> list[str]:
-    from fmpy.validation import validate_fmu
-
-    return validate_fmu(str(fmu))
-
-
-def fmutool_path() -> str | None:
-    """fmutool beside this Python (a venv's bin/) or on PATH; None if not installed."""
-    return shutil.which("fmutool", path=os.pathsep.join([str(Path(sys.executable).parent),
-                                                         os.environ.get("PATH", "")]))
-
-
-def fmutool_check(fmu: Path) -> list[str] | None:
-    """The errors ``fmutool -check`` reports (schema and semantic checks); None if not installed."""
-    fmutool = fmutool_path()
-    if fmutool is None:
-        return None
-    run = subprocess.run([fmutool, "-input", str(fmu), "-check"], capture_output=True, text=True, timeout=300)
-    errors = [line.split("|", 1)[-1].strip() for line in (run.stdout + run.stderr).splitlines() if "ERROR" in line]
-    if run.returncode != 0 and not errors:
-        errors = [f"fmutool exited with {run.returncode}"]
-    return errors
-
-
 def build_one(spec: FmuSpec, out_dir: Path) -> Path:
-    from pythonfmu.builder import FmuBuilder
+    from pythonfmu.builder import FmuBuilder  # noqa: PLC0415 - pythonfmu loads only to build
 
     out_dir.mkdir(parents=True, exist_ok=True)
     with tempfile.TemporaryDirectory(prefix=f"build_{spec.model_identifier}_") as tmp:
@@ -124,7 +91,7 @@ def build_one(spec: FmuSpec, out_dir: Path) -> Path:
                 sys.path.remove(str(staging))
         with zipfile.ZipFile(built) as zf:
             xml_text = zf.read("modelDescription.xml")
-        _replace_in_zip(built, "modelDescription.xml", rewrite_model_description(xml_text, spec.variables))
+        replace_in_zip(built, "modelDescription.xml", rewrite_model_description(xml_text, spec.variables))
         problems = validate(built)
         if problems:
             raise BuildError(f"{spec.model_identifier}: fmpy validate reports:\n  " + "\n  ".join(problems))
@@ -140,15 +107,8 @@ def build_all(out_dir: Path = DEFAULT_OUT) -> list[Path]:
     return [build_one(spec, Path(out_dir)) for spec in FMUS]
 
 
-
-def sha256(path: Path) -> str:
-    return hashlib.sha256(Path(path).read_bytes()).hexdigest()
-
-
 def parse_platforms(text: str | None) -> tuple[str, ...]:
     """``--platforms win64,darwin64``: the native binaries beside linux64 (which is always built)."""
-    from cosim.fmu.native_build import PLATFORMS
-
     names = tuple(p.strip() for p in (text or "").split(",") if p.strip())
     unknown = [p for p in names if p not in PLATFORMS]
     if unknown:
@@ -156,50 +116,26 @@ def parse_platforms(text: str | None) -> tuple[str, ...]:
     return names
 
 
-def add_arguments(parser: argparse.ArgumentParser) -> None:
-    """The options of ``strut-cosim build`` and ``build_fmu.py``."""
-    parser.add_argument("--out", type=Path, default=DEFAULT_OUT,
-                        help="FMU folder (default: build/fmu/); the FMUs go to <out>/native/ and <out>/python/")
-    parser.add_argument("--flavour", choices=(*FLAVOURS, "both"), default="both",
-                        help="native (C, no Python at run time), python (pythonfmu; runs CoolProp) or both "
-                             "(default; without a C compiler only python, with a note)")
-    parser.add_argument("--platforms", default="",
-                        help="native binaries to cross-compile beside linux64 with the ziglang package, "
-                             "comma-separated: win64, darwin64 (x86_64 and arm64 in one file)")
+@dataclass
+class Built:
+    """The FMUs one build wrote, by flavour, and what it could not build."""
+
+    python: list[Path]
+    native: list[NativeBuild]
+    notes: list[str]
 
 
-def run(args: argparse.Namespace) -> int:
-    flavours = FLAVOURS if args.flavour == "both" else (args.flavour,)
-    out = Path(args.out)
-    have_fmutool = fmutool_path() is not None
-    checks = "fmpy validate" + (", fmutool -check" if have_fmutool else "")
-    try:
-        platforms = parse_platforms(args.platforms)
-        for flavour in flavours:
-            if flavour == "python":
-                for path in build_all(out / "python"):
-                    print(f"built {path}  (sha256 {sha256(path)[:16]}; {checks}: no problems)")
-                continue
-            from cosim.fmu.native_build import build_native_all, c_compiler
-
-            if c_compiler() is None and args.flavour == "both":
-                print("note: no C compiler found (cc or $CC): the native FMUs are not built", file=sys.stderr)
-                continue
-            for built in build_native_all(out / "native", platforms):
-                print(f"built {built.fmu}  (sha256 {sha256(built.fmu)[:16]}; {checks}: no problems)")
-                for binary in built.binaries:
-                    extra = (f"; needs {', '.join(binary.needed)}, GLIBC {binary.glibc} at most"
-                             if binary.platform == "linux64" else "")
-                    print(f"  {binary.platform}: exports the 44 fmi2 functions and nothing else{extra}")
-    except BuildError as exc:
-        print(f"strut-cosim build: {exc}", file=sys.stderr)
-        return 1
-    if not have_fmutool:
-        print("note: fmutool is not installed, so only fmpy validate ran (pip install fmu-manipulation-toolbox)")
-    return 0
-
-
-def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(prog="build_fmu.py", description=__doc__.splitlines()[0])
-    add_arguments(parser)
-    return run(parser.parse_args(argv))
+def build_flavours(out: Path = DEFAULT_OUT, flavour: str = "both", platforms: tuple[str, ...] = ()) -> Built:
+    """Build ``<out>/python/`` and/or ``<out>/native/`` (``flavour``: native, python or both; with
+    both and no C compiler, only python, with a note). Raises :class:`BuildError`."""
+    if flavour not in (*FLAVOURS, "both"):
+        raise BuildError(f"--flavour {flavour!r}: choose native, python or both")
+    built = Built([], [], [])
+    if flavour in ("python", "both"):
+        built.python = build_all(Path(out) / "python")
+    if flavour in ("native", "both"):
+        if c_compiler() is None and flavour == "both":
+            built.notes.append("no C compiler found (cc or $CC): the native FMUs are not built")
+        else:
+            built.native = build_native_all(Path(out) / "native", platforms)
+    return built

@@ -35,11 +35,12 @@ def run_sdof_libcosim(paths: dict[str, Path], road: Signal,
     libcosim initialises the slaves in its first step, so at t = 0 the body is at its start
     (rest at static equilibrium) and the recorded strut outputs are NaN.
     """
-    from libcosimpy.CosimExecution import CosimExecution
-    from libcosimpy.CosimLogging import CosimLogLevel, log_output_level
-    from libcosimpy.CosimManipulator import CosimManipulator
-    from libcosimpy.CosimObserver import CosimObserver
-    from libcosimpy.CosimSlave import CosimLocalSlave
+    # libcosimpy is optional (the test extra): imported only when a libcosim run is asked for.
+    from libcosimpy.CosimExecution import CosimExecution  # noqa: PLC0415
+    from libcosimpy.CosimLogging import CosimLogLevel, log_output_level  # noqa: PLC0415
+    from libcosimpy.CosimManipulator import CosimManipulator  # noqa: PLC0415
+    from libcosimpy.CosimObserver import CosimObserver  # noqa: PLC0415
+    from libcosimpy.CosimSlave import CosimLocalSlave  # noqa: PLC0415
 
     log_output_level(CosimLogLevel.ERROR)
     step_ns = int(round(h * NS_PER_S))

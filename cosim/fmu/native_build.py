@@ -30,9 +30,11 @@ import zipfile
 from dataclasses import dataclass, field
 from pathlib import Path
 
+import fmpy
 import strut_native
 from strut_fmi import table as tables
 
+from cosim.fmu.compliance import fmutool_check, validate
 from cosim.fmu.model_description import (BuildError, native_skeleton, rewrite_model_description,
                                          slave_metadata)
 from cosim.fmu.native_codegen import table_digest_text, variables_c
@@ -111,8 +113,6 @@ class NativeBuild:
 
 def fmi_include_dir() -> Path:
     """The FMI 2.0 headers that fmpy ships (not part of this repository)."""
-    import fmpy
-
     path = Path(fmpy.__file__).resolve().parent / "c-code"
     if not (path / "fmi2Functions.h").exists():
         raise BuildError(f"fmpy ships no FMI 2.0 headers at {path}")
@@ -126,7 +126,7 @@ def c_compiler() -> str | None:
 
 def zig_command() -> list[str] | None:
     try:
-        import ziglang  # noqa: F401
+        import ziglang  # noqa: F401, PLC0415 - optional: cross-compiling only
     except ImportError:
         return None
     return [sys.executable, "-m", "ziglang"]
@@ -385,8 +385,6 @@ def stage_sources(spec: NativeSpec, sources_dir: Path) -> tuple[str, list[str]]:
 
 
 def build_native_one(spec: NativeSpec, out_dir: Path, platforms: tuple[str, ...] = ("linux64",)) -> NativeBuild:
-    from cosim.fmu.build import fmutool_check, validate
-
     unknown = [p for p in platforms if p not in PLATFORMS]
     if unknown:
         raise BuildError(f"unknown platform(s) {unknown}; known: {sorted(PLATFORMS)}")

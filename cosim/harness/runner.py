@@ -68,7 +68,8 @@ class RunOutcome:
 def run_case(trace: Path | None = None, protocol: str | None = None, mode: Mode | str | None = None,
              spring: str | None = None, damper: str | None = None, h: float = 1e-3, t_end: float | None = None,
              parameters: dict | None = None, out: Path = Path("out"), name: str | None = None, fmt: str = "csv",
-             plot: bool = True, progress: bool = True, fmu_dir: Path = DEFAULT_OUT) -> RunOutcome:
+             plot: bool = True, progress: bool = True, fmu_dir: Path = DEFAULT_OUT,
+             flavour: str = "native") -> RunOutcome:
     """Run one case and write ``<out>/<name>.<fmt>`` with its sidecar (and ``<name>.png``).
 
     Valves: ``spring``/``damper`` ("off", "on" or a law's name) override the trace's
@@ -107,7 +108,7 @@ def run_case(trace: Path | None = None, protocol: str | None = None, mode: Mode 
     # A fixed setting replaces the trace's signal for its valve and a law takes its valve over
     # (the master does both); a valve given neither keeps the trace's signal (or stays off).
     controller = make_controller(spring, damper)
-    paths = ensure_built(fmu_dir)
+    paths = ensure_built(fmu_dir, flavour)
     interrupt.check()
     result = simulate(paths, motion, t_stop, h, t0=t0, mode=mode, commands=commands, controller=controller,
                       parameters=[*layers, dict(parameters or {})], preset=charge, progress=progress,

@@ -19,6 +19,8 @@ import math
 import numbers
 from typing import TYPE_CHECKING, Callable
 
+import numpy as np
+
 from cosim.common.checks import finite, number, positive, require
 
 if TYPE_CHECKING:
@@ -208,8 +210,7 @@ def workspace_test(speed: float, stroke: float = 0.1, segments: int = 4, rest: f
     sample and 0 on its end sample, so spring_cmd is 1 exactly where v != 0, and
     x_k+1 = x_k + v_k dt holds exactly (up to rounding).
     """
-    import numpy as np
-    import pandas as pd
+    import pandas as pd  # noqa: PLC0415 - heavy; most signals need only numpy
 
     function = "workspace_test"
     positive(function, "speed", speed)
@@ -253,8 +254,7 @@ def to_frame(signal: Signal, duration: float | None = None, dt: float = 1.0e-3, 
     (the displacement) and its velocity, named by the displacement's: "z_<name>" -> "v_<name>"
     (so "z_road" -> "v_road"), "x" -> "v"; with ``acceleration=True`` also "a_<name>" or "a".
     """
-    import numpy as np
-    import pandas as pd
+    import pandas as pd  # noqa: PLC0415 - heavy; most signals need only numpy
 
     function = "to_frame"
     if duration is None:
@@ -285,8 +285,6 @@ class SampledSignal:
     """
 
     def __init__(self, dt: float, displacement, velocity, acceleration=None):
-        import numpy as np
-
         self.dt = float(dt)
         self.z = np.asarray(displacement, dtype=float)
         self.v = np.asarray(velocity, dtype=float)
@@ -347,8 +345,6 @@ def random_road(speed_kmh: float = 25.0, length: float = 100.0, C: float | None 
     down to 0.5 m, 14 Hz at 25 km/h) stands in for the rig actuator's bandwidth. The profile is
     one in space: at another speed the same seed gives the same road, traversed faster.
     """
-    import numpy as np
-
     if C is not None and road_class is not None:
         raise ValueError(f"random_road: give C = {number(C)} or road_class = {road_class!r}, not both")
     if road_class is not None:

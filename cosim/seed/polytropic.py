@@ -28,9 +28,11 @@ import numpy as np
 from strut_physics.parameters import StrutParameters
 
 from cosim.analysis.metrics import energy_per_cycle
+from cosim.analysis.plots import pyplot, save
 from cosim.common import interrupt
 from cosim.common.checks import number, positive, require
 from cosim.common.progress import iterate
+from cosim.fmu.build import DEFAULT_OUT
 from cosim.fmu.hosting import STRUT, ensure_built
 from cosim.harness.controllers import PASSIVE
 from cosim.harness.master import simulate
@@ -105,9 +107,9 @@ def run_parameters(parameters: dict | None = None) -> dict:
     return {**preset("characterisation_rig"), **dict(parameters or {})}
 
 
-def default_strut_fmu(fmu_dir: Path | None = None) -> Path:
-    """The strut FMU in ``fmu_dir`` (default: build/fmu/), built there if missing."""
-    return (ensure_built() if fmu_dir is None else ensure_built(Path(fmu_dir)))[STRUT]
+def default_strut_fmu(fmu_dir: Path | None = None, flavour: str = "native") -> Path:
+    """The strut FMU of ``flavour`` in ``fmu_dir`` (default: build/fmu/), built there if missing."""
+    return ensure_built(Path(fmu_dir or DEFAULT_OUT), flavour)[STRUT]
 
 
 def run_sine(frequency: float, amplitude: float, parameters: dict | None = None, spring: str = "off",
@@ -177,7 +179,7 @@ def _last_cycle(frame, frequency: float, h: float):
 def cycle_metrics(run: SineRun) -> dict:
     """The exponent, fit quality, pressure and temperature ranges and losses of a run's last cycle
     (the columns of :func:`exponent_table` after frequency, amplitude, step and settle time)."""
-    from scipy.stats import linregress  # noqa: PLC0415
+    from scipy.stats import linregress  # noqa: PLC0415 - heavy: loads with the first fit
 
     c = run.cycle
     x, F_gas = c["x"].to_numpy(), c["F_gas"].to_numpy()
@@ -220,7 +222,7 @@ def exponent_table(frequencies=FREQUENCIES, amplitudes=AMPLITUDES, spring: str =
     ``{(frequency_Hz, amplitude_m): (x, F_gas)}`` of each last cycle (for
     :func:`anelastic_comparison`).
     """
-    import pandas as pd  # noqa: PLC0415
+    import pandas as pd  # noqa: PLC0415 - heavy: loads with the first table
 
     cases = [(float(f), float(a)) for f in frequencies for a in amplitudes]
     if not cases:
@@ -263,7 +265,7 @@ def anelastic_comparison(table, frequencies=SEED_FREQUENCIES, amplitudes=AMPLITU
     gas's F_gas peak-to-peak. ``attrs["loops"]``: ``{(frequency_Hz, amplitude_m): {"x", "F_gas_real",
     "F_gas_anelastic"}}`` arrays of the last cycle, for :func:`plot_loops`.
     """
-    import pandas as pd  # noqa: PLC0415
+    import pandas as pd  # noqa: PLC0415 - heavy: loads with the first table
 
     parameters = dict(table.attrs.get("parameters") or run_parameters())
     spring = table.attrs.get("spring", "off")
@@ -312,8 +314,6 @@ def plot_exponents(table, path: Path | str) -> Path:
     """The seed's Figure 3-13: n against frequency, one line per amplitude, with linear and
     logarithmic frequency axes side by side; the seed's range (about 1.5-1.63) shaded and
     nitrogen's isentropic exponent at the runs' charge dotted (where it is tabulated)."""
-    from cosim.analysis.plots import pyplot, save  # noqa: PLC0415
-
     plt = pyplot()
     fig, axes = plt.subplots(1, 2, figsize=(11, 4.5), sharey=True)
     for ax in axes:
@@ -343,8 +343,6 @@ def plot_exponents(table, path: Path | str) -> Path:
 def plot_loops(comparison, path: Path | str) -> Path:
     """The seed's Table 3-1: a grid of force-displacement loops (rows amplitudes, columns
     frequencies), x in mm and F_gas in kN, real gas and anelastic overlaid."""
-    from cosim.analysis.plots import pyplot, save  # noqa: PLC0415
-
     loops = comparison.attrs.get("loops")
     if not loops:
         raise ValueError("plot_loops: the comparison has no loops in attrs['loops'] (use anelastic_comparison)")

@@ -17,8 +17,13 @@ from dataclasses import dataclass
 from datetime import datetime, timezone
 from pathlib import Path
 
+from cosim import __version__
+from cosim.common.files import atomic_path
 from cosim.common.machine import machine
-from cosim.seed import reproduce
+from cosim.fmu.build import DEFAULT_OUT
+from cosim.fmu.hosting import ensure_built
+from cosim.seed import polytropic, reproduce
+from cosim.seed.reported import by_id
 from cosim.seed.reproduce import Criterion, Finding
 
 STAGES = (
@@ -32,17 +37,14 @@ STAGES = (
 
 # -- the demo ----------------------------------------------------------------------------------------
 def run_demo(out: Path = Path("out"), fmu_dir: Path | None = None, progress: bool = True,
-             log=print) -> tuple[Path, list[Finding], list[str]]:
+             log=print, flavour: str = "native") -> tuple[Path, list[Finding], list[str]]:
     """Run every stage, write ``<out>/report.md``; returns the report, the findings and the errors."""
-    from cosim.fmu.build import DEFAULT_OUT  # noqa: PLC0415
-    from cosim.fmu.hosting import ensure_built  # noqa: PLC0415
-
     out = Path(out)
     fmu_dir = Path(fmu_dir or DEFAULT_OUT)
     started, started_epoch = wallclock.perf_counter(), wallclock.time()
-    log(f"FMUs: {fmu_dir} (built if missing)")
-    ensure_built(fmu_dir)
-    settings = {"fmu_dir": fmu_dir, "fmt": "parquet"}
+    log(f"FMUs: the {flavour} flavour in {fmu_dir} (built if missing)")
+    ensure_built(fmu_dir, flavour)
+    settings = {"fmu_dir": fmu_dir, "flavour": flavour, "fmt": "parquet"}
     findings: list[Finding] = []
     errors: list[str] = []
     for i, (title, stage) in enumerate(STAGES, 1):
@@ -104,8 +106,8 @@ def write_report(path: Path, findings: list[Finding], errors: list[str], wall_s:
     if errors:
         lines += ["", "## Stages that did not run", ""] + [f"- {e}" for e in errors]
     lines += ["", "## Notes and figures", ""] + _notes_lines(findings, texts, path.parent) + _check_lines()
-    path.parent.mkdir(parents=True, exist_ok=True)
-    path.write_text("\n".join(lines) + "\n", encoding="utf-8")
+    with atomic_path(path) as partial:
+        partial.write_text("\n".join(lines) + "\n", encoding="utf-8")
     return path
 
 
@@ -114,8 +116,6 @@ def _verdict(f: Finding) -> str:
 
 
 def _header_lines(findings: list[Finding], errors: list[str], wall_s: float) -> list[str]:
-    from cosim import __version__  # noqa: PLC0415
-
     judged = [f for f in findings if f.passed is not None]
     passed = sum(bool(f.passed) for f in judged)
     return [
@@ -278,15 +278,11 @@ BELGIAN_COMMON = (
 
 
 def _belgian_common() -> str:
-    from cosim.seed.reported import by_id  # noqa: PLC0415
-
     return BELGIAN_COMMON.format(a=by_id("belgian_rms_spring_off_damper_on").value,
                                  b=by_id("belgian_rms_damper_on_spring_off").value)
 
 
 def _belgian_spring(f: Finding) -> Text:
-    from cosim.seed.reported import by_id  # noqa: PLC0415
-
     v = f.values
     off, on = by_id("belgian_rms_spring_off_damper_on").value, by_id("belgian_rms_spring_on_damper_on").value
     return Text("Belgian paving 25 km/h, damper on: spring off against spring on",
@@ -296,8 +292,6 @@ def _belgian_spring(f: Finding) -> Text:
 
 
 def _belgian_karnopp(f: Finding) -> Text:
-    from cosim.seed.reported import by_id  # noqa: PLC0415
-
     v, d = f.values, f.diagnostics
     on, karnopp = by_id("belgian_rms_damper_on_spring_off").value, by_id("belgian_rms_karnopp_spring_off").value
     reason = _belgian_common() + (
@@ -480,19 +474,18 @@ RENDERERS = {
 # -- the polytropic study's section (strut-cosim polytropic) ---------------------------------------------
 def write_polytropic_report(out_dir: Path | str, progress: bool = False, frequencies=None, amplitudes=None,
                             settle: float | None = None, strut_fmu: Path | None = None,
-                            fmu_dir: Path | None = None) -> tuple[Path, list[Path]]:
+                            fmu_dir: Path | None = None, flavour: str = "native") -> tuple[Path, list[Path]]:
     """:func:`cosim.seed.polytropic.study` on the characterisation rig's charge, and its Markdown
     section in ``<out_dir>/polytropic_report.md``; returns that file and the study's tables and
     figures. ``frequencies``, ``amplitudes`` default to the study's; the strut FMU is ``strut_fmu``,
     else the one in ``fmu_dir`` (built there if missing)."""
-    from cosim.seed import polytropic  # noqa: PLC0415
-
-    strut_fmu = strut_fmu or polytropic.default_strut_fmu(fmu_dir)
+    strut_fmu = strut_fmu or polytropic.default_strut_fmu(fmu_dir, flavour)
     table, comparison, files = polytropic.study(out_dir, frequencies or polytropic.FREQUENCIES,
                                                 amplitudes or polytropic.AMPLITUDES, progress=progress,
                                                 settle=settle, strut_fmu=strut_fmu)
     path = Path(out_dir) / "polytropic_report.md"
-    path.write_text(polytropic_markdown(table, comparison), encoding="utf-8")
+    with atomic_path(path) as partial:
+        partial.write_text(polytropic_markdown(table, comparison), encoding="utf-8")
     return path, files
 
 

@@ -367,13 +367,14 @@ def sdof_charge() -> dict:
     return {"p_static": p.p_static, "V1_static": p.V1_static, "V2_static": p.V2_static}
 
 
-def polytropic_findings(out: Path, progress: bool = False, fmu_dir: Path | None = None, **_settings) -> list[Finding]:
+def polytropic_findings(out: Path, progress: bool = False, fmu_dir: Path | None = None, flavour: str = "native",
+                        **_settings) -> list[Finding]:
     """Figure 3-13 and Table 3-1 at the SDOF rig's charge, where the seed's Table 3-1 force axes put
     them (3.1-3.3e4 N at 10 mm: the 31.3 kN static force of 9.42 MPa; the characterisation rig's
     6.33 MPa gives 21 kN), and the exponent on the characterisation rig's charge beside it."""
     from cosim.seed import polytropic  # noqa: PLC0415
 
-    strut_fmu = polytropic.default_strut_fmu(fmu_dir)
+    strut_fmu = polytropic.default_strut_fmu(fmu_dir, flavour)
     table, comparison, files = polytropic.study(out, parameters=sdof_charge(), progress=progress,
                                                 strut_fmu=strut_fmu)
     characterisation = polytropic.exponent_table(polytropic.SEED_FREQUENCIES, (0.020,), progress=progress,

@@ -260,7 +260,7 @@ def find_cases(folder: Path, include_simulated: bool = False) -> Found:
 
 
 def validate_case(path: Path, fmu_dir: Path, out: Path | None = None, progress: bool = False,
-                  keep: bool = False) -> CaseResult:
+                  keep: bool = False, flavour: str = "native") -> CaseResult:
     """Run one case and check it; never raises for a bad trace or a failed run (the result says so)."""
     path = Path(path)
     name = stem_of(path)
@@ -288,7 +288,7 @@ def validate_case(path: Path, fmu_dir: Path, out: Path | None = None, progress: 
         if not criteria:
             raise ValueError(f"{path}: nothing to compare: the trace has no measured channel with criteria "
                              f"(columns {trace.columns})")
-        paths = ensure_built(fmu_dir)
+        paths = ensure_built(fmu_dir, flavour)
         drive = drive_from_trace(trace, mode)
         run = simulate(paths, drive.motion, drive.t_end, h, t0=drive.t0, mode=mode, commands=drive.commands,
                        parameters=setup.parameters, preset=setup.preset, progress=progress,
@@ -342,15 +342,16 @@ def _worker_ignores_sigint() -> None:
 
 
 def validate_folder(folder: Path, fmu_dir: Path, out: Path, jobs: int = 1, progress: bool = False,
-                    keep: bool = False, include_simulated: bool = False) -> tuple[list[CaseResult], Found]:
+                    keep: bool = False, include_simulated: bool = False,
+                    flavour: str = "native") -> tuple[list[CaseResult], Found]:
     """Every case under ``folder`` (see :func:`find_cases`), with ``jobs`` worker processes.
 
     After Ctrl-C the cases running finish, no new one starts, and the results so far come back."""
     found = find_cases(Path(folder), include_simulated)
     if not found.cases:
         return [], found
-    ensure_built(fmu_dir)  # once, before any worker looks for the FMUs
-    work = [(path, fmu_dir, out, False, keep) for path in found.cases]
+    ensure_built(fmu_dir, flavour)  # once, before any worker looks for the FMUs
+    work = [(path, fmu_dir, out, False, keep, flavour) for path in found.cases]
     results: list[CaseResult] = []
     with interrupt.deferred():
         if jobs <= 1 or len(work) == 1:

@@ -48,7 +48,7 @@ def test_native_fmus_pass_fmpy_validate_and_fmutool_check(native_fmus, name):
     from fmpy import read_model_description
     from fmpy.validation import validate_fmu
 
-    from cosim.fmu.build import fmutool_check
+    from cosim.fmu.compliance import fmutool_check
 
     assert validate_fmu(str(native_fmus[name])) == []
     errors = fmutool_check(native_fmus[name])
@@ -61,7 +61,7 @@ def test_native_fmus_pass_fmpy_validate_and_fmutool_check(native_fmus, name):
 
 
 def test_a_broken_native_description_fails_both_checks(native_fmus, tmp_path):
-    from cosim.fmu.build import _replace_in_zip, fmutool_check, validate
+    from cosim.fmu.compliance import fmutool_check, replace_in_zip, validate
 
     broken = tmp_path / f"{STRUT}.fmu"
     broken.write_bytes(native_fmus[STRUT].read_bytes())
@@ -69,7 +69,7 @@ def test_a_broken_native_description_fails_both_checks(native_fmus, tmp_path):
         xml = zf.read("modelDescription.xml").decode()
     start = xml.index('name="damper_cmd"')
     xml = xml[:start] + xml[start:].replace('variability="discrete"', 'variability="continuous"', 1)
-    _replace_in_zip(broken, "modelDescription.xml", xml.encode())
+    replace_in_zip(broken, "modelDescription.xml", xml.encode())
     assert any("damper_cmd" in problem for problem in validate(broken))
     errors = fmutool_check(broken)
     if errors is None:
