@@ -3,10 +3,11 @@ of variables, straight into the FMU's functions, reading and writing memory the 
 
 fmpy's ``setReal(vrs, values)`` builds two ctypes arrays and goes through a Python wrapper on
 every call; at 1 ms steps with nine calls per step that costs more than a native FMU's physics.
-A port holds its value-reference array and calls the function through a prototype that takes
-plain addresses, so the master can pass a row of its recording array and the values go there
-(and come from there) without a Python object per value. The port checks the status itself and
-raises :class:`~cosim.fmu.hosting.FmuError` with the FMU's last log messages, as
+A port holds its value-reference array and calls the function of the library fmpy loaded through
+a cffi pointer that takes the value buffer as a plain address (a cffi call costs about a third
+less than a ctypes one), so the master can pass a row of its recording array and the values go
+there (and come from there) without a Python object per value. The port checks the status itself
+and raises :class:`~cosim.fmu.hosting.FmuError` with the FMU's last log messages, as
 :class:`~cosim.fmu.hosting.FmuInstance` does.
 """
 
@@ -14,17 +15,24 @@ from __future__ import annotations
 
 import ctypes
 
+import cffi
+
 from cosim.fmu.hosting import FmuError, FmuInstance
 
 _WARNING = 1  # fmi2Warning: the last status that is not a failure
 _C_TYPES = {"Real": ctypes.c_double, "Integer": ctypes.c_int}
-# fmi2Status f(fmi2Component, const fmi2ValueReference*, size_t, value*), addresses as integers.
-_BY_ADDRESS = ctypes.CFUNCTYPE(ctypes.c_int, ctypes.c_void_p, ctypes.c_void_p, ctypes.c_size_t, ctypes.c_void_p)
-_DO_STEP = ctypes.CFUNCTYPE(ctypes.c_int, ctypes.c_void_p, ctypes.c_double, ctypes.c_double, ctypes.c_int)
+_FFI = cffi.FFI()
+# fmi2Status f(fmi2Component, const fmi2ValueReference*, size_t, value*), the values by address.
+_BY_ADDRESS = "int(*)(void *, void *, size_t, intptr_t)"
+_DO_STEP = "int(*)(void *, double, double, int)"
 
 
-def _function(dll, name: str, prototype):
-    return prototype(ctypes.cast(getattr(dll, name), ctypes.c_void_p).value)
+def _function(dll, name: str, prototype: str):
+    return _FFI.cast(prototype, ctypes.cast(getattr(dll, name), ctypes.c_void_p).value)
+
+
+def _pointer(address: int):
+    return _FFI.cast("void *", address)
 
 
 class Port:
@@ -40,10 +48,10 @@ class Port:
                 raise ValueError(f"{instance.name}: {name!r} is {declared or 'no variable'}, not {kind}")
         self.n = len(self.names)
         self._vr = (ctypes.c_uint * self.n)(*(instance.vr(name) for name in self.names))
-        self.vr = ctypes.addressof(self._vr)
+        self.vr = _pointer(ctypes.addressof(self._vr))
         self.values = (_C_TYPES[kind] * self.n)()  # the port's own buffer, for get() and set()
         self._buffer = ctypes.addressof(self.values)
-        self.component = instance.fmu.component
+        self.component = _pointer(instance.fmu.component)
         self._get = _function(instance.fmu.dll, f"fmi2Get{kind}", _BY_ADDRESS)
         self._set = _function(instance.fmu.dll, f"fmi2Set{kind}", _BY_ADDRESS)
 
@@ -74,13 +82,29 @@ class Port:
                        list(self.instance.messages), status)
 
 
+class CallSequence:
+    """Port calls made together at every step, each at its offset from one row's address: the
+    exchange of a communication point as one call, without a Python method per FMI call."""
+
+    def __init__(self, calls: list[tuple[Port, str, int]]):
+        """``calls``: ``(port, "get" or "set", byte offset in the row)``, in the order to make them."""
+        self.calls = [(port._get if direction == "get" else port._set, port.component, port.vr, port.n, offset,
+                       port, f"{direction}{port.kind}") for port, direction, offset in calls]
+
+    def __call__(self, row: int) -> None:
+        for function, component, vr, n, offset, port, call in self.calls:
+            status = function(component, vr, n, row + offset)
+            if status > _WARNING:
+                port._fail(call, status)
+
+
 class Stepper:
     """``fmi2DoStep`` of one instance, called directly."""
 
     def __init__(self, instance: FmuInstance):
         self.instance = instance
         self._do_step = _function(instance.fmu.dll, "fmi2DoStep", _DO_STEP)
-        self._component = instance.fmu.component
+        self._component = _pointer(instance.fmu.component)
 
     def __call__(self, t: float, h: float) -> None:
         status = self._do_step(self._component, t, h, 1)

@@ -29,7 +29,7 @@ from pathlib import Path
 from strut_fmi.table import RIG_VARIABLES, STRUT_VARIABLES
 
 from cosim.fmu.hosting import RIG, STRUT, FmuInstance
-from cosim.fmu.ports import Port, Stepper
+from cosim.fmu.ports import CallSequence, Port, Stepper
 from cosim.harness.parameters import ParameterSet, route_parameters
 from cosim.inputs.motion import Mode
 
@@ -134,7 +134,8 @@ class Coupling:
         raise NotImplementedError
 
     def exchange(self, row: int) -> None:
-        """One communication point, on the row of the recording array at address ``row``."""
+        """One communication point, on the row of the recording array at address ``row`` (set in
+        :meth:`initialise` to a :class:`~cosim.fmu.ports.CallSequence`)."""
         raise NotImplementedError
 
 
@@ -146,11 +147,8 @@ class StrutAlone(Coupling):
     def initialise(self, t0: float, d0: float, rate0: float, parameters: ParameterSet) -> None:
         self.instances["strut"].initialize(t0, x=d0, v=rate0, **parameters.strut)
         self._ports()
-        self.at_x, self.at_F = self.offset("x"), self.offset("F")
-
-    def exchange(self, row: int) -> None:
-        self.strut_xv.set_at(row + self.at_x)
-        self.strut_out.get_at(row + self.at_F)
+        self.exchange = CallSequence([(self.strut_xv, "set", self.offset("x")),
+                                      (self.strut_out, "get", self.offset("F"))])
 
 
 class StrutOnBody(Coupling):
@@ -178,16 +176,15 @@ class StrutOnBody(Coupling):
         self.body_accel = Port(body, ("a_body",))
         if STRUT_SIGNALS[0] != "F":  # the strut's F is read into the row and set on the body from there
             raise AssertionError("F must be the first strut signal")
-        self.at_road, self.at_x, self.at_F = self.offset("z_road"), self.offset("x"), self.offset("F")
-        self.at_body = self.offset(BODY_SIGNALS[0])
-
-    def exchange(self, row: int) -> None:
-        self.road.set_at(row + self.at_road)
-        self.body_xv.get_at(row + self.at_x)
-        self.strut_xv.set_at(row + self.at_x)
-        self.strut_out.get_at(row + self.at_F)
-        self.body_force.set_at(row + self.at_F)
-        self.body_out.get_at(row + self.at_body)
+        at_x, at_F = self.offset("x"), self.offset("F")
+        self.exchange = CallSequence([
+            (self.road, "set", self.offset("z_road")),       # road into the body
+            (self.body_xv, "get", at_x),                     # its x, v (states: no feedthrough)
+            (self.strut_xv, "set", at_x),                    # into the strut
+            (self.strut_out, "get", at_F),                   # the strut's outputs, F first
+            (self.body_force, "set", at_F),                  # F into the body
+            (self.body_out, "get", self.offset(BODY_SIGNALS[0])),  # its motion, a_body from that F
+        ])
 
     def start_check(self, used: dict[str, dict]) -> tuple[dict, list[str]]:
         """The static forces at the start, and a warning if the strut's charge does not carry the

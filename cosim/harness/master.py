@@ -244,7 +244,7 @@ class _Loop:
         # Row k of each array is at base + k * stride: addresses for the coupling's FMI calls.
         self.real_at, self.real_stride = self.real.ctypes.data, self.real.strides[0]
         self.states_at, self.states_stride = self.states.ctypes.data, self.states.strides[0]
-        self.exchange, self.states_into = coupling.exchange, coupling.states_into
+        self.states_into = coupling.states_into
         self.index = {name: i for i, name in enumerate(columns)}
 
     def switch(self, name: str, value: int, row: int) -> None:
@@ -255,7 +255,7 @@ class _Loop:
 
     def point(self, k: int, due: list[tuple[str, int]]) -> None:
         """Communication point k: exchange, switches due, the controller, the valve states."""
-        self.exchange(self.real_at + k * self.real_stride)
+        self.coupling.exchange(self.real_at + k * self.real_stride)
         for name, value in due:
             if name not in self.override:
                 self.switch(name, value, k)
