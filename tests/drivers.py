@@ -1,13 +1,11 @@
-"""Small drivers shared by the physics tests: prescribed motions."""
+"""Small drivers shared by the tests: prescribed motions for the physics, a sine drive for an FMU."""
 
 from __future__ import annotations
 
 import math
 
 import numpy as np
-
 from strut_physics import Strut
-
 
 RECORDED = ("F", "F_gas", "p1", "p2", "p_junction", "T1", "T2", "V1", "V2", "Q1", "Q2", "spring_state",
             "damper_state")
@@ -43,3 +41,20 @@ def ramp(x_end: float, duration: float):
     """Constant-speed move from 0 to x_end over duration, then hold."""
     rate = x_end / duration
     return lambda t: (rate * t, rate) if t < duration else (x_end, 0.0)
+
+
+def sine_drive(fmu, n: int, h: float = 1e-3, amplitude: float = 0.02, f: float = 1.5,
+               k0: int = 0, spring=lambda k: 0, damper=lambda k: 0, names=("F", "p1", "T1")):
+    """Drive a strut FMU with x = A sin(2 pi f t) over steps k0 .. k0 + n - 1 of the grid t_k = k h;
+    returns the outputs at each step's end (and spring_state)."""
+    w = 2.0 * math.pi * f
+    rows = []
+    for k in range(k0, k0 + n):
+        t = k * h
+        fmu.set(x=amplitude * math.sin(w * t), v=amplitude * w * math.cos(w * t),
+                spring_cmd=spring(k), damper_cmd=damper(k))
+        fmu.do_step(t, h)
+        t_end = (k + 1) * h
+        fmu.set(x=amplitude * math.sin(w * t_end), v=amplitude * w * math.cos(w * t_end))
+        rows.append([fmu.get(name) for name in names] + [fmu.get("spring_state")])
+    return np.array(rows)

@@ -21,7 +21,7 @@ sys.path.insert(0, str(TESTS))
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 from c_host_runner import compile_host, run_host  # noqa: E402
-from hosting import EMIT, host_result  # noqa: E402
+from hosting import EMIT, FUZZ_SCRIPT, host_result  # noqa: E402
 
 pytestmark = pytest.mark.skipif(shutil.which("cc") is None,
                                 reason="no C compiler 'cc': the native FMUs cannot be built")
@@ -132,7 +132,6 @@ def test_a_thousand_instantiate_free_cycles_keep_the_memory_flat(unzipped, tmp_p
 
 @pytest.mark.parametrize("name, seed", [(STRUT, 1), (STRUT, 2), (RIG, 3)])
 def test_random_call_sequences_never_crash_the_host_nor_output_nan(native_fmus, tmp_path, name, seed):
-    from test_fmu import FUZZ_SCRIPT
 
     script = tmp_path / "fuzz.py"
     script.write_text(EMIT + FUZZ_SCRIPT)

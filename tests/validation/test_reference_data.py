@@ -13,7 +13,7 @@ from cosim.validation import programme
 from cosim.seed.reported import SEED_RESULTS, seed_results_frame
 from cosim.harness.traces import load_trace
 
-FOLDER = Path(__file__).resolve().parents[1] / "reference_data"
+FOLDER = Path(__file__).resolve().parents[2] / "reference_data"
 
 
 def test_seed_results_table_is_the_one_in_the_code_and_every_row_has_its_source():

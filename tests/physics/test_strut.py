@@ -342,5 +342,5 @@ def test_parameter_documentation_is_in_step_with_the_code():
 
     from strut_physics.parameters import parameter_table_markdown
 
-    page = (Path(__file__).resolve().parents[1] / "docs" / "parameters.md").read_text()
+    page = (Path(__file__).resolve().parents[2] / "docs" / "parameters.md").read_text()
     assert page.endswith(parameter_table_markdown())

@@ -16,7 +16,7 @@ from cosim import cli
 from cosim.validation import validate
 from cosim.harness.traces import load_trace, write_trace
 
-REFERENCE = Path(__file__).resolve().parents[1] / "reference_data"
+REFERENCE = Path(__file__).resolve().parents[2] / "reference_data"
 STEP_CASE = REFERENCE / "cases" / "step-30_spring-off_damper-on.csv.gz"
 
 
