@@ -231,6 +231,7 @@ class _Loop:
         self.controller = controller
         self.estimator = Estimator(float(times[1] - times[0])) if controller is not None else None
         self.cmd = {name: schedules[name].initial for name in VALVES}
+        self.initial = dict(self.cmd)
         self.switches: list[tuple[int, str, int]] = []  # (first row, valve, command) of each switch
         self.override: dict[str, int] = {}  # valves the controller has taken over
         n_rows, columns = len(times), ("time", *coupling.columns)
@@ -313,8 +314,7 @@ class _Loop:
 def simulate(fmus: dict[str, Path], motion: Motion, t_end: float, h: float = 1e-3, t0: float = 0.0, *,
              mode: Mode | str, commands: dict[str, CommandSchedule] | None = None,
              controller: Controller | None = None, parameters: dict | list[dict] | None = None,
-             preset: str | None = None,
-             progress: bool = False, description: str = "") -> RunResult:
+             preset: str | None = None, progress: bool = False, description: str = "") -> RunResult:
     """One co-simulation on the grid ``t0 + k h`` up to ``t_end``.
 
     ``fmus`` maps model identifiers to FMU files (``cosim.fmu.hosting.fmu_paths``); ``mode`` picks
@@ -324,44 +324,27 @@ def simulate(fmus: dict[str, Path], motion: Motion, t_end: float, h: float = 1e-
     (``strut.NAME``/``rig.NAME`` where both do), one mapping or several layered in order;
     ``preset`` only names the charge for the record.
     """
-    import pandas as pd  # noqa: PLC0415
+    import pandas as pd  # noqa: PLC0415 - heavy: the results frame only
 
     times = _grid(t0, t_end, h)
-    n = len(times) - 1
     coupling = coupling_for(mode, fmus)
     _check_controller(controller, coupling.measured)
     schedules, controller = _commands_setup(commands, controller, t0)
-    at_point, inside = _events(schedules, t0, h, n)
+    at_point, inside = _events(schedules, t0, h, len(times) - 1)
     d_grid, v_grid = motion.on_grid(times)
     if controller is not None:
         controller.reset(t0, h)
-
-    failure = None
-    info = RunInfo(mode=coupling.mode.value, t0=t0, t_end=float(times[-1]), h=h, steps=n, description=description,
-                   split_steps=sum(len(e) for e in inside.values()), motion=motion.describe(),
+    info = RunInfo(mode=coupling.mode.value, t0=t0, t_end=float(times[-1]), h=h, steps=len(times) - 1,
+                   description=description, split_steps=sum(len(e) for e in inside.values()),
+                   motion=motion.describe(), preset=preset, harness=harness_versions(),
                    commands={name: {"initial": c.initial, "switches": len(c.times)} for name, c in schedules.items()},
-                   controller=controller.describe() if controller is not None else None, preset=preset,
-                   harness=harness_versions())
+                   controller=controller.describe() if controller is not None else None)
     started = wallclock.perf_counter()
-    loop = None
-    with interrupt.deferred(), Progress(n, progress, description or coupling.mode.value,
+    with interrupt.deferred(), Progress(len(times) - 1, progress, description or coupling.mode.value,
                                         every=_PROGRESS_EVERY) as bar, coupling:
-        routed = coupling.route(parameters or {})
-        # The valves start in the state first commanded, not switching through their delay at t0.
-        routed.strut = {**{f"{name}_start": schedules[name].initial for name in VALVES}, **routed.strut}
-        info.parameters_set = routed.as_dict()
-        info.fmus = {role: fmu_provenance(instance) for role, instance in coupling.instances.items()}
         loop = _Loop(coupling, motion, times, d_grid, v_grid, schedules, controller)
-        loop.initial = dict(loop.cmd)
-        try:
-            coupling.initialise(t0, d_grid[0], v_grid[0], routed)
-            info.parameters = coupling.parameters_used()
-            info.static_forces, info.warnings = coupling.start_check(info.parameters)
-            for name in VALVES:
-                coupling.set_command(name, loop.cmd[name])
-        except FmuError as exc:
-            failure = Failure.from_fmu_error(t0, exc)
-        else:
+        failure = _start(coupling, loop, parameters, info)
+        if failure is None:
             failure = _run_loop(loop, at_point, inside, bar)
     wall = wallclock.perf_counter() - started
     frame = loop.frame(pd)
@@ -370,6 +353,26 @@ def simulate(fmus: dict[str, Path], motion: Motion, t_end: float, h: float = 1e-
     for message in info.warnings:
         warnings.warn(EquilibriumWarning(message), stacklevel=2)
     return RunResult(frame, info, failure)
+
+
+def _start(coupling: Coupling, loop: _Loop, parameters: dict | list[dict] | None, info: RunInfo) -> Failure | None:
+    """Route the parameters, initialise the FMUs, record what they hold; the failure if one refused."""
+    routed = coupling.route(parameters or {})
+    # The valves start in the state first commanded, not switching through their delay at t0.
+    routed.strut = {**{f"{name}_start": loop.initial[name] for name in VALVES}, **routed.strut}
+    info.parameters_set = routed.as_dict()
+    info.fmus = {role: fmu_provenance(instance) for role, instance in coupling.instances.items()}
+    t0 = loop.times[0]
+    try:
+        coupling.initialise(t0, float(loop.real[0, loop.index[coupling.drives[0]]]),
+                            float(loop.real[0, loop.index[coupling.drives[1]]]), routed)
+        info.parameters = coupling.parameters_used()
+        info.static_forces, info.warnings = coupling.start_check(info.parameters)
+        for name in VALVES:
+            coupling.set_command(name, loop.cmd[name])
+    except FmuError as exc:
+        return Failure.from_fmu_error(t0, exc)
+    return None
 
 
 def _run_loop(loop: _Loop, at_point: dict, inside: dict, bar: Progress) -> Failure | None:
