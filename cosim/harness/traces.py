@@ -194,21 +194,46 @@ def load_trace(path: Path | str, required: tuple[str, ...] = ("time",)) -> Trace
         raise TraceError(path, "no such file")
     side = sidecar_path(path)
     sidecar = read_sidecar(side) if side else {}
+    frame = _read_table(path, pd)
+    columns = list(frame.columns)
+    _check_columns(path, columns, required, len(frame))
+    units = sidecar.get("units", {})
+    for name in units:
+        if name not in columns:
+            raise TraceError(side, f"'units' names a column the trace does not have (columns are {columns})",
+                             column=name)
+    data = {}
+    for index, name in enumerate(columns):
+        values = frame.iloc[:, index]
+        numeric = values.to_numpy(dtype=float) if pd.api.types.is_numeric_dtype(values) else None
+        if numeric is None or not np.isfinite(numeric).all():
+            _raise_first_bad_cell(path, frame, index, name)
+        data[name] = _to_si(path if side is None else side, name, numeric, units.get(name))
+    _check_time_and_valves(path, data)
+    return Trace(path, pd.DataFrame(data, columns=columns), sidecar, sha256_of(path))
+
+
+def _read_table(path: Path, pd):
+    """The file as a DataFrame with its header as written (pandas renames a repeated one)."""
     parquet = trace_suffix(path) == ".parquet"
     try:
         if parquet:
             frame = pd.read_parquet(path)
         else:  # .csv or .csv.gz (pandas infers the compression from the name)
             frame = pd.read_csv(path, skipinitialspace=True)  # fast numeric parse; text only to explain a bad cell
-    except Exception as exc:  # pandas raises many types (ParserError, EmptyDataError, ArrowInvalid ...)
+    except Exception as exc:  # noqa: BLE001 - pandas raises many types (ParserError, EmptyDataError, ArrowInvalid)
         raise TraceError(path, f"unreadable table: {exc}") from exc
     columns = [str(c).strip() for c in frame.columns]
-    if not parquet:  # pandas renames a repeated header ("x", "x.1"): read it as written
+    if not parquet:
         with _open_text(path) as f:
             header = [c.strip() for c in next(csv.reader(f), [])]
         if len(header) == len(columns):
             columns = header
     frame.columns = columns
+    return frame
+
+
+def _check_columns(path: Path, columns: list[str], required: tuple[str, ...], rows: int) -> None:
     if not columns or columns[0] != "time":
         raise TraceError(path, f"the first column must be 'time' [s], not {columns[0] if columns else None!r}",
                          column=columns[0] if columns else None, line=1)
@@ -222,25 +247,14 @@ def load_trace(path: Path | str, required: tuple[str, ...] = ("time",)) -> Trace
     for name in required:
         if name not in columns:
             raise TraceError(path, f"missing column {name!r} (columns are {columns})", column=name, line=1)
-    if len(frame) < 2:
-        raise TraceError(path, f"needs at least two rows, has {len(frame)}")
-    units = sidecar.get("units", {})
-    for name in units:
-        if name not in columns:
-            raise TraceError(side, f"'units' names a column the trace does not have (columns are {columns})",
-                             column=name)
+    if rows < 2:
+        raise TraceError(path, f"needs at least two rows, has {rows}")
 
-    data = {}
-    for index, name in enumerate(columns):
-        values = frame.iloc[:, index]
-        numeric = values.to_numpy(dtype=float) if pd.api.types.is_numeric_dtype(values) else None
-        if numeric is None or not np.isfinite(numeric).all():
-            _raise_first_bad_cell(path, frame, index, name)
-        data[name] = _to_si(path if side is None else side, name, numeric, units.get(name))
 
+def _check_time_and_valves(path: Path, data: dict) -> None:
+    """Time strictly increasing; valve signals 0 or 1 (made integers)."""
     time = data["time"]
-    steps = np.diff(time)
-    bad = np.flatnonzero(steps <= 0.0)
+    bad = np.flatnonzero(np.diff(time) <= 0.0)
     if len(bad):
         i = int(bad[0]) + 1
         raise TraceError(path, f"time must increase: {number(time[i])} s follows {number(time[i - 1])} s",
@@ -252,8 +266,6 @@ def load_trace(path: Path | str, required: tuple[str, ...] = ("time",)) -> Trace
                 raise TraceError(path, f"a valve signal is 0 or 1, not {number(data[name][bad[0]])}", column=name,
                                  line=int(bad[0]) + 2)
             data[name] = data[name].astype(int)
-    result = pd.DataFrame(data, columns=columns)
-    return Trace(path, result, sidecar, sha256_of(path))
 
 
 def _open_text(path: Path):
