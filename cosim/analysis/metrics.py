@@ -204,9 +204,34 @@ def step_response_frequency(t, y, t_step: float | None = None) -> StepResponse:
     the final value is then the mean of the last 10 % of the record (assumed settled), and the
     overshoot is still reported.
     """
-    from scipy import optimize  # noqa: PLC0415
-    from scipy.signal import find_peaks  # noqa: PLC0415
+    from scipy.signal import find_peaks  # noqa: PLC0415 - heavy: loads with the first step fit
 
+    ta, ya, y0 = _step_record(t, y, t_step)
+    t_step = float(ta[0]) if t_step is None else t_step
+    tail = ya[-max(3, len(ya) // 10):]
+    y_inf = float(np.mean(tail))
+    step = y_inf - y0
+    if step == 0.0 or abs(step) <= 10.0 * _noise_sigma(ya):
+        raise ValueError(f"step_response_frequency: no step in y (final {number(y_inf)} against initial {number(y0)})")
+    threshold = max(0.01 * abs(step), 10.0 * _noise_sigma(ya))
+    maxima, _ = find_peaks(ya, prominence=threshold)
+    minima, _ = find_peaks(-ya, prominence=threshold)
+    ext = np.sort(np.concatenate([maxima, minima]))
+    fd = zeta = math.nan
+    fitted = False
+    if len(ext) >= 2:
+        fd, zeta, fitted, y_fit = _fit_damped_oscillation(ta, ya, ext, y_inf)
+        if fitted:
+            y_inf, step = y_fit, y_fit - y0
+    fn = fd / math.sqrt(1.0 - zeta * zeta) if math.isfinite(zeta) and zeta < 1.0 else math.nan
+    direction = math.copysign(1.0, step)
+    overshoot = max(0.0, float(np.max(direction * (ya - y_inf)))) / abs(step)
+    settling = _settling_time(ta, ya, y_inf, step, t_step)
+    return StepResponse(fd, fn, zeta, y_inf, overshoot, y0, int(len(ext)), settling, fitted)
+
+
+def _step_record(t, y, t_step: float | None) -> tuple[np.ndarray, np.ndarray, float]:
+    """The samples at ``t >= t_step`` and the initial value (the mean before the step)."""
     func = "step_response_frequency"
     t = finite_array(func, "t", t, min_size=8, ndim=1)
     y = finite_array(func, "y", y, min_size=8, ndim=1)
@@ -224,64 +249,53 @@ def step_response_frequency(t, y, t_step: float | None = None) -> StepResponse:
     ta, ya = t[~before], y[~before]
     if len(ta) < 8:
         raise ValueError(f"{func}: only {len(ta)} samples after t_step = {number(t_step)} s, needs at least 8")
+    return ta, ya, y0
 
-    tail = ya[-max(3, len(ya) // 10):]
-    y_inf = float(np.mean(tail))
-    step = y_inf - y0
-    if step == 0.0 or abs(step) <= 10.0 * _noise_sigma(ya):
-        raise ValueError(f"{func}: no step in y (final {number(y_inf)} against initial {number(y0)})")
 
-    threshold = max(0.01 * abs(step), 10.0 * _noise_sigma(ya))
-    maxima, _ = find_peaks(ya, prominence=threshold)
-    minima, _ = find_peaks(-ya, prominence=threshold)
-    ext = np.sort(np.concatenate([maxima, minima]))
-    nan = math.nan
-    fd = zeta = nan
-    fitted = False
-    if len(ext) >= 2:
-        half_period = float(np.mean(np.diff(ta[ext])))
-        wd0 = math.pi / half_period
-        amp = np.abs(ya[ext] - y_inf)
-        ratios = amp[:-1] / amp[1:]
-        ratios = ratios[ratios > 1.0]
-        delta = float(np.mean(np.log(ratios))) if len(ratios) else 0.05  # log decrement per half cycle
-        zeta0 = delta / math.sqrt(math.pi ** 2 + delta ** 2)
-        sigma0 = zeta0 * wd0 / math.sqrt(1.0 - zeta0 ** 2)
-        fd, zeta = wd0 / (2.0 * math.pi), zeta0
-        tau = ta[ext[0]:] - ta[ext[0]]
-        yf = ya[ext[0]:]
+def _fit_damped_oscillation(ta, ya, ext, y_inf: float) -> tuple[float, float, bool, float]:
+    """``(f_d, zeta, fitted, y_inf)`` from the extrema, refined by a damped-cosine fit where it converges."""
+    from scipy import optimize  # noqa: PLC0415 - heavy: loads with the first step fit
 
-        def model(tt, c, a, b, sigma, wd):
-            e = np.exp(-sigma * tt)
-            return c + e * (a * np.cos(wd * tt) + b * np.sin(wd * tt))
+    half_period = float(np.mean(np.diff(ta[ext])))
+    wd0 = math.pi / half_period
+    amp = np.abs(ya[ext] - y_inf)
+    ratios = amp[:-1] / amp[1:]
+    ratios = ratios[ratios > 1.0]
+    delta = float(np.mean(np.log(ratios))) if len(ratios) else 0.05  # log decrement per half cycle
+    zeta0 = delta / math.sqrt(math.pi ** 2 + delta ** 2)
+    sigma0 = zeta0 * wd0 / math.sqrt(1.0 - zeta0 ** 2)
+    tau = ta[ext[0]:] - ta[ext[0]]
+    yf = ya[ext[0]:]
 
-        e0 = np.exp(-sigma0 * tau)
-        basis = np.column_stack([np.ones_like(tau), e0 * np.cos(wd0 * tau), e0 * np.sin(wd0 * tau)])
-        c0, a0, b0 = np.linalg.lstsq(basis, yf, rcond=None)[0]
-        try:
-            with warnings.catch_warnings():
-                warnings.simplefilter("ignore", optimize.OptimizeWarning)  # the covariance is not used
-                p, _ = optimize.curve_fit(model, tau, yf, p0=[c0, a0, b0, sigma0, wd0],
-                                          bounds=([-np.inf, -np.inf, -np.inf, 0.0, 0.2 * wd0],
-                                                  [np.inf, np.inf, np.inf, 10.0 * wd0, 5.0 * wd0]))
-        except (RuntimeError, ValueError):  # no convergence, or a start outside the bounds
-            p = None
-        if p is not None and np.all(np.isfinite(p)):
-            c, sigma, wd = float(p[0]), float(p[3]), float(p[4])
-            y_inf, fd, zeta, fitted = c, wd / (2.0 * math.pi), sigma / math.hypot(sigma, wd), True
-            step = y_inf - y0
-    fn = fd / math.sqrt(1.0 - zeta * zeta) if math.isfinite(zeta) and zeta < 1.0 else nan
+    def model(tt, c, a, b, sigma, wd):
+        e = np.exp(-sigma * tt)
+        return c + e * (a * np.cos(wd * tt) + b * np.sin(wd * tt))
 
-    direction = math.copysign(1.0, step)
-    overshoot = max(0.0, float(np.max(direction * (ya - y_inf)))) / abs(step)
+    e0 = np.exp(-sigma0 * tau)
+    basis = np.column_stack([np.ones_like(tau), e0 * np.cos(wd0 * tau), e0 * np.sin(wd0 * tau)])
+    c0, a0, b0 = np.linalg.lstsq(basis, yf, rcond=None)[0]
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", optimize.OptimizeWarning)  # the covariance is not used
+            p, _ = optimize.curve_fit(model, tau, yf, p0=[c0, a0, b0, sigma0, wd0],
+                                      bounds=([-np.inf, -np.inf, -np.inf, 0.0, 0.2 * wd0],
+                                              [np.inf, np.inf, np.inf, 10.0 * wd0, 5.0 * wd0]))
+    except (RuntimeError, ValueError):  # no convergence, or a start outside the bounds
+        p = None
+    if p is not None and np.all(np.isfinite(p)):
+        c, sigma, wd = float(p[0]), float(p[3]), float(p[4])
+        return wd / (2.0 * math.pi), sigma / math.hypot(sigma, wd), True, c
+    return wd0 / (2.0 * math.pi), zeta0, False, y_inf
+
+
+def _settling_time(ta, ya, y_inf: float, step: float, t_step: float) -> float:
+    """Time from the step until y stays within 2 % of the step of its final value (NaN: never)."""
     outside = np.flatnonzero(np.abs(ya - y_inf) > 0.02 * abs(step))
     if len(outside) == 0:
-        settling = 0.0
-    elif outside[-1] == len(ya) - 1:
-        settling = nan
-    else:
-        settling = float(ta[outside[-1] + 1] - t_step)
-    return StepResponse(fd, fn, zeta, y_inf, overshoot, y0, int(len(ext)), settling, fitted)
+        return 0.0
+    if outside[-1] == len(ya) - 1:
+        return math.nan
+    return float(ta[outside[-1] + 1] - t_step)
 
 
 # --------------------------------------------------------------------------------------------------
