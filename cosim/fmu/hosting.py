@@ -86,13 +86,21 @@ def ensure_built(folder: Path = DEFAULT_OUT, flavour: str = "native") -> dict[st
 class FmuInstance:
     """One instance of a co-simulation FMU, addressed by variable name."""
 
-    def __init__(self, fmu_path: Path, instance_name: str | None = None, unzip_dir: Path | None = None):
+    def __init__(self, fmu_path: Path, instance_name: str | None = None, unzip_dir: Path | None = None,
+                 extracted: Path | None = None):
+        """``extracted``: a folder the FMU is already extracted to (kept on :meth:`free`), so that
+        a pool of instances (:mod:`cosim.fmu.pool`) extracts each FMU once per process."""
         self.path = Path(fmu_path)
         if not self.path.exists():
             raise FileNotFoundError(f"FMU {self.path} not found: build it with `strut-cosim build`")
-        self.md = read_model_description(str(self.path))
-        self._own_dir = unzip_dir is None
-        self.unzip_dir = Path(extract(str(self.path), unzipdir=None if unzip_dir is None else str(unzip_dir)))
+        if extracted is not None:
+            self.md = read_model_description(str(Path(extracted) / "modelDescription.xml"))
+            self._own_dir = False
+            self.unzip_dir = Path(extracted)
+        else:
+            self.md = read_model_description(str(self.path))
+            self._own_dir = unzip_dir is None
+            self.unzip_dir = Path(extract(str(self.path), unzipdir=None if unzip_dir is None else str(unzip_dir)))
         self.name = instance_name or self.md.coSimulation.modelIdentifier
         self.variables = {v.name: v for v in self.md.modelVariables}
         self.messages: list[str] = []

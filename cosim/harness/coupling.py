@@ -28,6 +28,7 @@ from pathlib import Path
 
 from strut_fmi.table import RIG_VARIABLES, STRUT_VARIABLES
 
+from cosim.fmu import pool as instance_pool
 from cosim.fmu.hosting import RIG, STRUT, FmuInstance
 from cosim.fmu.ports import Port, Stepper
 from cosim.harness.parameters import ParameterSet, route_parameters
@@ -56,6 +57,7 @@ class Coupling:
     def __init__(self, fmus: dict[str, Path]):
         self.paths = {role: Path(fmus[self.model_of(role)]) for role in self.roles}
         self.instances: dict[str, FmuInstance] = {}
+        self._pool: instance_pool.InstancePool | None = None
 
     @staticmethod
     def model_of(role: str) -> str:
@@ -77,11 +79,17 @@ class Coupling:
 
     # -- life cycle ------------------------------------------------------------------------------
     def open(self) -> None:
+        # In a process with an instance pool (a study's worker), borrow reset instances from it.
+        self._pool = instance_pool.active()
         for role in self.roles:
-            self.instances[role] = FmuInstance(self.paths[role], role)
+            self.instances[role] = (self._pool.borrow(self.paths[role], role) if self._pool is not None
+                                    else FmuInstance(self.paths[role], role))
 
     def close(self) -> None:
         for instance in self.instances.values():
+            if self._pool is not None:
+                self._pool.give_back(instance)  # reset for the next run, or dropped if it will not
+                continue
             try:
                 instance.free()
             except Exception:  # noqa: BLE001 - a failed FMU may refuse to terminate; the results stand
