@@ -7,7 +7,11 @@ name, with what each FMU does have.
 
 from __future__ import annotations
 
+import json
+import math
+import tomllib
 from dataclasses import dataclass, field
+from pathlib import Path
 
 QUALIFIERS = ("strut", "rig")
 
@@ -73,3 +77,35 @@ def _route_one(parameters: dict, instances: dict) -> ParameterSet:
                              + " or ".join(f"{role}.{name}" for role in owners))
         routed[owners[0]][name] = value
     return ParameterSet(routed["strut"], routed["rig"])
+
+
+def load_parameters_file(path: Path | str, option: str = "--params") -> dict:
+    """A parameters file (``--params FILE``): a JSON or TOML table ``{NAME: VALUE}`` of numbers,
+    booleans and strings, names as for ``--param`` (``strut.NAME``/``rig.NAME`` where both FMUs
+    have one). A JSON file may hold the table under a ``parameters`` key (what ``strut-cosim
+    calibrate`` writes beside its fitted values). Refused with the file's name when unreadable or
+    when a value is not a plain number, boolean or string; unknown names are refused when routed."""
+    path = Path(path)
+    try:
+        text = path.read_text(encoding="utf-8")
+    except OSError as exc:
+        raise OSError(f"{option} {path}: cannot read it ({exc.strerror or exc})") from None
+    try:
+        table = tomllib.loads(text) if path.suffix.lower() == ".toml" else json.loads(text)
+    except (ValueError, tomllib.TOMLDecodeError) as exc:
+        kind = "TOML" if path.suffix.lower() == ".toml" else "JSON"
+        raise ValueError(f"{option} {path}: not valid {kind} ({exc})") from None
+    if isinstance(table, dict) and set(table) >= {"parameters"} and isinstance(table["parameters"], dict):
+        table = table["parameters"]
+    if not isinstance(table, dict):
+        raise ValueError(f"{option} {path}: must hold a table of NAME = VALUE, not {type(table).__name__}")
+    for name, value in table.items():
+        plain = isinstance(value, (bool, int, str)) or (isinstance(value, float) and math.isfinite(value))
+        if not plain:
+            raise ValueError(f"{option} {path}: parameter {name!r} = {value!r} must be a finite number, a boolean "
+                             f"or a string")
+    try:
+        split_qualified(table)
+    except ValueError as exc:  # a bad qualifier, named with the file
+        raise ValueError(f"{option} {path}: {exc}") from None
+    return dict(table)

@@ -67,15 +67,16 @@ class RunOutcome:
 
 def run_case(trace: Path | None = None, protocol: str | None = None, mode: Mode | str | None = None,
              spring: str | None = None, damper: str | None = None, h: float = 1e-3, t_end: float | None = None,
-             parameters: dict | None = None, out: Path = Path("out"), name: str | None = None, fmt: str = "csv",
-             plot: bool = True, progress: bool = True, fmu_dir: Path = DEFAULT_OUT,
+             parameters: dict | list[dict] | None = None, out: Path = Path("out"), name: str | None = None,
+             fmt: str = "csv", plot: bool = True, progress: bool = True, fmu_dir: Path = DEFAULT_OUT,
              flavour: str = "native") -> RunOutcome:
     """Run one case and write ``<out>/<name>.<fmt>`` with its sidecar (and ``<name>.png``).
 
     Valves: ``spring``/``damper`` ("off", "on" or a law's name) override the trace's
     ``spring_cmd``/``damper_cmd`` columns; a valve given neither keeps the trace's signal, or
-    stays "off" if the trace has none. ``parameters`` (``--param``) go to the FMU that has each
-    and win over the trace's sidecar and the protocol's charge. A run interrupted (Ctrl-C) before
+    stays "off" if the trace has none. ``parameters`` (``--param``; or layers, later ones winning:
+    ``--params FILE`` then ``--param``) go to the FMU that has each and win over the trace's
+    sidecar and the protocol's charge. A run interrupted (Ctrl-C) before
     its first step writes nothing.
     """
     if (trace is None) == (protocol is None):
@@ -111,7 +112,7 @@ def run_case(trace: Path | None = None, protocol: str | None = None, mode: Mode 
     paths = ensure_built(fmu_dir, flavour)
     interrupt.check()
     result = simulate(paths, motion, t_stop, h, t0=t0, mode=mode, commands=commands, controller=controller,
-                      parameters=[*layers, dict(parameters or {})], preset=charge, progress=progress,
+                      parameters=[*layers, *_layers(parameters)], preset=charge, progress=progress,
                       description=description)
     if trace is not None:
         result.info.input_trace = {"file": str(trace), "sha256": loaded.sha256, "provenance": loaded.provenance}
@@ -129,6 +130,12 @@ def run_case(trace: Path | None = None, protocol: str | None = None, mode: Mode 
     if plot and len(result.frame) > 2 and not result.interrupted:
         outcome.files.extend(_figures(result, measured, out / name, mode, description))
     return outcome
+
+
+def _layers(parameters: dict | list[dict] | None) -> list[dict]:
+    if parameters is None:
+        return []
+    return [dict(parameters)] if isinstance(parameters, dict) else [dict(layer) for layer in parameters]
 
 
 def default_name(trace: Path | None, protocol: str | None) -> str:

@@ -13,6 +13,8 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import Callable
 
+import numpy as np
+
 from cosim.inputs import signals
 from cosim.inputs.presets import DEFAULT_PRESET, preset
 from cosim.inputs.motion import CommandSchedule, Mode, Motion, SampledMotion, SignalMotion
@@ -53,6 +55,20 @@ def _belgian(speed_kmh: int) -> Callable[[], Protocol]:
                        "seed 0")
         return Protocol(f"belgian-{speed_kmh}", Mode.SDOF, description, SignalMotion(road, description), road.duration)
     return make
+
+
+def belgian(speed_kmh: float = 25.0, seed: int = 0, length: float = 100.0) -> Protocol:
+    """The Belgian paving of any realisation and speed: ``length`` m of ``S(n) = 2e-5 n^-2``
+    (:func:`cosim.inputs.signals.random_road`) with the phases of ``seed``, driven at ``speed_kmh``
+    in SDOF mode with the defaults (the SDOF rig). ``belgian(25, 0)`` is the ``belgian-25`` protocol's
+    road; a study varies ``seed`` for the road's realisations."""
+    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
+        raise ValueError(f"belgian: seed = {seed!r} must be an integer >= 0")
+    road = signals.random_road(speed_kmh=float(speed_kmh), length=float(length), seed=int(seed))
+    description = (f"Belgian paving at {float(speed_kmh):g} km/h: {float(length):g} m, S(n) = 2e-5 n^-2 (our reading "
+                   f"of the seed), seed {int(seed)}")
+    return Protocol(f"belgian-{float(speed_kmh):g}-seed{int(seed)}", Mode.SDOF, description,
+                    SignalMotion(road, description), road.duration)
 
 
 def _sweep() -> Protocol:

@@ -34,11 +34,8 @@ a criterion fails, the run stops early, or its trace cannot be read.
 from __future__ import annotations
 
 import math
-import multiprocessing
-import signal as os_signal
 import time as wallclock
 import xml.etree.ElementTree as ET
-from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -47,8 +44,9 @@ import numpy as np
 from cosim.analysis import metrics, plots
 from cosim.common import interrupt
 from cosim.common.checks import number
+from cosim.common.executors import ExecutorSpec, Lost, run_tasks
 from cosim.common.files import atomic_path
-from cosim.common.progress import iterate
+from cosim.fmu import pool as instance_pool
 from cosim.fmu.hosting import ensure_built
 from cosim.harness.master import drive_from_trace, simulate
 from cosim.harness.runner import comparable, trace_setup
@@ -260,8 +258,9 @@ def find_cases(folder: Path, include_simulated: bool = False) -> Found:
 
 
 def validate_case(path: Path, fmu_dir: Path, out: Path | None = None, progress: bool = False,
-                  keep: bool = False, flavour: str = "native") -> CaseResult:
-    """Run one case and check it; never raises for a bad trace or a failed run (the result says so)."""
+                  keep: bool = False, flavour: str = "native", parameters: list[dict] | None = None) -> CaseResult:
+    """Run one case and check it; never raises for a bad trace or a failed run (the result says so).
+    ``parameters``: layers above the sidecar's (``--params FILE``), later ones winning."""
     path = Path(path)
     name = stem_of(path)
     result = CaseResult(name, str(path))
@@ -291,7 +290,8 @@ def validate_case(path: Path, fmu_dir: Path, out: Path | None = None, progress: 
         paths = ensure_built(fmu_dir, flavour)
         drive = drive_from_trace(trace, mode)
         run = simulate(paths, drive.motion, drive.t_end, h, t0=drive.t0, mode=mode, commands=drive.commands,
-                       parameters=setup.parameters, preset=setup.preset, progress=progress,
+                       parameters=[*setup.parameters, *(parameters or [])], preset=setup.preset,
+                       progress=progress,
                        description=f"validate {name}")
     except Exception as exc:  # noqa: BLE001 - a bad case is reported, and the other cases still run
         result.error = f"{type(exc).__name__}: {exc}"
@@ -333,51 +333,38 @@ def _write_diagnostics(run, measured, signals: list[str], out: Path, name: str, 
 
 
 def _run_one(args):
+    instance_pool.enable()  # a worker reuses its FMU instances from case to case (fmi2Reset)
     return validate_case(*args)
 
 
-def _worker_ignores_sigint() -> None:
-    # Ctrl-C reaches the whole process group; the parent decides, a worker finishes its case.
-    os_signal.signal(os_signal.SIGINT, os_signal.SIG_IGN)
-
-
 def validate_folder(folder: Path, fmu_dir: Path, out: Path, jobs: int = 1, progress: bool = False,
-                    keep: bool = False, include_simulated: bool = False,
-                    flavour: str = "native") -> tuple[list[CaseResult], Found]:
-    """Every case under ``folder`` (see :func:`find_cases`), with ``jobs`` worker processes.
+                    keep: bool = False, include_simulated: bool = False, flavour: str = "native",
+                    executor: ExecutorSpec | None = None,
+                    parameters: list[dict] | None = None) -> tuple[list[CaseResult], Found]:
+    """Every case under ``folder`` (see :func:`find_cases`), with ``jobs`` local worker processes,
+    or on the ``executor`` given (:mod:`cosim.common.executors`: local processes or Dask), in the
+    order of the cases. ``parameters``: layers above each sidecar's (``--params FILE``).
 
-    After Ctrl-C the cases running finish, no new one starts, and the results so far come back."""
+    After Ctrl-C no new case starts, and the results so far come back. A case whose worker was
+    lost comes back as an error."""
     found = find_cases(Path(folder), include_simulated)
     if not found.cases:
         return [], found
+    spec = executor or ExecutorSpec("local", jobs)
     ensure_built(fmu_dir, flavour)  # once, before any worker looks for the FMUs
-    work = [(path, fmu_dir, out, False, keep, flavour) for path in found.cases]
-    results: list[CaseResult] = []
-    with interrupt.deferred():
-        if jobs <= 1 or len(work) == 1:
-            for item in iterate(work, progress, "validate", len(work)):
+    # The workers get the FMU folder as an absolute path: a Dask worker may run elsewhere.
+    work = [(Path(path).resolve(), Path(fmu_dir).resolve(), None if out is None else Path(out).resolve(), False, keep,
+             flavour, parameters) for path in found.cases]
+    done: dict[int, CaseResult] = {}
+    with instance_pool.pooling():
+        for index, result in run_tasks(_run_one, work, spec, progress, "validate"):
+            if isinstance(result, Lost):
                 if interrupt.requested():
-                    break
-                results.append(_run_one(item))
-            return results, found
-        # spawn: a fresh interpreter per worker; the FMUs' native libraries are not fork-safe.
-        with ProcessPoolExecutor(max_workers=jobs, mp_context=multiprocessing.get_context("spawn"),
-                                 initializer=_worker_ignores_sigint) as pool:
-            pending = {pool.submit(_run_one, item): i for i, item in enumerate(work)}
-            done_by_index: dict[int, CaseResult] = {}
-            bar = iterate(range(len(work)), progress, "validate", len(work))
-            ticks = iter(bar)
-            while pending and not interrupt.requested():
-                finished, _ = wait(pending, timeout=0.5, return_when=FIRST_COMPLETED)
-                for future in finished:
-                    done_by_index[pending.pop(future)] = future.result()
-                    next(ticks, None)
-            for future in pending:
-                future.cancel()
-            if hasattr(bar, "close"):
-                bar.close()
-        results = [done_by_index[i] for i in sorted(done_by_index)]
-    return results, found
+                    continue
+                path = found.cases[index]
+                result = CaseResult(stem_of(path), str(path), error=f"the case's worker was lost: {result.reason}")
+            done[index] = result
+    return [done[i] for i in sorted(done)], found
 
 
 # -- reporting ---------------------------------------------------------------------------------------
