@@ -421,3 +421,13 @@ def energy_per_cycle(x, F, cycles: float | None = None) -> float:
     xc, fc = np.append(xa, xa[0]), np.append(fa, fa[0])
     work = float(np.sum(0.5 * (fc[1:] + fc[:-1]) * np.diff(xc)))  # closed integral F dx
     return -work / n
+
+
+def ride_height(t, x, window: float = 2.0) -> tuple[float, float]:
+    """The ride height at the end of a run and its change: the mean strut extension over the last
+    ``window`` seconds (or the whole run, if shorter), and that less the extension at the start [m]."""
+    t, x = np.asarray(t, dtype=float), np.asarray(x, dtype=float)
+    if t.size < 2:
+        raise ValueError(f"ride_height: {t.size} samples, needs at least 2")
+    end = float(np.mean(x[t >= t[-1] - window]))
+    return end, end - float(x[0])

@@ -145,3 +145,60 @@ def save(fig, path: Path | str) -> Path:
         fig.savefig(partial, dpi=110, format="png")
     pyplot().close(fig)
     return path
+
+
+def metric_against(frame, quantity: str, metric: str, path: Path | str, group: str = "configuration",
+                   title: str = "") -> Path:
+    """A study's metric against one varied quantity: every case as a dot, and per group (a
+    configuration) the mean over the cases at each value with the band of their spread
+    (minimum to maximum: the road's realisations and whatever else varied). Continuous draws (a
+    Latin hypercube, Monte Carlo) are binned into ten bins of the quantity first."""
+    plt = pyplot()
+    ylabel, yk = _label(metric)
+    fig, ax = plt.subplots(figsize=(7, 4.5))
+    for label, part in frame.groupby(group, sort=False):
+        x = part[quantity].to_numpy(dtype=float)
+        y = part[metric].to_numpy(dtype=float) * yk
+        ok = np.isfinite(x) & np.isfinite(y)
+        x, y = x[ok], y[ok]
+        if not len(x):
+            continue
+        dots = ax.plot(x, y, ".", alpha=0.35)
+        values = np.unique(x)
+        if len(values) > 12:  # draws, not a grid: bin them
+            edges = np.linspace(x.min(), x.max(), 11)
+            where = np.clip(np.digitize(x, edges) - 1, 0, 9)
+            centres = [float(np.mean(x[where == b])) for b in range(10) if np.any(where == b)]
+            groups = [y[where == b] for b in range(10) if np.any(where == b)]
+        else:
+            centres = list(values)
+            groups = [y[x == v] for v in values]
+        means = [float(np.mean(g)) for g in groups]
+        ax.plot(centres, means, "-", color=dots[0].get_color(), label=str(label))
+        ax.fill_between(centres, [float(np.min(g)) for g in groups], [float(np.max(g)) for g in groups],
+                        color=dots[0].get_color(), alpha=0.15)
+    ax.set_xlabel(quantity)
+    ax.set_ylabel(ylabel)
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize=8)
+    ax.set_title(title or f"{metric} against {quantity} (mean, min-max band)", fontsize=10)
+    return save(fig, path)
+
+
+def sensitivity_bars(rows, path: Path | str, title: str = "") -> Path:
+    """Standardised regression coefficients per metric and quantity (``rows``: Sensitivity records),
+    one panel per metric, quantities ranked by |SRC|, the fit's R² in the panel's title."""
+    plt = pyplot()
+    metrics = list(dict.fromkeys(r.metric for r in rows))
+    fig, axes = plt.subplots(len(metrics), 1, figsize=(7, 1.2 + 1.6 * max(1, len(metrics))), squeeze=False)
+    for ax, metric in zip(axes[:, 0], metrics):
+        mine = [r for r in rows if r.metric == metric]
+        ax.barh([r.quantity for r in mine][::-1], [r.src for r in mine][::-1], color="tab:blue")
+        ax.axvline(0.0, color="k", lw=0.8)
+        ax.set_xlim(-1.05, 1.05)
+        ax.set_title(f"{metric} (R² = {mine[0].r_squared:.2f}, {mine[0].cases} cases)", fontsize=9)
+        ax.grid(True, axis="x", alpha=0.3)
+    axes[-1, 0].set_xlabel("standardised regression coefficient")
+    if title:
+        fig.suptitle(title, fontsize=10)
+    return save(fig, path)

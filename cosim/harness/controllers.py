@@ -313,20 +313,29 @@ SPRING_SETTINGS = [*PASSIVE, *SPRING_LAWS]
 DAMPER_SETTINGS = [*PASSIVE, *DAMPER_LAWS]
 
 
-def make_controller(spring: str | None = "off", damper: str | None = "off") -> Controller | None:
+def make_controller(spring: str | None = "off", damper: str | None = "off", spring_settings: dict | None = None,
+                    damper_settings: dict | None = None) -> Controller | None:
     """A controller from the command line's words for each valve: "off", "on", a law's name, or
-    None to leave that valve alone (to a trace's recorded signal). None for both gives None."""
+    None to leave that valve alone (to a trace's recorded signal). None for both gives None.
+    ``spring_settings``/``damper_settings``: keyword arguments of that valve's law (a study's
+    ``spring.target``, ``damper.dead_band``)."""
     if spring is not None and spring not in SPRING_SETTINGS:
         raise ValueError(f"spring = {spring!r} is not one of {SPRING_SETTINGS}")
     if damper is not None and damper not in DAMPER_SETTINGS:
         raise ValueError(f"damper = {damper!r} is not one of {DAMPER_SETTINGS}")
     if spring is None and damper is None:
         return None
+    for valve, setting, settings, laws in (("spring", spring, spring_settings, SPRING_LAWS),
+                                           ("damper", damper, damper_settings, DAMPER_LAWS)):
+        if settings and setting not in laws:
+            raise ValueError(f"{valve} = {setting!r} is no control law: it takes no settings ({sorted(settings)})")
     if spring not in SPRING_LAWS and damper not in DAMPER_LAWS:
         return Passive(PASSIVE.get(spring), PASSIVE.get(damper))
     parts = []  # a law on at least one valve; a fixed state or nothing on the other
     if spring is not None:
-        parts.append(SPRING_LAWS[spring]() if spring in SPRING_LAWS else Passive(PASSIVE[spring], None))
+        parts.append(SPRING_LAWS[spring](**(spring_settings or {})) if spring in SPRING_LAWS
+                     else Passive(PASSIVE[spring], None))
     if damper is not None:
-        parts.append(DAMPER_LAWS[damper]() if damper in DAMPER_LAWS else Passive(None, PASSIVE[damper]))
+        parts.append(DAMPER_LAWS[damper](**(damper_settings or {})) if damper in DAMPER_LAWS
+                     else Passive(None, PASSIVE[damper]))
     return parts[0] if len(parts) == 1 else Combined(*parts)
