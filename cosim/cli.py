@@ -72,7 +72,8 @@ def _run(args: argparse.Namespace) -> int:
     from cosim.harness.runner import format_summary, run_case, run_configurations  # noqa: PLC0415 - pandas, fmpy
 
     writable_folder(args.out)
-    settings = dict(mode=args.mode, h=args.step, t_end=args.t_end, parameters=dict(args.param), fmt=args.format,
+    settings = dict(mode=args.mode, h=args.step, t_end=args.t_end, parameters=[*_params_file(args), dict(args.param)],
+                    fmt=args.format,
                     progress=not args.quiet and sys.stderr.isatty(), fmu_dir=Path(args.fmu_dir),
                     flavour=_flavour(args))
     springs, dampers = args.spring or [None], args.damper or [None]
@@ -113,15 +114,36 @@ def _run(args: argparse.Namespace) -> int:
     return 1 if failed else 0
 
 
+def _params_file(args: argparse.Namespace) -> list[dict]:
+    """``--params FILE`` as a parameter layer (below ``--param``, above a trace's sidecar)."""
+    from cosim.harness.parameters import load_parameters_file  # noqa: PLC0415 - keeps --help fast
+
+    return [load_parameters_file(args.params)] if args.params else []
+
+
+def _executor(args: argparse.Namespace):
+    from cosim.common.executors import ExecutorSpec  # noqa: PLC0415 - keeps --help fast
+
+    spec = ExecutorSpec.from_options(args.executor, args.jobs, args.scheduler)
+    if spec.kind == "dask":
+        try:
+            import distributed  # noqa: F401, PLC0415 - optional: only for --executor dask
+        except ImportError:
+            raise ValueError("--executor dask needs dask.distributed: pip install "
+                             "'hydropneumatic-strut-fmu[cluster]'") from None
+    return spec
+
+
 def _validate(args: argparse.Namespace) -> int:
     from cosim.validation import validate  # noqa: PLC0415 - pandas, fmpy load here
 
-    if args.jobs < 1:
-        raise ValueError(f"--jobs {args.jobs} must be >= 1")
+    executor = _executor(args)
+    params = _params_file(args)
     folder, out = Path(args.folder), writable_folder(args.out)
     results, found = validate.validate_folder(folder, Path(args.fmu_dir), out, jobs=args.jobs,
                                               progress=not args.quiet and sys.stderr.isatty(), keep=args.keep,
-                                              include_simulated=args.include_simulated, flavour=_flavour(args))
+                                              include_simulated=args.include_simulated, flavour=_flavour(args),
+                                              executor=executor, parameters=params)
     simulated = [p for p, why in found.skipped if "simulated" in why]
     if simulated:
         print(f"strut-cosim validate: skipped {len(simulated)} trace(s) of simulated results (provenance.kind "
@@ -142,6 +164,42 @@ def _validate(args: argparse.Namespace) -> int:
         print(f"strut-cosim validate: interrupted after {len(results)} of {len(found.cases)} cases", file=sys.stderr)
         return interrupt.EXIT_CODE
     return validate.exit_code(results)
+
+
+def _sweep(args: argparse.Namespace) -> int:
+    from cosim.studies.spec import load_study  # noqa: PLC0415 - pandas, fmpy load here
+    from cosim.studies.sweep import format_outcome, run_sweep  # noqa: PLC0415
+
+    executor = _executor(args)
+    load_study(args.spec)  # refused before anything else if it cannot run
+    out = writable_folder(args.out)
+    outcome = run_sweep(args.spec, out, executor, Path(args.fmu_dir), _flavour(args),
+                        progress=not args.quiet and sys.stderr.isatty(), plot=not args.no_plot)
+    print(format_outcome(outcome))
+    print("wrote " + ", ".join(str(p) for p in outcome.files))
+    if interrupt.requested():
+        print(f"strut-cosim sweep: interrupted: {len(outcome.missing)} cases left; the same command finishes them",
+              file=sys.stderr)
+        return interrupt.EXIT_CODE
+    return 1 if outcome.failed or outcome.missing else 0
+
+
+def _calibrate(args: argparse.Namespace) -> int:
+    from cosim.studies.calibrate import calibrate, format_calibration, parse_fit  # noqa: PLC0415 - scipy, fmpy
+
+    executor = _executor(args)
+    fits = [parse_fit(text) for text in args.fit]
+    signals = [s.strip() for s in args.signals.split(",") if s.strip()]
+    params = _params_file(args)
+    out = writable_folder(args.out)
+    result = calibrate(args.traces, fits, signals, out, executor=executor, fmu_dir=Path(args.fmu_dir),
+                       flavour=_flavour(args), parameters=params, progress=not args.quiet and sys.stderr.isatty(),
+                       max_runs=args.max_runs)
+    print(format_calibration(result))
+    print("wrote " + ", ".join(str(p) for p in result.files))
+    if interrupt.requested():
+        return interrupt.EXIT_CODE
+    return 0 if result.success else 1
 
 
 def _build(args: argparse.Namespace) -> int:
@@ -174,7 +232,7 @@ def build_parser() -> argparse.ArgumentParser:
         prog="strut-cosim",
         description="Semi-active hydro-pneumatic strut (Giliomee 2005): simulation and validation.")
     sub = parser.add_subparsers(dest="command", required=True)
-    for add in (_add_build, _add_run, _add_validate, _add_demo, _add_polytropic):
+    for add in (_add_build, _add_run, _add_validate, _add_demo, _add_polytropic, _add_sweep, _add_calibrate):
         add(sub)
     return parser
 
@@ -226,6 +284,7 @@ def _add_run(sub) -> None:
     run.add_argument("--param", type=parse_parameter, action="append", default=[], metavar="NAME=VALUE",
                      help="a parameter of whichever FMU has it, repeatable (e.g. --param gas_model=polytropic, "
                      "--param m=2500); strut.NAME or rig.NAME where both have it")
+    _add_params_file(run)
     run.add_argument("--out", default="out", help="results folder (default: out/)")
     run.add_argument("--name", help="file stem of the results (default: the protocol or the trace's stem + _sim)")
     run.add_argument("--format", choices=["csv", "parquet"], default="csv", help="results file format")
@@ -244,8 +303,8 @@ def _add_validate(sub) -> None:
     check.add_argument("folder", nargs="?", default="reference_data", help="folder or single trace (default: "
                        "reference_data/)")
     check.add_argument("--out", default=str(Path("out") / "validate"), help="report folder (default: out/validate/)")
-    check.add_argument("--jobs", type=int, default=1, help="worker processes (default 1; the machine's cores at most "
-                       "make sense)")
+    _add_executor_options(check)
+    _add_params_file(check)
     _add_fmu_options(check)
     check.add_argument("--keep", action="store_true", help="write every case's simulated results, not only the "
                        "failing ones'")
@@ -253,6 +312,55 @@ def _add_validate(sub) -> None:
                        "provenance.kind simulated (a harness run's results); skipped by default")
     check.add_argument("--quiet", action="store_true", help="no progress bar")
     check.set_defaults(func=_validate)
+
+
+def _add_params_file(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--params", type=Path, metavar="FILE",
+                        help="a JSON or TOML table of parameters (NAME = VALUE, as for --param; what `strut-cosim "
+                        "calibrate` writes): above a trace's sidecar, below --param")
+
+
+def _add_executor_options(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--jobs", type=int, default=1, help="worker processes (default 1: this process; the "
+                        "machine's cores at most make sense)")
+    parser.add_argument("--executor", choices=["local", "dask"], help="local processes (default) or a local Dask "
+                        "cluster of --jobs workers (pip install 'hydropneumatic-strut-fmu[cluster]')")
+    parser.add_argument("--scheduler", metavar="ADDRESS", help="an existing Dask scheduler, e.g. tcp://host:8786 "
+                        "(implies --executor dask)")
+
+
+def _add_sweep(sub) -> None:
+    sweep = sub.add_parser("sweep", help="a study: grid, Latin hypercube or Monte Carlo over parameters, controllers, "
+                           "road realisations and speeds; a Parquet dataset of results, resumable",
+                           description="Run the cases of a study spec (TOML, see docs/studies.md) and write "
+                           "<out>/<name>/results.parquet, one row per case, with figures and a sensitivity ranking. "
+                           "A re-run skips the cases already done.")
+    sweep.add_argument("spec", type=Path, help="the study spec (TOML)")
+    sweep.add_argument("--out", default="out", help="results folder (default: out/); the study's go to <out>/<name>/")
+    _add_executor_options(sweep)
+    _add_fmu_options(sweep)
+    sweep.add_argument("--no-plot", action="store_true", help="skip the figures")
+    sweep.add_argument("--quiet", action="store_true", help="no progress bar")
+    sweep.set_defaults(func=_sweep)
+
+
+def _add_calibrate(sub) -> None:
+    cal = sub.add_parser("calibrate", help="least-squares fit of parameters to measured traces; calibration.json and "
+                         "a parameters file for run and validate (--params)",
+                         description="Fit the named parameters to one or more traces by least squares on the chosen "
+                         "channels (residuals weighted by the sidecar's tolerances, else by the channel's RMS), with "
+                         "the Jacobian's columns run in parallel. See docs/studies.md.")
+    cal.add_argument("traces", nargs="+", type=Path, help="trace files (CSV or Parquet, with their sidecars)")
+    cal.add_argument("--fit", action="append", required=True, metavar="NAME[=LOW:HIGH]",
+                     help="a parameter to fit, repeatable, with optional bounds (e.g. --fit p_static=8e6:11e6)")
+    cal.add_argument("--signals", default="F", help="channels to fit, comma-separated (default F)")
+    cal.add_argument("--max-runs", type=int, default=200, help="most FMU runs per trace (default 200)")
+    cal.add_argument("--out", default=str(Path("out") / "calibrate"), help="results folder (default out/calibrate/)")
+    _add_params_file(cal)
+    _add_executor_options(cal)
+    _add_fmu_options(cal)
+    cal.add_argument("--quiet", action="store_true", help="no progress bar")
+    cal.set_defaults(func=_calibrate)
 
 
 def _add_demo(sub) -> None:
