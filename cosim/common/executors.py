@@ -70,12 +70,13 @@ class Lost:
     reason: str
 
 
-def run_tasks(fn: Callable, items: list, spec: ExecutorSpec = ExecutorSpec(), progress: bool = False,
+def run_tasks(fn: Callable, items: list, spec: ExecutorSpec | None = None, progress: bool = False,
               label: str = "cases", worker_setup: Callable[[], None] | None = None) -> Iterator[tuple[int, object]]:
     """Yield ``(index, fn(items[index]))`` as each finishes; ``Lost`` for an item whose result did
     not come back. After Ctrl-C (the interrupt flag) no new item is submitted, and the ones not
     started come back as ``Lost``. ``worker_setup`` runs once in each local worker process (Dask
     workers run what ``fn`` itself sets up)."""
+    spec = spec or ExecutorSpec()
     if not items:
         return
     with interrupt.deferred(), Progress(len(items), progress, label, unit="case") as bar:

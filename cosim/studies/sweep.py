@@ -83,6 +83,18 @@ def _contrast_table(contrast: float) -> Path:
     return _TABLES[contrast]
 
 
+_CHECKSUMS: dict[tuple, str] = {}
+
+
+def _checksum(path: Path) -> str:
+    """The FMU's SHA-256, computed once per file version and process."""
+    stat = path.stat()
+    key = (str(path), stat.st_size, stat.st_mtime_ns)
+    if key not in _CHECKSUMS:
+        _CHECKSUMS[key] = sha256_of(path)
+    return _CHECKSUMS[key]
+
+
 def _fmu_values(values: dict) -> dict:
     return {k: v for k, v in values.items()
             if k not in ("speed_kmh", "seed", "damper_contrast") and not k.startswith(("spring.", "damper."))}
@@ -147,7 +159,7 @@ def case_row(task: CaseTask) -> dict:
     row["wall_s"] = wallclock.perf_counter() - started
     row["flavour"] = task.flavour
     for model, path in sorted(task.fmus.items()):
-        row[f"sha256_{model}"] = sha256_of(path)
+        row[f"sha256_{model}"] = _checksum(Path(path))
     row["version"] = harness_versions()["hydropneumatic-strut-fmu"]
     return row
 
