@@ -13,6 +13,8 @@ import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from strut_fmi.table import RIG_VARIABLES, STRUT_VARIABLES
+
 QUALIFIERS = ("strut", "rig")
 
 
@@ -105,7 +107,13 @@ def load_parameters_file(path: Path | str, option: str = "--params") -> dict:
             raise ValueError(f"{option} {path}: parameter {name!r} = {value!r} must be a finite number, a boolean "
                              f"or a string")
     try:
-        split_qualified(table)
+        plain, qualified = split_qualified(table)
     except ValueError as exc:  # a bad qualifier, named with the file
         raise ValueError(f"{option} {path}: {exc}") from None
+    declared = {"strut": {v.name for v in STRUT_VARIABLES if v.causality == "parameter"},
+                "rig": {v.name for v in RIG_VARIABLES if v.causality == "parameter"}}
+    unknown = [f"{role}.{name}" for role, names in qualified.items() for name in names if name not in declared[role]]
+    unknown += [name for name in plain if not any(name in names for names in declared.values())]
+    if unknown:
+        raise ValueError(f"{option} {path}: no FMU has the parameter(s) {unknown}")
     return dict(table)
