@@ -53,6 +53,8 @@ def sensitivities(inputs: dict[str, np.ndarray], metric: str, y) -> list[Sensiti
     values over the same cases), ranked by |SRC|; cases with a non-finite metric are left out."""
     y = np.asarray(y, dtype=float)
     keep = np.isfinite(y)
+    if keep.sum() < 3:  # too few cases with the metric (a step fit that found no oscillation, say)
+        return []
     columns = {name: np.asarray(v, dtype=float)[keep] for name, v in inputs.items()}
     columns = {name: v for name, v in columns.items() if np.isfinite(v).all() and np.std(v) > 0.0}
     y = y[keep]

@@ -23,6 +23,7 @@ from __future__ import annotations
 
 import multiprocessing
 import signal as os_signal
+import uuid
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from concurrent.futures.process import BrokenProcessPool
 from dataclasses import dataclass
@@ -167,8 +168,8 @@ def _dask(fn, items, spec: ExecutorSpec, setup) -> Iterator[tuple[int, object]]:
         def submit() -> None:
             while queue and running.count() < window and not interrupt.requested():
                 index = queue.pop(0)
-                # pure=False: a repeated item is a new run, not a cached result; a key per index.
-                future = client.submit(fn, items[index], pure=False, key=f"case-{index}-{id(items)}-{index}")
+                # A fresh key per submission: never a result cached on the scheduler from another call.
+                future = client.submit(fn, items[index], pure=False, key=f"case-{index}-{uuid.uuid4().hex}")
                 index_of[future.key] = index
                 running.add(future)
 

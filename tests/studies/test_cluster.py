@@ -96,8 +96,10 @@ def test_sweep_and_validate_on_a_scheduler_match_the_local_executor(native_fmus,
     spec.write_text(SPEC)
     local = run_sweep(spec, tmp_path / "local", ExecutorSpec("local", 2), fmu_root, "native", plot=False)
     assert len(local.results) == 18 and (local.results["status"] == "ok").all()
-    remote = run_sweep(spec, tmp_path / "dask", ExecutorSpec("dask", 1, address), fmu_root, "native", plot=False)
-    pd.testing.assert_frame_equal(_frame(remote.results), _frame(local.results))
+    assert main(["sweep", str(spec), "--out", str(tmp_path / "dask"), "--scheduler", address, "--fmu-dir",
+                 str(fmu_root), "--flavour", "native", "--quiet", "--no-plot"]) == 0
+    remote = pd.read_parquet(tmp_path / "dask" / "cluster" / "results.parquet")
+    pd.testing.assert_frame_equal(_frame(remote), _frame(local.results))
 
     # validate through --scheduler: the same table as the local run
     cases = Path(__file__).parents[2] / "reference_data" / "cases"

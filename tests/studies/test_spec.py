@@ -1,5 +1,7 @@
 """Study specs: refused before any run, naming the file and the key; cases reproducible and resumable."""
 
+from pathlib import Path
+
 import pandas as pd
 import pytest
 
@@ -101,3 +103,9 @@ def test_a_rerun_skips_finished_cases_and_redoes_missing_ones(native_fmus, fmu_r
     assert "1 run now, 7 from earlier runs" in capsys.readouterr().out
     pd.testing.assert_frame_equal(pd.read_parquet(folder / "results.parquet").drop(columns=["wall_s",
                                   "speed_sim_s_per_s"]), first.drop(columns=["wall_s", "speed_sim_s_per_s"]))
+
+
+@pytest.mark.parametrize("spec", sorted((Path(__file__).parents[2] / "studies").glob("*.toml")), ids=lambda p: p.stem)
+def test_the_example_studies_load(spec):
+    study = load_study(spec)
+    assert study.cases() and study.metrics
