@@ -313,7 +313,11 @@ def calibrate(traces: list[Path], fits: list[Fit], signals: list[str], out: Path
         except _Budget as exc:
             cached = min(problem.cache.items(), key=lambda kv: float(kv[1] @ kv[1]))
             u, message, success = np.array(cached[0]), str(exc), False
-        J = problem.jac(u) if not interrupt.requested() else None
+        problem.max_runs = math.inf  # the Jacobian at the end point is owed even when the budget ran out
+        try:
+            J = problem.jac(u) if not interrupt.requested() else None
+        except _Budget:  # a lost run, or Ctrl-C while it ran
+            J = None
     r = problem.fun(u) if tuple(np.round(u, 15)) in problem.cache else None
     result.runs, result.message, result.success = problem.runs, message, success
     if r is not None:

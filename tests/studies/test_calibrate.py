@@ -54,3 +54,13 @@ def test_calibrate_recovers_known_values_and_names_the_unidentifiable(native_fmu
     assert set(params) == set(TRUE)
     assert (tmp_path / "cal" / "synthetic_overlay.png").exists()
     assert "pass" in (tmp_path / "cal" / "validation_after.md").read_text()
+
+
+@pytest.mark.filterwarnings("ignore::cosim.harness.master.EquilibriumWarning")
+def test_a_fit_out_of_runs_stops_and_still_reports(native_fmus, fmu_root, tmp_path):
+    trace = synthetic_trace(native_fmus, tmp_path)
+    result = calibrate([trace], [parse_fit("p_static")], ["p1"], tmp_path / "cal", fmu_dir=fmu_root,
+                       flavour="native", max_runs=4, plot=False)
+    assert not result.success and "--max-runs" in result.message
+    assert result.cost_after < result.cost_before  # the best point reached is reported
+    assert (tmp_path / "cal" / "calibration.json").exists()
