@@ -39,3 +39,15 @@ def test_rig_mode_protocols_use_the_characterisation_rig():
         assert protocol(name).parameters == {"p_static": 6.33e6, "V1_static": 0.33e-3, "V2_static": 0.70e-3,
                                              "damper_fitted": False}
     assert protocol("step-30").parameters == {}
+
+
+def test_belgian_rad_protocols_read_the_coefficient_per_rad_per_m():
+    # The same road with every line sqrt(2 pi) lower: C per rad/m is 2 pi less power per cycle/m.
+    times = np.arange(0.0, 14.0, 0.01)
+    for speed, length in ((25, 14.4), (20, 18.0)):
+        cycles, rad = protocol(f"belgian-{speed}"), protocol(f"belgian-{speed}-rad")
+        assert rad.name == f"belgian-{speed}-rad" and rad.mode == "sdof" and "rad/m" in rad.motion.description
+        assert rad.t_end == pytest.approx(length, rel=1e-6)
+        z_c, _ = cycles.motion.on_grid(times)
+        z_r, _ = rad.motion.on_grid(times)
+        np.testing.assert_allclose(np.array(z_r) * np.sqrt(2.0 * np.pi), z_c, rtol=0.0, atol=1e-12)

@@ -7,8 +7,9 @@ import pandas as pd
 import pytest
 from scipy.signal import welch
 
-from cosim.inputs.signals import (ISO8608_GD_N0, SampledSignal, actuator_step, iso8608_coefficient, random_road,
-                           sine_by_speed, sine_sweep, to_frame, workspace_test)
+from cosim.inputs.signals import (ACTUATOR_COHERENCE_N, ISO8608_GD_N0, SampledSignal, actuator_step,
+                                  iso8608_coefficient, random_road, road_psd,
+                                  sine_by_speed, sine_sweep, to_frame, workspace_test)
 
 
 def test_random_road_has_the_psd_it_was_asked_for():
@@ -274,3 +275,36 @@ def test_random_road_is_one_profile_in_space_at_any_speed():
     np.testing.assert_allclose(slow.z, fast.z, rtol=0.0, atol=1e-12)
     np.testing.assert_allclose(slow.v, fast.v / 2, rtol=0.0, atol=1e-12)
     np.testing.assert_allclose(slow.a, fast.a / 4, rtol=0.0, atol=1e-10)
+
+
+@pytest.mark.parametrize("unit, factor", [("cycles/m", 1.0), ("rad/m", 1.0 / (2.0 * math.pi))])
+def test_random_road_psd_in_either_roughness_unit_is_the_closed_form(unit, factor):
+    # The same C per rad/m is S_n(n) = 2 pi S_Omega(2 pi n) = C / (2 pi n^2) per cycle/m for w = 2.
+    C, length = 2e-5, 100.0
+    road = random_road(25.0, length, C, 2.0, 2.0, dt=1e-3, seed=7, roughness_unit=unit)
+    z = road.z[:-1]
+    n = np.arange(1, 201) / length
+    lines = 2.0 * np.abs(np.fft.rfft(z - z.mean())[1:201] / len(z)) ** 2
+    np.testing.assert_allclose(lines, factor * C * n**-2.0 / length, rtol=1e-9)
+    if unit == "cycles/m":  # the default is the road as it was: bit for bit
+        np.testing.assert_array_equal(road.z, random_road(25.0, length, C, 2.0, 2.0, dt=1e-3, seed=7).z)
+
+
+def test_random_road_lowpass_is_the_butterworth_magnitude_at_the_actuators_reach():
+    length, nc = 100.0, ACTUATOR_COHERENCE_N
+    road = random_road(seed=4, lowpass_n=nc, roughness_unit="rad/m")
+    z = road.z[:-1]
+    n = np.arange(1, 201) / length
+    lines = 2.0 * np.abs(np.fft.rfft(z - z.mean())[1:201] / len(z)) ** 2
+    expected = 2e-5 / (2.0 * math.pi * n**2) / (1.0 + (n / nc) ** 4) / length
+    np.testing.assert_allclose(lines, expected, rtol=1e-9)
+    np.testing.assert_allclose(road_psd(nc, 2e-5, roughness_unit="rad/m", lowpass_n=nc),
+                               0.5 * 2e-5 / (2.0 * math.pi * nc**2), rtol=1e-15)  # half power at the cut-off
+
+
+@pytest.mark.parametrize("kwargs, message", [({"roughness_unit": "rad/s"}, "roughness_unit = 'rad/s'"),
+                                             ({"lowpass_n": 0.0}, "lowpass_n"),
+                                             ({"lowpass_n": 1.0, "lowpass_order": 0}, "lowpass_order")])
+def test_random_road_refuses_bad_roughness_settings_by_name(kwargs, message):
+    with pytest.raises(ValueError, match=message):
+        random_road(**kwargs)

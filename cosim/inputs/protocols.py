@@ -46,12 +46,18 @@ def _step(amplitude_mm: int) -> Callable[[], Protocol]:
     return make
 
 
-def _belgian(speed_kmh: int) -> Callable[[], Protocol]:
+def _belgian(speed_kmh: int, roughness_unit: str = "cycles/m") -> Callable[[], Protocol]:
+    """The Belgian paving; ``roughness_unit`` "rad/m" reads the seed's C = 2e-5 per rad/m
+    (``S(Omega) = 2e-5 Omega^-2``, 2 pi lower per cycle/m) and adds "-rad" to the name."""
+    suffix = "" if roughness_unit == "cycles/m" else "-rad"
+    reading = {"cycles/m": "S(n) = 2e-5 n^-2",
+               "rad/m": "S(Omega) = 2e-5 Omega^-2, Omega in rad/m"}[roughness_unit]
+
     def make() -> Protocol:
-        road = signals.random_road(speed_kmh=float(speed_kmh))
-        description = (f"Belgian paving at {speed_kmh} km/h: 100 m, S(n) = 2e-5 n^-2 (our reading of the seed), "
-                       "seed 0")
-        return Protocol(f"belgian-{speed_kmh}", Mode.SDOF, description, SignalMotion(road, description), road.duration)
+        road = signals.random_road(speed_kmh=float(speed_kmh), roughness_unit=roughness_unit)
+        description = f"Belgian paving at {speed_kmh} km/h: 100 m, {reading} (our reading of the seed), seed 0"
+        return Protocol(f"belgian-{speed_kmh}{suffix}", Mode.SDOF, description, SignalMotion(road, description),
+                        road.duration)
     return make
 
 
@@ -93,6 +99,7 @@ def _workspace(speed: float) -> Callable[[], Protocol]:
 PROTOCOLS: dict[str, Callable[[], Protocol]] = {
     "step-30": _step(30), "step-43": _step(43), "step-60": _step(60),
     "belgian-25": _belgian(25), "belgian-20": _belgian(20),
+    "belgian-25-rad": _belgian(25, "rad/m"), "belgian-20-rad": _belgian(20, "rad/m"),
     "sweep": _sweep,
     "sine-0.01": _sine(0.01), "sine-0.01-50mm": _sine(0.01, 50),
     "workspace-0.001": _workspace(0.001), "workspace-0.01": _workspace(0.01), "workspace-0.1": _workspace(0.1),

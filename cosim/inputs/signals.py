@@ -34,6 +34,12 @@ ISO8608_N0 = 0.1
 ISO8608_GD_N0 = {"A": 16e-6, "B": 64e-6, "C": 256e-6, "D": 1024e-6, "E": 4096e-6, "F": 16384e-6,
                  "G": 65536e-6, "H": 262144e-6}
 
+# The units in which a road's coefficient C may be read: S(n) = C n^-w per cycle/m, or
+# S(Omega) = C Omega^-w per rad/m (Omega = 2 pi n), which is S(n) = 2 pi C (2 pi n)^-w per cycle/m.
+ROUGHNESS_UNITS = ("cycles/m", "rad/m")
+# The seed's rig reproduced the recorded road coherently up to about 1.44 cycles/m (seed 5.3.3).
+ACTUATOR_COHERENCE_N = 1.44
+
 
 class TimedSignal:
     """A Signal with its length: ``signal(t) -> (displacement, velocity, acceleration)`` and
@@ -331,8 +337,18 @@ def iso8608_coefficient(road_class: str, w: float = 2.0) -> float:
 
 def random_road(speed_kmh: float = 25.0, length: float = 100.0, C: float | None = None, w: float = 2.0,
                 n_max: float = 2.0, dt: float = 1.0e-3, seed: int = 0, road_class: str | None = None,
-                n_min: float | None = None) -> SampledSignal:
+                n_min: float | None = None, roughness_unit: str = "cycles/m",
+                lowpass_n: float | None = None, lowpass_order: int = 2) -> SampledSignal:
     """A random road of spatial PSD ``S(n) = C n^-w`` [m^3], n in cycles/m, driven at a speed.
+
+    ``roughness_unit`` says in which unit C was given (seed 4.6.2 gives none): "cycles/m"
+    (the default) takes ``S(n) = C n^-w`` as written; "rad/m" reads C as the coefficient of
+    ``S(Omega) = C Omega^-w`` with Omega = 2 pi n rad/m, i.e. ``S(n) = 2 pi C (2 pi n)^-w``
+    per cycle/m (for w = 2: ``C / (2 pi n^2)``, 2 pi lower). ``lowpass_n`` [cycles/m], off by
+    default, shapes the lines by a zero-phase Butterworth magnitude of order ``lowpass_order``,
+    ``S(n) / (1 + (n / lowpass_n)^(2 order))``: the reach of the seed's rig actuator, whose
+    coherence with the recorded road ended at about 1.44 cycles/m (``ACTUATOR_COHERENCE_N``,
+    seed 5.3.3).
 
     Defaults: the seed's Belgian paving (C = 2e-5, w = 2, 100 m) at 25 km/h. Instead of C an
     ISO 8608 ``road_class`` ("A".."H", see ``iso8608_coefficient``) may be given, not both; the
@@ -354,6 +370,13 @@ def random_road(speed_kmh: float = 25.0, length: float = 100.0, C: float | None 
     for name, value in (("speed_kmh", speed_kmh), ("length", length), ("C", C), ("n_max", n_max), ("dt", dt)):
         positive("random_road", name, value)
     finite("random_road", "w", w)
+    if roughness_unit not in ROUGHNESS_UNITS:
+        raise ValueError(f"random_road: roughness_unit = {roughness_unit!r} is not one of {ROUGHNESS_UNITS}")
+    if lowpass_n is not None:
+        positive("random_road", "lowpass_n", lowpass_n)
+        require("random_road", "lowpass_order", lowpass_order,
+                isinstance(lowpass_order, int) and not isinstance(lowpass_order, bool) and lowpass_order >= 1,
+                "a whole number >= 1")
     speed = speed_kmh / 3.6
     duration = length / speed
     k_max = int(math.floor(n_max * length))
@@ -371,7 +394,7 @@ def random_road(speed_kmh: float = 25.0, length: float = 100.0, C: float | None 
                              f"n_max = {number(n_max)}")
     k = np.arange(k_min, k_max + 1)
     n = k / length
-    amplitude = np.sqrt(2.0 * C * n ** (-w) / length)
+    amplitude = np.sqrt(2.0 * road_psd(n, C, w, roughness_unit, lowpass_n, lowpass_order) / length)
     phase = np.random.default_rng(seed).uniform(0.0, 2.0 * np.pi, len(k))
     t = np.arange(int(math.floor(duration / dt)) + 1) * dt
     omega = 2.0 * np.pi * n * speed  # rad/s of each line at this speed
@@ -380,6 +403,23 @@ def random_road(speed_kmh: float = 25.0, length: float = 100.0, C: float | None 
     v = -np.sin(arg) @ (amplitude * omega)
     a = -np.cos(arg) @ (amplitude * omega**2)
     return SampledSignal(dt, z - z[0], v, a)
+
+
+def road_psd(n, C: float, w: float = 2.0, roughness_unit: str = "cycles/m", lowpass_n: float | None = None,
+             lowpass_order: int = 2):
+    """The one-sided spatial PSD per cycle/m [m^3] that :func:`random_road` gives its lines at n
+    [cycles/m]: ``C n^-w`` ("cycles/m") or ``2 pi C (2 pi n)^-w`` ("rad/m"), times the low-pass's
+    ``1 / (1 + (n / lowpass_n)^(2 lowpass_order))`` when ``lowpass_n`` is given."""
+    n = np.asarray(n, dtype=float)
+    if roughness_unit == "cycles/m":
+        S = C * n ** (-w)
+    elif roughness_unit == "rad/m":
+        S = 2.0 * np.pi * C * (2.0 * np.pi * n) ** (-w)
+    else:
+        raise ValueError(f"road_psd: roughness_unit = {roughness_unit!r} is not one of {ROUGHNESS_UNITS}")
+    if lowpass_n is not None:
+        S = S / (1.0 + (n / lowpass_n) ** (2 * lowpass_order))
+    return S
 
 
 def sine(amplitude: float, frequency: float, cycles: int, t0: float = 0.0) -> TimedSignal:
