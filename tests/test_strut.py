@@ -123,13 +123,14 @@ def switch_time(out, name):
 @pytest.mark.parametrize("h", [1e-3, 2e-3])
 def test_spring_valve_switches_after_half_its_response_time(h):
     strut = Strut()
-    law = strut.spring_law
+    law, close_law = strut.spring_law, strut.spring_close_law
     t_close, t_open = 0.3, 0.75  # opens at full bump, accumulator 1 compressed alone
     cmd = lambda t: 1 if t_close <= t < t_open else 0
     out = drive(strut, h, int(1.6 / h), sine(0.03, 1.0), spring=cmd, record=("spring_state", "p_junction", "p2"))
     closed_at, opened_at = switch_time(out, "spring_state")
-    # Closing: valve open, almost no pressure difference -> the longest response, 170 ms.
-    assert closed_at == pytest.approx(t_close + 0.5 * law.t_max, abs=h)
+    # Closing: valve open, almost no pressure difference -> the closing law's longest, 130 ms.
+    assert closed_at == pytest.approx(t_close + 0.5 * close_law.t_max, abs=h)
+    assert close_law.t_max == 0.130
     # Opening: accumulator 1 was compressed alone -> a large difference -> a faster valve.
     k = int(round(opened_at / h))
     dF = strut.A * abs(out["p_junction"][k] - out["p2"][k])
@@ -148,6 +149,46 @@ def test_damper_valve_switches_after_half_its_response_time(speed):
     (switched_at,) = switch_time(out, "damper_state")
     expected = 0.1 + 0.5 * strut.damper_law(speed)
     assert switched_at == pytest.approx(expected, abs=h)
+
+
+@pytest.mark.parametrize("valve, direction", [("spring", "close"), ("spring", "open"),
+                                              ("damper", "close"), ("damper", "open")])
+@pytest.mark.parametrize("h", [1e-3, 2.5e-3])
+def test_each_valve_direction_switches_after_its_own_law(valve, direction, h):
+    # Laws far apart per direction, so a switch timed by the wrong one misses by 100 ms or more;
+    # constant conditions (at rest: dF = 0 at the spring valve, v = 0 at the damper) give
+    # delay = fraction x the law at zero, and the switch lands within one internal step of it.
+    params = {"spring_t_response_0": 0.17, "spring_t_response_max": 0.17,
+              "spring_close_t_response_0": 0.40, "spring_close_t_response_max": 0.40,
+              "damper_t_response_max": 0.145, "damper_open_t_response_fast": 0.30,
+              "damper_open_t_response_curvature": 0.0, "damper_open_t_response_min": 0.30,
+              "damper_open_t_response_max": 0.30, "valve_delay_fraction": 0.6}
+    start = 0 if direction == "close" else 1
+    params[f"{valve}_cmd_start"] = start
+    strut = Strut(StrutParameters(**params))
+    t_cmd = 0.1
+    cmd = lambda t: (1 - start) if t >= t_cmd else start
+    kwargs = {valve: cmd}
+    out = drive(strut, h, int(0.6 / h), lambda t: (0.0, 0.0), record=(f"{valve}_state",), **kwargs)
+    (switched_at,) = switch_time(out, f"{valve}_state")
+    law = {("spring", "open"): strut.spring_law, ("spring", "close"): strut.spring_close_law,
+           ("damper", "close"): strut.damper_law, ("damper", "open"): strut.damper_open_law}[valve, direction]
+    expected = t_cmd + 0.6 * law(0.0)
+    assert expected == pytest.approx(t_cmd + 0.6 * {("spring", "open"): 0.17, ("spring", "close"): 0.40,
+                                                     ("damper", "close"): 0.145,
+                                                     ("damper", "open"): 0.30}[valve, direction])
+    assert expected - 1e-12 <= switched_at <= expected + h + 1e-12
+
+
+def test_the_default_laws_are_the_seeds_measured_direction_and_the_assumed_other():
+    p = StrutParameters()
+    strut = Strut(p)
+    assert strut.spring_law(0.0) == 0.170 and strut.spring_close_law(0.0) == 0.130  # 4.5.2 opening; 3.2.5
+    assert strut.spring_close_law(1e6) == strut.spring_law(1e6) == 0.070
+    for speed in np.linspace(0.0, 1.0, 21):
+        assert strut.damper_open_law(speed) == strut.damper_law(speed)  # assumed: as the measured closing
+    with pytest.raises(InvalidParameterError, match="spring_close_t_response_min = 0.2 s exceeds"):
+        StrutParameters(spring_close_t_response_min=0.2)
 
 
 def test_valve_response_laws_reproduce_the_seeds_ranges():

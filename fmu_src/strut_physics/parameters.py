@@ -64,18 +64,22 @@ class StrutParameters:
         unit="", description="CSV file of the damper tables (v, D_on, D_off); empty = built-in"))
     # --- valves ---------------------------------------------------------------------------------
     valve_delay_fraction: float = _p(0.5, "1", 0.0, 1.0, "delay as a fraction of the 5-95 % response time")
-    spring_t_response_0: float = _p(0.170, "s", -_INF, _INF, "spring valve response time at zero force difference")
+    spring_t_response_0: float = _p(0.170, "s", -_INF, _INF,
+                                    "spring valve opening (stiff to soft, measured: seed 4.5.2): response time "
+                                    "at zero force difference")
     spring_t_response_slope: float = _p(1.0e-5, "s/N", -_INF, _INF,
-                                        "decrease of the spring valve response time per N of force difference")
-    spring_t_response_min: float = _p(0.070, "s", 0.0, 10.0, "shortest spring valve response time")
-    spring_t_response_max: float = _p(0.170, "s", 0.0, 10.0, "longest spring valve response time")
+                                        "spring valve opening: decrease of the response time per N of force "
+                                        "difference")
+    spring_t_response_min: float = _p(0.070, "s", 0.0, 10.0, "spring valve opening: shortest response time")
+    spring_t_response_max: float = _p(0.170, "s", 0.0, 10.0, "spring valve opening: longest response time")
     damper_t_response_fast: float = _p(0.040, "s", -_INF, _INF,
-                                       "damper valve response time at and above the knee speed")
+                                       "damper valve closing (soft to hard, measured: seed 4.5.2): response time "
+                                       "at and above the knee speed")
     damper_t_response_curvature: float = _p(0.42, "s.s2/m2", -_INF, _INF,
-                                            "curvature of the damper valve response parabola")
-    damper_v_knee: float = _p(0.5, "m/s", 0.0, 100.0, "speed where the damper valve parabola ends", True)
-    damper_t_response_min: float = _p(0.040, "s", 0.0, 10.0, "shortest damper valve response time")
-    damper_t_response_max: float = _p(0.145, "s", 0.0, 10.0, "longest damper valve response time")
+                                            "damper valve closing: curvature of the response parabola")
+    damper_v_knee: float = _p(0.5, "m/s", 0.0, 100.0, "damper valve closing: speed where the parabola ends", True)
+    damper_t_response_min: float = _p(0.040, "s", 0.0, 10.0, "damper valve closing: shortest response time")
+    damper_t_response_max: float = _p(0.145, "s", 0.0, 10.0, "damper valve closing: longest response time")
     spring_cmd_start: int = field(default=0, metadata=dict(
         unit="", min=0, max=1, description="spring valve state at t = 0 (1 = stiff)"))
     damper_cmd_start: int = field(default=0, metadata=dict(
@@ -83,6 +87,29 @@ class StrutParameters:
     # --- numerics ---------------------------------------------------------------------------
     max_step: float = _p(1.0e-3, "s", 0.0, 0.01,
                          "longest internal integration step (RK4); the flow mode needs < 0.01 s", True)
+    # --- valves, the unmeasured direction of each (assumptions: docs/parameters.md) -------------
+    spring_close_t_response_0: float = _p(0.130, "s", -_INF, _INF,
+                                          "spring valve closing (soft to stiff; assumed: seed 3.2.5's 'approximately "
+                                          "130 ms' with the valve open): response time at zero force difference")
+    spring_close_t_response_slope: float = _p(1.0e-5, "s/N", -_INF, _INF,
+                                              "spring valve closing (assumed: the opening slope): decrease of the "
+                                              "response time per N of force difference")
+    spring_close_t_response_min: float = _p(0.070, "s", 0.0, 10.0,
+                                            "spring valve closing (assumed: as opening): shortest response time")
+    spring_close_t_response_max: float = _p(0.130, "s", 0.0, 10.0,
+                                            "spring valve closing (assumed: seed 3.2.5): longest response time")
+    damper_open_t_response_fast: float = _p(0.040, "s", -_INF, _INF,
+                                            "damper valve opening (hard to soft; assumed: as closing): response "
+                                            "time at and above the knee speed")
+    damper_open_t_response_curvature: float = _p(0.42, "s.s2/m2", -_INF, _INF,
+                                                 "damper valve opening (assumed: as closing): curvature of the "
+                                                 "response parabola")
+    damper_open_v_knee: float = _p(0.5, "m/s", 0.0, 100.0,
+                                   "damper valve opening (assumed: as closing): speed where the parabola ends", True)
+    damper_open_t_response_min: float = _p(0.040, "s", 0.0, 10.0,
+                                           "damper valve opening (assumed: as closing): shortest response time")
+    damper_open_t_response_max: float = _p(0.145, "s", 0.0, 10.0,
+                                           "damper valve opening (assumed: as closing): longest response time")
 
     def __post_init__(self):
         for f in fields(self):
@@ -117,10 +144,10 @@ class StrutParameters:
             raise InvalidParameterError(
                 f"spring_t_response_min = {self.spring_t_response_min!r} s exceeds "
                 f"spring_t_response_max = {self.spring_t_response_max!r} s")
-        if self.damper_t_response_min > self.damper_t_response_max:
-            raise InvalidParameterError(
-                f"damper_t_response_min = {self.damper_t_response_min!r} s exceeds "
-                f"damper_t_response_max = {self.damper_t_response_max!r} s")
+        for prefix in ("damper_t_response", "spring_close_t_response", "damper_open_t_response"):
+            low, high = getattr(self, f"{prefix}_min"), getattr(self, f"{prefix}_max")
+            if low > high:
+                raise InvalidParameterError(f"{prefix}_min = {low!r} s exceeds {prefix}_max = {high!r} s")
 
     @classmethod
     def from_mapping(cls, values: Mapping[str, Any], base: "StrutParameters | None" = None) -> "StrutParameters":

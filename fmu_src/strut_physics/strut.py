@@ -91,6 +91,12 @@ class Strut:
         self.damper_law = ParabolicResponseTime(p.damper_t_response_fast, p.damper_t_response_curvature,
                                                 p.damper_v_knee, p.damper_t_response_min,
                                                 p.damper_t_response_max)
+        # The other direction of each valve (the seed measured spring opening, damper closing).
+        self.spring_close_law = LinearResponseTime(p.spring_close_t_response_0, p.spring_close_t_response_slope,
+                                                   p.spring_close_t_response_min, p.spring_close_t_response_max)
+        self.damper_open_law = ParabolicResponseTime(p.damper_open_t_response_fast,
+                                                     p.damper_open_t_response_curvature, p.damper_open_v_knee,
+                                                     p.damper_open_t_response_min, p.damper_open_t_response_max)
         # Oil conservation: V1 + V2 - A x is this constant.
         self.V_circuit = p.V1_static + p.V2_static
         # The added mass depends only on the spring valve: [open, closed].
@@ -106,8 +112,10 @@ class Strut:
         accumulators start at one pressure (valve open) or moves only accumulator 1 (closed)."""
         p = self.params
         self._check_inputs(x0, v0)
-        self.spring_valve = DelayedValve("spring", self.spring_law, p.spring_cmd_start, p.valve_delay_fraction)
-        self.damper_valve = DelayedValve("damper", self.damper_law, p.damper_cmd_start, p.valve_delay_fraction)
+        self.spring_valve = DelayedValve("spring", self.spring_law, p.spring_cmd_start, p.valve_delay_fraction,
+                                         closing_time=self.spring_close_law)
+        self.damper_valve = DelayedValve("damper", self.damper_open_law, p.damper_cmd_start, p.valve_delay_fraction,
+                                         closing_time=self.damper_law)
         V2 = p.V2_static
         if p.spring_cmd_start == 0:
             V2 = p.V2_static * (self.V_circuit + self.A * x0) / self.V_circuit

@@ -10,6 +10,12 @@ time a fitted function of the operating condition, clipped to the measured range
 The seed's fit plots are lost; the coefficients are parameters whose defaults reproduce the
 ranges it quotes (MODEL.md section 2).
 
+Direction. Each valve has one law for closing (a switch to state 1: the spring valve isolating
+accumulator 2, the damper's bypass closing) and one for opening (a switch to state 0). The
+seed measured one direction of each (seed 4.5.2): the spring valve opening (Figure 4-10, "on
+to off"), the damper valve closing (Figure 4-11, "off to on"); the other direction of each is an
+assumption (``docs/parameters.md``). A queued switch is timed by the law of its own direction.
+
 Start-up and ordering: the valve starts in its initial state with no command pending. Each
 change of the command is queued with its time and applied, in order, at the first update at
 which ``t - delay(t)`` has reached it. A queued switch is never undone by a later shrinking of
@@ -85,15 +91,19 @@ def _check_range(name: str, t_min: float, t_max: float) -> None:
 
 
 class DelayedValve:
-    """A two-position valve that follows its command after ``delay_fraction * t_response``."""
+    """A two-position valve that follows its command after ``delay_fraction * t_response``.
 
-    def __init__(self, name: str, response_time, state: int, delay_fraction: float = 0.5):
+    ``response_time`` times the switches to 0 (opening) and, unless ``closing_time`` is given,
+    the switches to 1 (closing) too; ``closing_time`` times the switches to 1."""
+
+    def __init__(self, name: str, response_time, state: int, delay_fraction: float = 0.5, closing_time=None):
         if state not in (0, 1):
             raise InvalidParameterError(f"{name}_cmd_start = {state!r} must be 0 or 1")
         if not (math.isfinite(delay_fraction) and 0.0 <= delay_fraction <= 1.0):
             raise InvalidParameterError(f"valve delay_fraction = {delay_fraction!r} must lie in [0, 1]")
         self.name = name
         self.response_time = response_time
+        self.closing_time = response_time if closing_time is None else closing_time
         self.delay_fraction = delay_fraction
         self.state = state
         self.last_command = state
@@ -105,17 +115,19 @@ class DelayedValve:
             self.pending.append((t, value))
             self.last_command = value
 
-    def delay(self, condition: float) -> float:
-        """Transport delay [s] at the operating condition (force difference or speed)."""
-        return self.delay_fraction * self.response_time(condition)
+    def delay(self, condition: float, value: int = 0) -> float:
+        """Transport delay [s] of a switch to ``value`` (0 opening, 1 closing) at the operating
+        condition (force difference or speed)."""
+        law = self.closing_time if value == 1 else self.response_time
+        return self.delay_fraction * law(condition)
 
     def update(self, t: float, condition: float) -> bool:
         """Apply every queued switch that is due at time t; return True if the state changed."""
         if not self.pending:
             return False
-        reached = t - self.delay(condition) + _TIME_EPS
+        reached = (t - self.delay(condition, 0) + _TIME_EPS, t - self.delay(condition, 1) + _TIME_EPS)
         changed = False
-        while self.pending and self.pending[0][0] <= reached:
+        while self.pending and self.pending[0][0] <= reached[self.pending[0][1]]:
             self.state = self.pending.pop(0)[1]
             changed = True
         return changed

@@ -447,10 +447,14 @@ def test_slow_workspace_test(driver):
     (1e-3, {}),
     (2.5e-3, {"valve_delay_fraction": 1.0, "spring_t_response_slope": 4e-6}),
     (1e-3, {"valve_delay_fraction": 0.0}),
+    (1e-3, {"spring_close_t_response_0": 0.03, "spring_close_t_response_min": 0.01,
+            "spring_close_t_response_max": 0.03, "damper_open_t_response_fast": 0.25,
+            "damper_open_t_response_min": 0.1, "damper_open_t_response_max": 0.3}),
 ])
 def test_valve_switching_both_delay_laws(driver, h, extra):
     """Switches queued while another is pending, under the linear (spring) and parabolic (damper)
-    laws; h = 2.5 ms gives 3 internal steps, switches landing between communication points."""
+    laws; h = 2.5 ms gives 3 internal steps, switches landing between communication points; the
+    last case gives each direction of each valve a law of its own."""
     spring = toggles([0.1, 0.12, 0.14, 0.30, 0.31, 0.6, 0.9, 0.905, 0.91])
     damper = toggles([0.05, 0.07, 0.09, 0.11, 0.4, 0.41, 0.42, 0.8, 0.81])
     lines = setup(extra) + trace(sine_motion(0.04, 1.3), 1.5, h, spring, damper)

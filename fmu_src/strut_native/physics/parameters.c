@@ -67,29 +67,47 @@ const StrutParameterInfo STRUT_PARAMETER_INFO[] = {
     {"valve_delay_fraction", PARAM_REAL, offsetof(StrutParameters, valve_delay_fraction), "1", 0.0, 1.0, 0,
      "delay as a fraction of the 5-95 % response time"},
     {"spring_t_response_0", PARAM_REAL, offsetof(StrutParameters, spring_t_response_0), "s", -INFINITY, INFINITY, 0,
-     "spring valve response time at zero force difference"},
+     "spring valve opening (stiff to soft, measured: seed 4.5.2): response time at zero force difference"},
     {"spring_t_response_slope", PARAM_REAL, offsetof(StrutParameters, spring_t_response_slope), "s/N", -INFINITY, INFINITY, 0,
-     "decrease of the spring valve response time per N of force difference"},
+     "spring valve opening: decrease of the response time per N of force difference"},
     {"spring_t_response_min", PARAM_REAL, offsetof(StrutParameters, spring_t_response_min), "s", 0.0, 10.0, 0,
-     "shortest spring valve response time"},
+     "spring valve opening: shortest response time"},
     {"spring_t_response_max", PARAM_REAL, offsetof(StrutParameters, spring_t_response_max), "s", 0.0, 10.0, 0,
-     "longest spring valve response time"},
+     "spring valve opening: longest response time"},
     {"damper_t_response_fast", PARAM_REAL, offsetof(StrutParameters, damper_t_response_fast), "s", -INFINITY, INFINITY, 0,
-     "damper valve response time at and above the knee speed"},
+     "damper valve closing (soft to hard, measured: seed 4.5.2): response time at and above the knee speed"},
     {"damper_t_response_curvature", PARAM_REAL, offsetof(StrutParameters, damper_t_response_curvature), "s.s2/m2", -INFINITY, INFINITY, 0,
-     "curvature of the damper valve response parabola"},
+     "damper valve closing: curvature of the response parabola"},
     {"damper_v_knee", PARAM_REAL, offsetof(StrutParameters, damper_v_knee), "m/s", 0.0, 100.0, 1,
-     "speed where the damper valve parabola ends"},
+     "damper valve closing: speed where the parabola ends"},
     {"damper_t_response_min", PARAM_REAL, offsetof(StrutParameters, damper_t_response_min), "s", 0.0, 10.0, 0,
-     "shortest damper valve response time"},
+     "damper valve closing: shortest response time"},
     {"damper_t_response_max", PARAM_REAL, offsetof(StrutParameters, damper_t_response_max), "s", 0.0, 10.0, 0,
-     "longest damper valve response time"},
+     "damper valve closing: longest response time"},
     {"spring_cmd_start", PARAM_INT, offsetof(StrutParameters, spring_cmd_start), "", 0.0, 1.0, 0,
      "spring valve state at t = 0 (1 = stiff)"},
     {"damper_cmd_start", PARAM_INT, offsetof(StrutParameters, damper_cmd_start), "", 0.0, 1.0, 0,
      "damper valve state at t = 0 (1 = hard)"},
     {"max_step", PARAM_REAL, offsetof(StrutParameters, max_step), "s", 0.0, 0.01, 1,
      "longest internal integration step (RK4); the flow mode needs < 0.01 s"},
+    {"spring_close_t_response_0", PARAM_REAL, offsetof(StrutParameters, spring_close_t_response_0), "s", -INFINITY, INFINITY, 0,
+     "spring valve closing (soft to stiff; assumed: seed 3.2.5's 'approximately 130 ms' with the valve open): response time at zero force difference"},
+    {"spring_close_t_response_slope", PARAM_REAL, offsetof(StrutParameters, spring_close_t_response_slope), "s/N", -INFINITY, INFINITY, 0,
+     "spring valve closing (assumed: the opening slope): decrease of the response time per N of force difference"},
+    {"spring_close_t_response_min", PARAM_REAL, offsetof(StrutParameters, spring_close_t_response_min), "s", 0.0, 10.0, 0,
+     "spring valve closing (assumed: as opening): shortest response time"},
+    {"spring_close_t_response_max", PARAM_REAL, offsetof(StrutParameters, spring_close_t_response_max), "s", 0.0, 10.0, 0,
+     "spring valve closing (assumed: seed 3.2.5): longest response time"},
+    {"damper_open_t_response_fast", PARAM_REAL, offsetof(StrutParameters, damper_open_t_response_fast), "s", -INFINITY, INFINITY, 0,
+     "damper valve opening (hard to soft; assumed: as closing): response time at and above the knee speed"},
+    {"damper_open_t_response_curvature", PARAM_REAL, offsetof(StrutParameters, damper_open_t_response_curvature), "s.s2/m2", -INFINITY, INFINITY, 0,
+     "damper valve opening (assumed: as closing): curvature of the response parabola"},
+    {"damper_open_v_knee", PARAM_REAL, offsetof(StrutParameters, damper_open_v_knee), "m/s", 0.0, 100.0, 1,
+     "damper valve opening (assumed: as closing): speed where the parabola ends"},
+    {"damper_open_t_response_min", PARAM_REAL, offsetof(StrutParameters, damper_open_t_response_min), "s", 0.0, 10.0, 0,
+     "damper valve opening (assumed: as closing): shortest response time"},
+    {"damper_open_t_response_max", PARAM_REAL, offsetof(StrutParameters, damper_open_t_response_max), "s", 0.0, 10.0, 0,
+     "damper valve opening (assumed: as closing): longest response time"},
 };
 
 const size_t STRUT_PARAMETER_COUNT = sizeof STRUT_PARAMETER_INFO / sizeof STRUT_PARAMETER_INFO[0];
@@ -136,6 +154,15 @@ void strut_parameters_default(StrutParameters *p)
     p->spring_cmd_start = 0;
     p->damper_cmd_start = 0;
     p->max_step = 0.001;
+    p->spring_close_t_response_0 = 0.13;
+    p->spring_close_t_response_slope = 1e-05;
+    p->spring_close_t_response_min = 0.07;
+    p->spring_close_t_response_max = 0.13;
+    p->damper_open_t_response_fast = 0.04;
+    p->damper_open_t_response_curvature = 0.42;
+    p->damper_open_v_knee = 0.5;
+    p->damper_open_t_response_min = 0.04;
+    p->damper_open_t_response_max = 0.145;
 }
 
 void strut_parameters_characterisation_rig(StrutParameters *p)
@@ -234,9 +261,18 @@ model_status strut_parameters_check(const StrutParameters *p, char *msg)
         return model_fail(msg, MODEL_INVALID_PARAMETER, "spring_t_response_min = %s s exceeds spring_t_response_max = %s s",
                           model_repr(a, p->spring_t_response_min), model_repr(b, p->spring_t_response_max));
     }
-    if (p->damper_t_response_min > p->damper_t_response_max) {
-        return model_fail(msg, MODEL_INVALID_PARAMETER, "damper_t_response_min = %s s exceeds damper_t_response_max = %s s",
-                          model_repr(a, p->damper_t_response_min), model_repr(b, p->damper_t_response_max));
+    {
+        static const char *const prefixes[] = {"damper_t_response", "spring_close_t_response",
+                                               "damper_open_t_response"};
+        const double limits[3][2] = {{p->damper_t_response_min, p->damper_t_response_max},
+                                     {p->spring_close_t_response_min, p->spring_close_t_response_max},
+                                     {p->damper_open_t_response_min, p->damper_open_t_response_max}};
+        for (i = 0; i < 3; i++) {
+            if (limits[i][0] > limits[i][1]) {
+                return model_fail(msg, MODEL_INVALID_PARAMETER, "%s_min = %s s exceeds %s_max = %s s", prefixes[i],
+                                  model_repr(a, limits[i][0]), prefixes[i], model_repr(b, limits[i][1]));
+            }
+        }
     }
     return MODEL_OK;
 }

@@ -54,6 +54,16 @@ typedef struct StrutParameters {
     int damper_cmd_start;
     /* numerics */
     double max_step;
+    /* valves, the unmeasured direction of each (assumptions) */
+    double spring_close_t_response_0;
+    double spring_close_t_response_slope;
+    double spring_close_t_response_min;
+    double spring_close_t_response_max;
+    double damper_open_t_response_fast;
+    double damper_open_t_response_curvature;
+    double damper_open_v_knee;
+    double damper_open_t_response_min;
+    double damper_open_t_response_max;
 } StrutParameters;
 
 void strut_parameters_default(StrutParameters *p);               /* the dataclass defaults (sdof_rig) */

@@ -54,8 +54,8 @@ struct Strut {
     double k1, k1_over_c;
     int has_damper;
     DamperTables damper;
-    LinearResponseTime spring_law;
-    ParabolicResponseTime damper_law;
+    LinearResponseTime spring_law, spring_close_law;       /* opening (measured), closing */
+    ParabolicResponseTime damper_law, damper_open_law;     /* closing (measured), opening */
     double V_circuit;
     double m_added[2];
     double x_lo, x_hi;
@@ -163,21 +163,24 @@ static model_status update_valves(Strut *s, double t, double state[5], double x,
     DelayedValve *damper = &s->s.damper_valve;
     if (spring->count > 0) {
         int spring_open = spring->state == 0;
-        double pJ, delay;
+        double pJ, dF, delay_open, delay_close;
         Circuit c;
         model_status status = circuit(s, state[iT1], state[iT2], state[iV2], state[iQ2], x, v, spring_open, &c, msg);
         if (status != MODEL_OK) {
             return status;
         }
         pJ = junction_pressure(&s->geom, c.p1, c.p2, c.Q1, c.Q2, spring_open);
-        delay = s->params.valve_delay_fraction * linear_response_time(&s->spring_law, s->A * fabs(pJ - c.p2));
-        if (delayed_valve_update(spring, t, delay) && spring->state == 1) {
+        dF = s->A * fabs(pJ - c.p2);
+        delay_open = s->params.valve_delay_fraction * linear_response_time(&s->spring_law, dF);
+        delay_close = s->params.valve_delay_fraction * linear_response_time(&s->spring_close_law, dF);
+        if (delayed_valve_update(spring, t, delay_open, delay_close) && spring->state == 1) {
             state[iQ2] = 0.0;
         }
     }
     if (damper->count > 0) {
-        double delay = s->params.valve_delay_fraction * parabolic_response_time(&s->damper_law, fabs(v));
-        delayed_valve_update(damper, t, delay);
+        double delay_open = s->params.valve_delay_fraction * parabolic_response_time(&s->damper_open_law, fabs(v));
+        double delay_close = s->params.valve_delay_fraction * parabolic_response_time(&s->damper_law, fabs(v));
+        delayed_valve_update(damper, t, delay_open, delay_close);
     }
     return MODEL_OK;
 }
@@ -306,6 +309,16 @@ model_status strut_create(Strut **out, const StrutParameters *p, const char *res
         status = parabolic_response_time_init(&s->damper_law, p->damper_t_response_fast,
                                               p->damper_t_response_curvature, p->damper_v_knee,
                                               p->damper_t_response_min, p->damper_t_response_max, msg);
+    }
+    if (status == MODEL_OK) {
+        status = linear_response_time_init(&s->spring_close_law, p->spring_close_t_response_0,
+                                           p->spring_close_t_response_slope, p->spring_close_t_response_min,
+                                           p->spring_close_t_response_max, msg);
+    }
+    if (status == MODEL_OK) {
+        status = parabolic_response_time_init(&s->damper_open_law, p->damper_open_t_response_fast,
+                                              p->damper_open_t_response_curvature, p->damper_open_v_knee,
+                                              p->damper_open_t_response_min, p->damper_open_t_response_max, msg);
     }
     if (status != MODEL_OK) {
         strut_free(s);

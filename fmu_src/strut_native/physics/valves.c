@@ -115,15 +115,16 @@ model_status delayed_valve_command(DelayedValve *valve, const char *name, double
     return MODEL_OK;
 }
 
-int delayed_valve_update(DelayedValve *valve, double t, double delay)
+int delayed_valve_update(DelayedValve *valve, double t, double delay_open, double delay_close)
 {
-    double reached;
+    double reached[2];
     int changed = 0;
     if (valve->count == 0) {
         return 0;
     }
-    reached = t - delay + VALVE_TIME_EPS;
-    while (valve->count > 0 && valve->pending[valve->head].t <= reached) {
+    reached[0] = t - delay_open + VALVE_TIME_EPS;
+    reached[1] = t - delay_close + VALVE_TIME_EPS;
+    while (valve->count > 0 && valve->pending[valve->head].t <= reached[valve->pending[valve->head].value]) {
         valve->state = valve->pending[valve->head].value;
         valve->head = (valve->head + 1) % VALVE_QUEUE_CAPACITY;
         valve->count--;

@@ -4,7 +4,8 @@
  * of the command is queued with its time and applied, in order, at the first update at which
  * t - delay(t) has reached it; a queued switch is never undone. The Python queue is an unbounded
  * list; here it is a ring of VALVE_QUEUE_CAPACITY entries, and a command that would overflow it
- * is refused with MODEL_INVALID_INPUT naming the valve (never dropped silently). */
+ * is refused with MODEL_INVALID_INPUT naming the valve (never dropped silently). Each switch is
+ * timed by the law of its direction: closing (to 1) or opening (to 0). */
 #ifndef STRUT_VALVES_H
 #define STRUT_VALVES_H
 
@@ -35,8 +36,10 @@ typedef struct DelayedValve {
 model_status delayed_valve_init(DelayedValve *valve, const char *name, int state, double delay_fraction, char *msg);
 /* Register the command at time t; a change is queued for its delayed switch. */
 model_status delayed_valve_command(DelayedValve *valve, const char *name, double t, int value, char *msg);
-/* Apply every queued switch due at t, delay = delay_fraction * t_response; returns 1 if the state changed. */
-int delayed_valve_update(DelayedValve *valve, double t, double delay);
+/* Apply every queued switch due at t, each after the delay of its direction (delay_fraction *
+ * t_response of the opening law for a switch to 0, of the closing law for a switch to 1);
+ * returns 1 if the state changed. */
+int delayed_valve_update(DelayedValve *valve, double t, double delay_open, double delay_close);
 /* Checks a valve restored from outside (set_state): states 0/1, queue bounds, alternation, finite times. */
 model_status delayed_valve_validate(const DelayedValve *valve, const char *name, char *msg);
 
