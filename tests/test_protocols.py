@@ -4,7 +4,9 @@ import numpy as np
 import pytest
 
 from cosim.harness.master import simulate
-from cosim.inputs.protocols import PROTOCOLS, protocol
+from cosim.inputs.protocols import (DAMPER_SINE_AMPLITUDE, DAMPER_SINE_SPEEDS, PROTOCOLS, VALVE_TIMING_AMPLITUDE,
+                                    VALVE_TIMING_SPEEDS, protocol)
+from strut_physics import Strut, StrutParameters
 
 
 @pytest.mark.parametrize("name", list(PROTOCOLS))
@@ -51,3 +53,53 @@ def test_belgian_rad_protocols_read_the_coefficient_per_rad_per_m():
         z_c, _ = cycles.motion.on_grid(times)
         z_r, _ = rad.motion.on_grid(times)
         np.testing.assert_allclose(np.array(z_r) * np.sqrt(2.0 * np.pi), z_c, rtol=0.0, atol=1e-12)
+
+
+@pytest.mark.parametrize("flavour", ["python", "native"])
+def test_valve_timing_switches_each_valve_after_the_law_of_its_direction(request, flavour):
+    """Seed 4.5.2 on the strut alone: each command change, in compression and in rebound, is
+    followed by the state after 0.5 x the response time of its direction at the constant speed
+    (damper) or the force difference (spring), within one internal step."""
+    fmus = request.getfixturevalue("built_fmus" if flavour == "python" else "native_fmus")
+    case = protocol("valve-timing")
+    h = 1e-3
+    result = simulate(fmus, case.motion, case.t_end, h, mode=case.mode, commands=case.commands,
+                      parameters=case.parameters)
+    assert result.ok, result.failure
+    frame = result.frame
+    time = frame["time"].to_numpy()
+    strut = Strut(StrutParameters())
+    schedule = case.commands["damper_cmd"]
+    assert len(schedule.times) == 4 * len(VALVE_TIMING_SPEEDS) and VALVE_TIMING_AMPLITUDE == 0.04
+    directions = set()
+    for valve in ("damper", "spring"):
+        state = frame[f"{valve}_state"].to_numpy()
+        switched = time[np.flatnonzero(np.diff(state)) + 1]
+        assert len(switched) == len(schedule.times)
+        for t_cmd, value, t_sw in zip(schedule.times, schedule.values, switched):
+            k = int(round(t_cmd / h))
+            v = frame["v"].to_numpy()[k + 1]
+            directions.add((valve, value, v > 0))
+            if valve == "damper":
+                law = strut.damper_law if value == 1 else strut.damper_open_law
+                expected = t_cmd + 0.5 * law(v)
+                assert expected - 1e-9 <= t_sw <= expected + h + 1e-9
+            else:  # the force difference changes while the switch is pending: bound it by the law's range
+                law = strut.spring_close_law if value == 1 else strut.spring_law
+                assert t_cmd + 0.5 * law.t_min - 1e-9 <= t_sw <= t_cmd + 0.5 * law.t_max + h + 1e-9
+    assert len(directions) == 8  # both valves, both directions, in compression and in rebound
+
+
+def test_damper_sine_passes_static_at_its_peak_speeds():
+    case = protocol("damper-sine")
+    assert case.mode == "rig" and case.parameters == {}  # the SDOF rig's charge, damper fitted
+    t, period_start = 0.0, 0.0
+    for speed in DAMPER_SINE_SPEEDS:
+        period = 2.0 * np.pi * DAMPER_SINE_AMPLITUDE / speed
+        for passage in (0.5, 1.0, 1.5):  # rebound, compression, rebound through x = 0
+            t = period_start + passage * period
+            x = case.motion.at(t - 1e-9)
+            v = case.motion.rate(t - 1e-9, t)
+            assert x == pytest.approx(0.0, abs=1e-8) and abs(v) == pytest.approx(speed, rel=1e-6)
+        period_start += 2.0 * period
+    assert case.t_end == pytest.approx(period_start, rel=1e-12)

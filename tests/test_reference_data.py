@@ -12,6 +12,7 @@ import pytest
 from cosim.validation import programme
 from cosim.seed.reported import SEED_RESULTS, seed_results_frame
 from cosim.harness.traces import load_trace
+from cosim.inputs.protocols import protocol as named_protocol
 
 FOLDER = Path(__file__).resolve().parents[1] / "reference_data"
 
@@ -48,7 +49,7 @@ def test_every_case_is_labelled_reference_with_version_script_and_tolerances(spe
     assert side["provenance"]["version"] and side["provenance"]["script"] == "reference_data/regenerate.py"
     assert side["provenance"]["inputs"]["protocol"] == spec.protocol and side["provenance"]["seed_source"]
     assert side["rig"]["mode"] == spec.mode and side["rig"]["h"] == spec.h
-    assert side["rig"]["preset"] == ("sdof_rig" if spec.mode == "sdof" else "characterisation_rig")
+    assert side["rig"]["preset"] == named_protocol(spec.protocol).preset
     inputs = ("z_road", "v_road") if spec.mode == "sdof" else ("x", "v")
     assert set(inputs + ("spring_cmd", "damper_cmd")) <= set(trace.columns)
     outputs = programme.REFERENCE_OUTPUTS[spec.mode]

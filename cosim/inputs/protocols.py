@@ -5,7 +5,8 @@ Each protocol gives the mode (``sdof``: strut on the 3186 kg rig, driven by the 
 any valve signals it brings (the workspace test switches the spring valve), its length, and the
 strut parameters of its rig: the characterisation rig's charge for the rig-mode tests (the seed
 ran them on ``hidropsim.m``'s 6.33 MPa, 0.33 l + 0.70 l, without a damper), the defaults
-(the SDOF rig) otherwise. ``--param`` overrides them.
+(the SDOF rig) otherwise; the valve-timing and damper tests need the damper, so they run in rig
+mode on the defaults. ``--param`` overrides them.
 """
 
 from __future__ import annotations
@@ -96,6 +97,45 @@ def _workspace(speed: float) -> Callable[[], Protocol]:
     return make
 
 
+VALVE_TIMING_SPEEDS = (0.05, 0.1, 0.2, 0.4)  # m/s: the parabola's range, 0 to 0.5 m/s (seed 4.5.2)
+VALVE_TIMING_AMPLITUDE = 0.04  # m: at 0.4 m/s the 100 ms to a turning point outlast the longest delay, 85 ms
+DAMPER_SINE_SPEEDS = (0.05, 0.1, 0.25, 0.5, 0.75, 1.0)  # m/s: peak speeds through static (seed 4.4.2)
+DAMPER_SINE_AMPLITUDE = 0.05  # m
+
+
+def _valve_timing() -> Protocol:
+    """Seed 4.5.2: a triangular displacement (constant speed between turning points), both valves
+    switched on and off in compression and in rebound at each speed. Per speed, three cycles;
+    the commands toggle as the strut passes x = 0 mid-stroke: on in rebound, off in compression,
+    (a pass left out), on in compression, off in rebound."""
+    times, xs, switch_times = [0.0], [0.0], []
+    for speed in VALVE_TIMING_SPEEDS:
+        t, x = signals.triangle_vertices(speed, VALVE_TIMING_AMPLITUDE, 3, times[-1])
+        t = [round(ti, 9) for ti in t]  # on the whole-ms grid of the runs, not a round-off before it
+        passes = t[::2]  # x = 0 at every other vertex: rebound for odd k, compression for even k
+        switch_times += [passes[k] for k in (1, 2, 4, 5)]
+        times += t[1:]
+        xs += x[1:]
+    values = tuple((i + 1) % 2 for i in range(len(switch_times)))  # on, off, on, off, ...
+    schedule = CommandSchedule(0, tuple(switch_times), values)
+    speeds = ", ".join(f"{s:g}" for s in VALVE_TIMING_SPEEDS)
+    description = (f"valve timing: triangular displacement, {VALVE_TIMING_AMPLITUDE * 1e3:g} mm at {speeds} m/s, "
+                   "both valves switched on and off in compression and rebound (seed 4.5.2)")
+    motion = SampledMotion(times, xs, source=description)  # piecewise linear: the secant rate is exact
+    return Protocol("valve-timing", Mode.RIG, description, motion, times[-1],
+                    {"spring_cmd": schedule, "damper_cmd": schedule})
+
+
+def _damper_sine() -> Protocol:
+    """Seed 4.4.2: sines through the static position at rising peak speeds; the damper force is
+    the strut force less the spring force (A p_junction) where the speed is greatest."""
+    x = signals.sine_series(DAMPER_SINE_AMPLITUDE, DAMPER_SINE_SPEEDS, cycles=2)
+    speeds = ", ".join(f"{s:g}" for s in DAMPER_SINE_SPEEDS)
+    description = (f"damper characteristic: {DAMPER_SINE_AMPLITUDE * 1e3:g} mm sines, two cycles each at peak "
+                   f"speeds {speeds} m/s, SDOF rig's charge with the damper (seed 4.4.2)")
+    return Protocol("damper-sine", Mode.RIG, description, SignalMotion(x, description), x.duration)
+
+
 PROTOCOLS: dict[str, Callable[[], Protocol]] = {
     "step-30": _step(30), "step-43": _step(43), "step-60": _step(60),
     "belgian-25": _belgian(25), "belgian-20": _belgian(20),
@@ -103,6 +143,7 @@ PROTOCOLS: dict[str, Callable[[], Protocol]] = {
     "sweep": _sweep,
     "sine-0.01": _sine(0.01), "sine-0.01-50mm": _sine(0.01, 50),
     "workspace-0.001": _workspace(0.001), "workspace-0.01": _workspace(0.01), "workspace-0.1": _workspace(0.1),
+    "valve-timing": _valve_timing, "damper-sine": _damper_sine,
 }
 
 

@@ -147,6 +147,50 @@ def sine_by_speed(speed: float, amplitude: float = 0.1, cycles: int = 2, t0: flo
     return sine(amplitude, speed / (2.0 * math.pi * amplitude), cycles, t0)
 
 
+def sine_series(amplitude: float, speeds, cycles: int = 2, t0: float = 0.0) -> TimedSignal:
+    """Strut displacement x of the seed's damper characterisation (section 4.4.2): sines of one
+    amplitude at rising peak speeds, back to back.
+
+    One :func:`sine_by_speed` of ``cycles`` whole cycles per entry of ``speeds`` [m/s], each
+    starting where the one before ended (x = 0, compression first), from t0; the seed read the
+    damper force where the strut passes the static position at the sine's peak speed. Zero before
+    t0 and after the last sine (``duration``).
+    """
+    function = "sine_series"
+    positive(function, "amplitude", amplitude)
+    speeds = tuple(float(s) for s in speeds)
+    require(function, "speeds", speeds, len(speeds) >= 1, "at least one speed")
+    for speed in speeds:
+        positive(function, "speed", speed)
+    pieces, start = [], float(t0)
+    for speed in speeds:
+        piece = sine_by_speed(speed, amplitude, cycles, start)
+        pieces.append((start, piece))
+        start = piece.duration
+    starts = [piece_start for piece_start, _ in pieces]
+
+    def x(t: float) -> tuple[float, float, float]:
+        if t < t0 or t >= start:
+            return 0.0, 0.0, 0.0
+        i = max(0, int(np.searchsorted(starts, t, side="right")) - 1)
+        return pieces[i][1](t)
+
+    return TimedSignal(x, start)
+
+
+def triangle_vertices(speed: float, amplitude: float, cycles: int, t0: float = 0.0) -> tuple[list, list]:
+    """Turning points ``(times, x)`` of a triangular strut displacement at constant ``speed``
+    [m/s] between ``-amplitude`` and ``+amplitude`` [m], compression first from x = 0 at t0, for
+    ``cycles`` whole cycles (the seed's valve-timing input, section 4.5.2: constant speed between
+    turning points). Linear between the points, it passes x = 0 at ``t0 + 2 k amplitude / speed``,
+    k = 0 .. 2 cycles: in compression for even k, in rebound for odd k."""
+    positive("triangle_vertices", "speed", speed)
+    positive("triangle_vertices", "amplitude", amplitude)
+    quarter = amplitude / speed
+    xs = [0.0] + [-amplitude, 0.0, amplitude, 0.0] * int(cycles)
+    return [t0 + i * quarter for i in range(len(xs))], xs
+
+
 def sine_sweep(amplitude: float = 0.015, f0: float = 0.1, f1: float = 15.0, duration: float = 78.0) -> TimedSignal:
     """Road displacement of the seed's sine sweep: a linear chirp of constant amplitude.
 

@@ -136,6 +136,9 @@ CASES: tuple[ProgrammeCase, ...] = (
     ProgrammeCase("belgian-20_ride-height", "belgian-20", "ride-height", "off", "section 4.6.4 Figure 4-16",
                   dt=2e-3),
     *_configuration_cases("sweep", _SWEEP, 4e-3, "sweep"),
+    ProgrammeCase("valve-timing", "valve-timing", "trace", "trace", "section 4.5.2 Figures 4-10, 4-11", dt=0.01),
+    ProgrammeCase("damper-sine_damper-off", "damper-sine", "off", "off", "section 4.4.2 Figure 4-8", dt=0.005),
+    ProgrammeCase("damper-sine_damper-on", "damper-sine", "off", "on", "section 4.4.2 Figure 4-8", dt=0.005),
 )
 
 
