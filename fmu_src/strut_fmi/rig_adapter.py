@@ -21,7 +21,8 @@ class RigAdapter(ModelAdapter):
         if "F_static" not in explicitly_set or F_static == _DEFAULT_F_STATIC:
             F_static = None
         params = RigParameters(m=values["m"], g=values["g"], F_static=F_static,
-                               F_bearing=values["F_bearing"], v_bearing=values["v_bearing"])
+                               F_bearing=values["F_bearing"], v_bearing=values["v_bearing"],
+                               tau_actuator=values["tau_actuator"], F_actuator_max=values["F_actuator_max"])
         self.rig = SprungMass(params)
         for name in ("z_body_start", "v_body_start"):
             if not math.isfinite(values[name]):
@@ -47,6 +48,7 @@ class RigAdapter(ModelAdapter):
             if not math.isfinite(values[name]):
                 raise InvalidInputError(f"input {name} = {values[name]!r} {unit} is not finite")
         self.rig.step(t, h, values["F_strut"])
+        self.rig.step_actuator(h, values["z_road"], values["v_road"])
 
     def get_state(self) -> Any:
         return self.rig.get_state()

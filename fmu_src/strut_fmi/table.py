@@ -60,10 +60,11 @@ def _valve(name, causality, description, start=None):
     return Variable(name, "Integer", causality, description, start=start, min=0, max=1)
 
 
-def _parameter_rows(cls, overrides: dict[str, object] | None = None) -> list[Variable]:
-    """One parameter row per dataclass field, typed from the field's default."""
+def _parameter_rows(cls, overrides: dict[str, object] | None = None, first: int = 0,
+                    last: int | None = None) -> list[Variable]:
+    """One parameter row per dataclass field (fields ``first`` to ``last``), typed from its default."""
     rows = []
-    for f in fields(cls):
+    for f in fields(cls)[first:last]:
         meta = f.metadata
         start = (overrides or {}).get(f.name, f.default)
         if start is MISSING or start is None:
@@ -118,6 +119,7 @@ STRUT_VARIABLES: tuple[Variable, ...] = (
 )
 
 _RIG_DEFAULTS = RigParameters()
+_RIG_FIRST_FIELDS = 5  # m, g, F_static, F_bearing, v_bearing: the rows before z_body_start
 
 RIG_VARIABLES: tuple[Variable, ...] = (
     _real("F_strut", "input", "N", "strut force on the mass, + pushes the mass up",
@@ -129,9 +131,13 @@ RIG_VARIABLES: tuple[Variable, ...] = (
     _real("a_body", "output", "m/s2", "sprung-mass acceleration", depends_on=("F_strut",)),
     _real("x", "output", "m", "strut extension z_body - z_road", depends_on=("z_road",)),
     _real("v", "output", "m/s", "strut extension rate v_body - v_road", depends_on=("v_road",)),
-    *_parameter_rows(RigParameters, overrides={"F_static": _RIG_DEFAULTS.static_force}),
+    *_parameter_rows(RigParameters, overrides={"F_static": _RIG_DEFAULTS.static_force}, last=_RIG_FIRST_FIELDS),
     _real("z_body_start", "parameter", "m", "sprung-mass displacement at the start time", 0.0),
     _real("v_body_start", "parameter", "m/s", "sprung-mass velocity at the start time", 0.0),
+    # appended: the rig's limits (RigParameters' fields after the first five)
+    *_parameter_rows(RigParameters, first=_RIG_FIRST_FIELDS),
+    _real("z_actuator", "output", "m", "where the actuator holds the strut's lower end: z_road through the "
+          "actuator's lag (z_road itself with tau_actuator = 0)", depends_on=("z_road",)),
 )
 
 

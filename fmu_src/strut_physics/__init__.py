@@ -16,7 +16,7 @@ wrap this package. One module per component:
 """
 
 from .damper import DamperTables, default_tables
-from .errors import (BottomingError, DamperTableError, GasStateError, InvalidInputError,
+from .errors import (ActuatorLimitError, BottomingError, DamperTableError, GasStateError, InvalidInputError,
                      InvalidParameterError, StrokeLimitError, StrutModelError)
 from .gas import BWRGas, CoolPropGas, IdealGas, make_gas_model
 from .parameters import GAS_MODELS, StrutParameters, characterisation_rig, sdof_rig
@@ -26,7 +26,7 @@ from .strut import STATE_NAMES, Strut, StrutOutputs
 __version__ = "0.1.0"
 
 __all__ = [
-    "BWRGas", "BottomingError", "CoolPropGas", "DamperTableError", "DamperTables", "GAS_MODELS",
+    "ActuatorLimitError", "BWRGas", "BottomingError", "CoolPropGas", "DamperTableError", "DamperTables", "GAS_MODELS",
     "GasStateError", "IdealGas", "InvalidInputError", "InvalidParameterError", "RigParameters",
     "STATE_NAMES", "SprungMass", "StrokeLimitError", "Strut", "StrutModelError", "StrutOutputs",
     "StrutParameters", "characterisation_rig", "default_tables", "make_gas_model", "sdof_rig",

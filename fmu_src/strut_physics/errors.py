@@ -31,3 +31,7 @@ class StrokeLimitError(StrutModelError):
 
 class DamperTableError(StrutModelError, ValueError):
     """A damper table is malformed (non-monotonic speeds, non-finite forces, wrong sign)."""
+
+
+class ActuatorLimitError(StrutModelError):
+    """The rig's actuator was asked for more force than it has (the seed's sweep aborted so)."""

@@ -6,13 +6,14 @@
  *   step t h x v spring_cmd damper_cmd        xend
  *   trace N            then N rows "t h x v spring_cmd damper_cmd": outputs at (x, v), then step
  *   rig_param NAME VALUE   rig_create EXTRAPOLATE   rig_reset z0 v0   rig_step t h F   rig_out F z_road v_road
+ *   rig_act h z_road v_road  (the actuator's lag over a step; no reply)
  *   sdof N h           then N + 1 rows "t z_road v_road spring_cmd damper_cmd": the co-simulation
  *                      loop of strut_physics/sdof.py (outputs, rig step, strut step; outputs only on the last)
  *   save SLOT   load SLOT   corrupt SLOT OFFSET VALUE (one byte)   same SLOT SLOT (blobs equal)   state_size
  *   repr x             model_repr(x), Python's repr(x)
  *   pow x y            model_pow(x, y), Python's x ** y
  *   timing N           N strut + rig steps of 1 ms (SDOF coupling, the current strut), prints ns per step
- * Replies: "ok", "err KIND MESSAGE", "out <17 numbers>", "sdof <17 + 3 numbers>", "rig <5 numbers>". */
+ * Replies: "ok", "err KIND MESSAGE", "out <17 numbers>", "sdof <17 + 3 numbers>", "rig <9 numbers>". */
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -307,6 +308,10 @@ int main(void)
                 rig_params.F_bearing = value;
             } else if (strcmp(name, "v_bearing") == 0) {
                 rig_params.v_bearing = value;
+            } else if (strcmp(name, "tau_actuator") == 0) {
+                rig_params.tau_actuator = value;
+            } else if (strcmp(name, "F_actuator_max") == 0) {
+                rig_params.F_actuator_max = value;
             }
             continue;
         } else if (strcmp(cmd, "rig_create") == 0) {
@@ -319,13 +324,18 @@ int main(void)
             double t, h, F;
             sscanf(line + consumed, "%lf %lf %lf", &t, &h, &F);
             status = rig_step(&rig, t, h, F, msg);
+        } else if (strcmp(cmd, "rig_act") == 0) {
+            double h, z, v;
+            sscanf(line + consumed, "%lf %lf %lf", &h, &z, &v);
+            rig_step_actuator(&rig, h, z, v);
+            continue;
         } else if (strcmp(cmd, "rig_out") == 0) {
             double F, z, v;
             RigOutputs o;
             sscanf(line + consumed, "%lf %lf %lf", &F, &z, &v);
             rig_outputs(&rig, F, z, v, &o);
-            printf("rig %.17g %.17g %.17g %.17g %.17g %d %.17g %.17g\n", o.z_body, o.v_body, o.a_body, o.x, o.v,
-                   rig_step_taken(&rig), rig_F_end(&rig), rig_h_prev(&rig));
+            printf("rig %.17g %.17g %.17g %.17g %.17g %d %.17g %.17g %.17g\n", o.z_body, o.v_body, o.a_body, o.x, o.v,
+                   rig_step_taken(&rig), rig_F_end(&rig), rig_h_prev(&rig), o.z_actuator);
             continue;
         } else if (strcmp(cmd, "save") == 0) {
             int k = atoi(line + consumed) % SLOTS;

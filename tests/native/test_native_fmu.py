@@ -222,7 +222,7 @@ def test_other_gas_models_and_parameters_agree_with_the_python_flavour(native_fm
 
 @pytest.mark.parametrize("parameters", [{"m": 2000.0}, {"m": 2000.0, "F_static": 3186.0 * 9.81},
                                         {"m": 2000.0, "F_static": 25000.0}, {"F_bearing": 150.0},
-                                        {"z_body_start": 0.01, "v_body_start": -0.1}])
+                                        {"z_body_start": 0.01, "v_body_start": -0.1}, {"tau_actuator": 0.02}])
 def test_the_rig_agrees_with_the_python_flavour_including_its_input_hold(native_fmus, built_fmus, parameters):
     runs = []
     for paths in (native_fmus, built_fmus):
@@ -348,6 +348,7 @@ def test_an_invalid_parameter_is_an_error_at_exit_initialisation(native_fmus, fm
     (STRUT, {"spring_cmd_start": 1, "V_floor_fraction": 0.6}, {"x": -0.05}),
     (STRUT, {"p_static": -1.0}, None), (STRUT, {"tau_thermal": float("inf")}, None),
     (RIG, {}, {"v_road": float("nan")}), (RIG, {"v_bearing": -1.0}, None),
+    (RIG, {}, {"F_strut": 2.0e5}), (RIG, {"F_actuator_max": -1.0}, None),
 ])
 def test_both_flavours_word_their_errors_alike(native_fmus, built_fmus, name, parameters, inputs):
     """A refused step (fmi2Discard in both) or initialisation (fmi2Error in the native flavour,
@@ -364,6 +365,21 @@ def test_both_flavours_word_their_errors_alike(native_fmus, built_fmus, name, pa
             messages.append(fmu.messages[-1])
     assert "failed" in messages[0]
     assert messages[0] == messages[1]
+
+
+@pytest.mark.parametrize("flavour", ["native", "python"])
+def test_the_actuator_force_limit_discards_the_step_naming_force_and_limit(native_fmus, built_fmus, flavour):
+    with FmuInstance((native_fmus if flavour == "native" else built_fmus)[RIG]) as rig:
+        rig.initialize(0.0)
+        rig.set(F_strut=1.5e5)
+        rig.do_step(0.0, 1e-3)
+        z = rig.get("z_body")
+        rig.set(F_strut=1.7e5)
+        with pytest.raises(FmuError) as refused:
+            rig.do_step(1e-3, 1e-3)
+        assert refused.value.status == DISCARD
+        assert "|F_strut| = 170000.0 N exceeds the actuator's limit F_actuator_max = 160000.0 N" in rig.messages[-1]
+        assert rig.get("z_body") == z
 
 
 def test_calls_in_the_wrong_state_or_on_the_wrong_variable_are_errors(native_fmus):

@@ -45,7 +45,7 @@ TOLERANCE = 1e-9
 OUT_COLUMNS = ("F", "F_gas", "F_damper", "F_friction", "F_stop", "p1", "p2", "p_junction", "T1", "T2", "V1", "V2",
                "Q1", "Q2", "spring_state", "damper_state", "m_added")
 SDOF_COLUMNS = OUT_COLUMNS + ("z_body", "v_body", "a_body")
-RIG_COLUMNS = ("z_body", "v_body", "a_body", "x", "v", "step_taken", "F_end", "h_prev")
+RIG_COLUMNS = ("z_body", "v_body", "a_body", "x", "v", "step_taken", "F_end", "h_prev", "z_actuator")
 EXACT_COLUMNS = ("spring_state", "damper_state", "step_taken")
 FIELD_TYPES = {f.name: f.type for f in fields(StrutParameters)}
 
@@ -182,7 +182,10 @@ class PythonRunner:
             o = self.rig.outputs(F, z, v)
             r = self.rig
             self.records.append(("rig", (o["z_body"], o["v_body"], o["a_body"], o["x"], o["v"],
-                                         float(r.F_end is not None), r.F_end or 0.0, r.h_prev)))
+                                         float(r.F_end is not None), r.F_end or 0.0, r.h_prev, o["z_actuator"])))
+        elif cmd == "rig_act":
+            h, z, v = map(float, rest.split())
+            self.rig.step_actuator(h, z, v)
         elif cmd == "save":
             self.slots[int(rest)] = self.strut.get_state()
             self.records.append(("ok",))
@@ -705,11 +708,20 @@ def test_rig(driver):
              "rig_step 0.0 0.0 31000.0", "rig_reset 0.01 -0.2", "rig_out 30000.0 0.0 0.0",
              "rig_param F_bearing 150.0", "rig_param F_static 30000.0", "rig_create 0", "rig_step 0.0 0.001 30500.0",
              "rig_step 0.001 0.001 30600.0", "rig_out 30600.0 0.0 0.0"]
+    # the actuator's lag and its force limit
+    lines += ["rig_param F_actuator_max 40000.0", "rig_param tau_actuator 0.02", "rig_create 1",
+              "rig_out 30000.0 0.01 0.5"]
+    for k in range(5):
+        lines += [f"rig_step {k * 0.003!r} 0.003 {30000.0 + 2000.0 * k!r}", f"rig_act 0.003 {0.01 + 0.0015 * k!r} 0.5",
+                  f"rig_out 30000.0 {0.01 + 0.0015 * (k + 1)!r} 0.5"]
+    lines += ["rig_step 0.015 0.003 -40000.5", "rig_out 30000.0 0.02 0.5", "rig_param tau_actuator 0.0",
+              "rig_param F_actuator_max 160000.0"]
     for name, value in (("m", 0.0), ("g", math.nan), ("v_bearing", -1.0), ("F_bearing", -1.0),
-                        ("F_static", math.inf)):
+                        ("tau_actuator", -1.0), ("F_actuator_max", math.nan), ("F_static", math.inf)):
         lines += [f"rig_param {name} {value!r}", "rig_create 1", f"rig_param {name} 1.0"]
     c, py = run_c(driver, lines), run_py(lines)
-    assert sum(r[0] == "err" for r in py) == 7
+    assert sum(r[0] == "err" for r in py) == 10
+    assert ("err", "ActuatorLimitError") in [r[:2] for r in py]
     compare("rig", c, py)
 
 

@@ -36,6 +36,8 @@ static model_status create(void **out, const void *values, const FmuContext *con
     p.F_static = p.F_static_set ? v->par.F_static : 0.0;
     p.F_bearing = v->par.F_bearing;
     p.v_bearing = v->par.v_bearing;
+    p.tau_actuator = v->par.tau_actuator;
+    p.F_actuator_max = v->par.F_actuator_max;
     if (!isfinite(v->par.z_body_start)) {
         return model_fail(msg, MODEL_INVALID_PARAMETER, "parameter z_body_start = %s is not finite",
                           model_repr(r, v->par.z_body_start));
@@ -105,7 +107,14 @@ static model_status step(void *model, double t, double h, const void *values, ch
         return model_fail(msg, MODEL_INVALID_INPUT, "input v_road = %s m/s is not finite",
                           model_repr(r, v->in.v_road));
     }
-    return rig_step(&((RigModel *)model)->rig, t, h, v->in.F_strut, msg);
+    {
+        RigModel *m = model;
+        model_status status = rig_step(&m->rig, t, h, v->in.F_strut, msg);
+        if (status == MODEL_OK) {
+            rig_step_actuator(&m->rig, h, v->in.z_road, v->in.v_road);
+        }
+        return status;
+    }
 }
 
 static void get_state(const void *model, void *blob)
@@ -122,7 +131,8 @@ static model_status set_state(void *model, const void *blob, char *msg)
         return model_fail(msg, MODEL_INVALID_INPUT, "rig state: it was taken with other rig parameters");
     }
     if (!(isfinite(s.t) && isfinite(s.z) && isfinite(s.vz) && isfinite(s.F_prev) && isfinite(s.h_prev) &&
-          isfinite(s.F_end)) || (s.has_F_prev != 0 && s.has_F_prev != 1) || (s.has_F_end != 0 && s.has_F_end != 1)) {
+          isfinite(s.F_end) && isfinite(s.z_act)) || (s.has_F_prev != 0 && s.has_F_prev != 1) ||
+        (s.has_F_end != 0 && s.has_F_end != 1) || (s.has_z_act != 0 && s.has_z_act != 1)) {
         return model_fail(msg, MODEL_INVALID_INPUT, "rig state: t = %.17g s, z = %.17g m, v = %.17g m/s, F_prev = "
                           "%.17g N, h_prev = %.17g s must be finite", s.t, s.z, s.vz, s.F_prev, s.h_prev);
     }

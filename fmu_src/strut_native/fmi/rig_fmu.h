@@ -13,6 +13,7 @@ typedef struct RigInputs {
 typedef struct RigFmuParameters {
     double m, g, F_static, F_bearing, v_bearing;
     double z_body_start, v_body_start;
+    double tau_actuator, F_actuator_max;
 } RigFmuParameters;
 
 typedef struct RigValues {

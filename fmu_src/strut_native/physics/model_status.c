@@ -17,6 +17,7 @@ const char *model_status_name(model_status status)
     case MODEL_BOTTOMING: return "BottomingError";
     case MODEL_GAS_STATE: return "GasStateError";
     case MODEL_DAMPER_TABLE: return "DamperTableError";
+    case MODEL_ACTUATOR_LIMIT: return "ActuatorLimitError";
     }
     return "StrutModelError";
 }

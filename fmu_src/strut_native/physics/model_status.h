@@ -6,6 +6,7 @@
  *   InvalidParameterError -> MODEL_INVALID_PARAMETER   InvalidInputError -> MODEL_INVALID_INPUT
  *   StrokeLimitError      -> MODEL_STROKE_LIMIT        BottomingError    -> MODEL_BOTTOMING
  *   GasStateError         -> MODEL_GAS_STATE           DamperTableError  -> MODEL_DAMPER_TABLE
+ *   ActuatorLimitError    -> MODEL_ACTUATOR_LIMIT
  */
 #ifndef STRUT_MODEL_STATUS_H
 #define STRUT_MODEL_STATUS_H
@@ -21,7 +22,8 @@ typedef enum {
     MODEL_STROKE_LIMIT,
     MODEL_BOTTOMING,
     MODEL_GAS_STATE,
-    MODEL_DAMPER_TABLE
+    MODEL_DAMPER_TABLE,
+    MODEL_ACTUATOR_LIMIT
 } model_status;
 
 /* The Python exception class name of a status ("InvalidParameterError", ...; "OK" for MODEL_OK). */

@@ -14,6 +14,8 @@ void rig_parameters_default(RigParameters *p)
     p->F_static_set = 0;
     p->F_bearing = 0.0;
     p->v_bearing = 1.0e-3;
+    p->tau_actuator = 0.0;
+    p->F_actuator_max = 160.0e3;
 }
 
 model_status rig_parameters_check(const RigParameters *p, char *msg)
@@ -34,6 +36,14 @@ model_status rig_parameters_check(const RigParameters *p, char *msg)
     if (!(isfinite(p->F_bearing) && p->F_bearing >= 0.0)) {
         return model_fail(msg, MODEL_INVALID_PARAMETER, "F_bearing = %s N must be finite and >= 0",
                           model_repr(r, p->F_bearing));
+    }
+    if (!(isfinite(p->tau_actuator) && p->tau_actuator >= 0.0)) {
+        return model_fail(msg, MODEL_INVALID_PARAMETER, "tau_actuator = %s must be finite and >= 0",
+                          model_repr(r, p->tau_actuator));
+    }
+    if (!(isfinite(p->F_actuator_max) && p->F_actuator_max >= 0.0)) {
+        return model_fail(msg, MODEL_INVALID_PARAMETER, "F_actuator_max = %s must be finite and >= 0",
+                          model_repr(r, p->F_actuator_max));
     }
     if (p->F_static_set && !isfinite(p->F_static)) {
         return model_fail(msg, MODEL_INVALID_PARAMETER, "F_static = %s N must be finite", model_repr(r, p->F_static));
@@ -69,6 +79,8 @@ void rig_reset(SprungMass *r, double z0, double v0)
     r->h_prev = 0.0;
     r->has_F_end = 0;
     r->F_end = 0.0;
+    r->has_z_act = 0;
+    r->z_act = 0.0;
 }
 
 double rig_acceleration(const SprungMass *r, double F_strut, double v_body)
@@ -78,9 +90,34 @@ double rig_acceleration(const SprungMass *r, double F_strut, double v_body)
     return (F_strut - rig_static_force(p) - F_b) / p->m;
 }
 
+void rig_actuator(const SprungMass *r, double z_road, double v_road, double *z_act, double *v_act)
+{
+    double tau = r->params.tau_actuator, z;
+    if (tau == 0.0) {
+        *z_act = z_road;
+        *v_act = v_road;
+        return;
+    }
+    z = r->has_z_act ? r->z_act : z_road;
+    *z_act = z;
+    *v_act = (z_road - z) / tau;
+}
+
+/* The lag's exact solution over [t, t + h] for the road z_road + v_road s. */
+void rig_step_actuator(SprungMass *r, double h, double z_road, double v_road)
+{
+    double tau = r->params.tau_actuator, z0;
+    if (tau == 0.0) {
+        return;
+    }
+    z0 = r->has_z_act ? r->z_act : z_road;
+    r->z_act = z_road + v_road * h - v_road * tau + (z0 - z_road + v_road * tau) * exp(-h / tau);
+    r->has_z_act = 1;
+}
+
 model_status rig_step(SprungMass *r, double t, double h, double F_strut, char *msg)
 {
-    char s[32];
+    char s[32], l[32];
     double slope = 0.0, z, vz, F_mid, a1, a2, a3, a4;
     if (!isfinite(F_strut)) {
         return model_fail(msg, MODEL_INVALID_INPUT, "input F_strut = %s N is not finite", model_repr(s, F_strut));
@@ -88,6 +125,11 @@ model_status rig_step(SprungMass *r, double t, double h, double F_strut, char *m
     if (!(isfinite(h) && h > 0.0)) {
         return model_fail(msg, MODEL_INVALID_INPUT, "communication step h = %s s must be finite and > 0",
                           model_repr(s, h));
+    }
+    if (r->params.F_actuator_max > 0.0 && fabs(F_strut) > r->params.F_actuator_max) {
+        return model_fail(msg, MODEL_ACTUATOR_LIMIT, "actuator force |F_strut| = %s N exceeds the actuator's limit "
+                          "F_actuator_max = %s N: the rig stops here, as the seed's sweep aborted",
+                          model_repr(s, fabs(F_strut)), model_repr(l, r->params.F_actuator_max));
     }
     if (r->extrapolate_force && r->has_F_prev) {
         slope = (F_strut - r->F_prev) / r->h_prev;
@@ -112,11 +154,14 @@ model_status rig_step(SprungMass *r, double t, double h, double F_strut, char *m
 
 void rig_outputs(const SprungMass *r, double F_strut, double z_road, double v_road, RigOutputs *out)
 {
+    double z_act, v_act;
+    rig_actuator(r, z_road, v_road, &z_act, &v_act);
     out->z_body = r->z;
     out->v_body = r->vz;
     out->a_body = rig_acceleration(r, F_strut, r->vz);
-    out->x = r->z - z_road;
-    out->v = r->vz - v_road;
+    out->x = r->z - z_act;
+    out->v = r->vz - v_act;
+    out->z_actuator = z_act;
 }
 
 int rig_step_taken(const SprungMass *r)

@@ -5,7 +5,10 @@
 
 #include "model_status.h"
 
-typedef struct RigParameters { double m, g, F_static; int F_static_set; double F_bearing, v_bearing; } RigParameters;
+typedef struct RigParameters {
+    double m, g, F_static; int F_static_set; double F_bearing, v_bearing;
+    double tau_actuator, F_actuator_max;  /* the rig's limits: actuator lag (0: off), force limit (0: none) */
+} RigParameters;
 /* F_static_set = 0: the static force follows m g (Python F_static=None) */
 
 void rig_parameters_default(RigParameters *p);
@@ -20,14 +23,18 @@ typedef struct SprungMass {
     int has_F_prev; double F_prev;  /* strut force at the last step (None before the first) */
     double h_prev;
     int has_F_end; double F_end;    /* the force the last step's integration reached at its end */
+    int has_z_act; double z_act;    /* the lagged actuator (None before a step: it follows the road) */
 } SprungMass;
 
 model_status rig_init(SprungMass *r, const RigParameters *p, int extrapolate_force, char *msg);
 void rig_reset(SprungMass *r, double z0, double v0);
 model_status rig_step(SprungMass *r, double t, double h, double F_strut, char *msg);
 double rig_acceleration(const SprungMass *r, double F_strut, double v_body);
+/* The actuator's position and rate for the road commanded now; its exact lag over a step. */
+void rig_actuator(const SprungMass *r, double z_road, double v_road, double *z_act, double *v_act);
+void rig_step_actuator(SprungMass *r, double h, double z_road, double v_road);
 
-typedef struct RigOutputs { double z_body, v_body, a_body, x, v; } RigOutputs;
+typedef struct RigOutputs { double z_body, v_body, a_body, x, v, z_actuator; } RigOutputs;
 void rig_outputs(const SprungMass *r, double F_strut, double z_road, double v_road, RigOutputs *out);
 
 /* What strut_fmi/rig_adapter.py reads: whether a step was taken (F_end is not None), F_end, h_prev. */
