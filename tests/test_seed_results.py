@@ -121,12 +121,9 @@ def ride_height(runs, fmu_dir):
     return _by_id(reproduce.ride_height_findings(runs, fmu_dir=fmu_dir, fmt="parquet"))
 
 
-@pytest.mark.xfail(strict=True, reason=(
-    "about 11 mm, not 20: the ride-height law (ours; the seed gives no values) opens the spring valve at "
-    "p2 - p1 > 2 bar, but the valve's 70-170 ms delay lets oil flow back when the road has swung the pressures "
-    "round, the weakness the seed itself names for rapidly fluctuating pressure (section 4.6.4); with valves "
-    "that switch at once the same law raises it by 24 mm (tested below)"))
 def test_ride_height_raises_the_body_by_20_mm_within_20_s(ride_height):
+    # 24 mm since the spring valve closes by its own law (130 ms at small force difference, seed
+    # 3.2.5) rather than the opening's 170 ms: it traps the oil before the road swings it back.
     assert ride_height["ride_height_raise"].values["raise_end_m"] >= 0.020
 
 
@@ -162,7 +159,7 @@ def test_the_verdicts_are_the_criteria_applied_to_the_numbers(steps, belgian, sw
         "step_fn_spring_off": True, "step_fn_spring_on": True, "step_damper_off_underdamped": True,
         "step_damper_on_one_cycle": True, "belgian_spring_improvement": True, "belgian_karnopp_improvement": True,
         "sweep_resonance_band": False, "sweep_best_isolation": True, "sweep_spring_on_damper_off_abort": None,
-        "ride_height_raise": False}
+        "ride_height_raise": True}
     for finding in findings.values():
         assert finding.passed == (all(c.holds(finding.values) for c in finding.criteria) if finding.criteria
                                   else None)
