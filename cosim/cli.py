@@ -212,8 +212,10 @@ def _add_run(sub) -> None:
     source = run.add_mutually_exclusive_group(required=True)
     source.add_argument("trace", nargs="?", type=Path, help="trace file (CSV or Parquet, with its sidecar)")
     source.add_argument("--protocol", choices=list(PROTOCOLS), help="a protocol of the seed's test programme")
-    run.add_argument("--mode", choices=["sdof", "rig"], help="default: from the sidecar, else sdof if the trace "
-                     "has z_road, else rig")
+    run.add_argument("--mode", choices=["sdof", "rig", "quarter-car"],
+                     help="default: from the sidecar, else sdof if the trace has z_road, else rig; quarter-car: the "
+                     "strut between body and wheel of the QuarterCar FMU, its tyre on the road (an SDOF protocol's "
+                     "road, or a trace's z_road)")
     spring_known, damper_known = SPRING_SETTINGS, DAMPER_SETTINGS
     run.add_argument("--spring", type=lambda text: _choices(text, spring_known, "--spring"),
                      help=f"spring valve: {', '.join(spring_known)}; a comma-separated list runs each and compares "

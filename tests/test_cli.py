@@ -74,7 +74,7 @@ def test_build_subcommand_and_build_script_write_both_fmus(tmp_path, capsys):
                             capture_output=True, text=True, cwd=Path(__file__).parents[1])
     assert script.returncode == 0, script.stderr
     for folder in ("cli", "script"):
-        for name in ("HydroPneumaticStrut", "SprungMassRig"):
+        for name in ("HydroPneumaticStrut", "SprungMassRig", "QuarterCar"):
             assert (tmp_path / folder / "python" / f"{name}.fmu").stat().st_size > 100_000
             assert (tmp_path / folder / "native" / f"{name}.fmu").stat().st_size > 20_000
 

@@ -12,10 +12,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from cosim.fmu.hosting import RIG, STRUT, FmuError, FmuInstance, run_sdof
+from cosim.fmu.hosting import QUARTER_CAR, RIG, STRUT, FmuError, FmuInstance, run_sdof
 from cosim.inputs.signals import actuator_step
 from hosting import EMIT, host_result
-from strut_fmi.table import RIG_VARIABLES, STRUT_VARIABLES
+from strut_fmi.table import QUARTER_CAR_VARIABLES, RIG_VARIABLES, STRUT_VARIABLES
 from strut_physics import RigParameters, SprungMass, Strut, StrutParameters
 from strut_physics.sdof import simulate_cosim
 
@@ -130,10 +130,20 @@ INTERFACE = {
         "m": ("parameter", "Real", "kg"), "g": ("parameter", "Real", "m/s2"),
         "F_static": ("parameter", "Real", "N"), "F_bearing": ("parameter", "Real", "N"),
     },
+    QUARTER_CAR: {
+        "F_strut": ("input", "Real", "N"), "z_road": ("input", "Real", "m"), "v_road": ("input", "Real", "m/s"),
+        "z_body": ("output", "Real", "m"), "v_body": ("output", "Real", "m/s"),
+        "a_body": ("output", "Real", "m/s2"), "z_wheel": ("output", "Real", "m"),
+        "v_wheel": ("output", "Real", "m/s"), "x": ("output", "Real", "m"), "v": ("output", "Real", "m/s"),
+        "F_tyre": ("output", "Real", "N"),
+        "m_body": ("parameter", "Real", "kg"), "m_wheel": ("parameter", "Real", "kg"),
+        "k_tyre": ("parameter", "Real", "N/m"), "c_tyre": ("parameter", "Real", "N.s/m"),
+        "g": ("parameter", "Real", "m/s2"), "F_static": ("parameter", "Real", "N"),
+    },
 }
 
 
-@pytest.mark.parametrize("name", [STRUT, RIG])
+@pytest.mark.parametrize("name", [STRUT, RIG, QUARTER_CAR])
 def test_variables_keep_the_interface_contract(built_fmus, name):
     from fmpy import read_model_description
 
@@ -144,11 +154,14 @@ def test_variables_keep_the_interface_contract(built_fmus, name):
     defaults = {v.name: v.start for v in variables.values() if v.causality == "parameter"}
     if name == RIG:
         assert float(defaults["m"]) == 3186.0 and float(defaults["F_static"]) == pytest.approx(3186.0 * 9.81)
+    elif name == QUARTER_CAR:
+        assert float(defaults["m_body"]) == 3186.0 and float(defaults["F_static"]) == pytest.approx(3186.0 * 9.81)
     else:
         assert defaults["gas_model"] == "bwr" and float(defaults["p_static"]) == 9.42e6
 
 
-@pytest.mark.parametrize("name, table", [(STRUT, STRUT_VARIABLES), (RIG, RIG_VARIABLES)])
+@pytest.mark.parametrize("name, table", [(STRUT, STRUT_VARIABLES), (RIG, RIG_VARIABLES),
+                                         (QUARTER_CAR, QUARTER_CAR_VARIABLES)])
 def test_value_references_are_append_only(built_fmus, name, table):
     """Users wire value references into their tools: existing ones never move or change."""
     from fmpy import read_model_description

@@ -4,6 +4,7 @@ import numpy as np
 import pytest
 
 from cosim.harness.master import simulate
+from cosim.harness.runner import run_case
 from cosim.inputs.protocols import (DAMPER_SINE_AMPLITUDE, DAMPER_SINE_SPEEDS, PROTOCOLS, VALVE_TIMING_AMPLITUDE,
                                     VALVE_TIMING_SPEEDS, protocol)
 from strut_physics import Strut, StrutParameters
@@ -103,3 +104,19 @@ def test_damper_sine_passes_static_at_its_peak_speeds():
             assert x == pytest.approx(0.0, abs=1e-8) and abs(v) == pytest.approx(speed, rel=1e-6)
         period_start += 2.0 * period
     assert case.t_end == pytest.approx(period_start, rel=1e-12)
+
+
+def test_an_sdof_protocols_road_drives_the_quarter_car(native_fmus, tmp_path):
+    outcome = run_case(protocol="step-30", mode="quarter-car", damper="on", t_end=1.5, out=tmp_path, plot=False,
+                       progress=False, fmu_dir=native_fmus["QuarterCar"].parents[1])
+    result = outcome.result
+    assert result.ok, result.failure
+    frame = result.frame
+    assert result.mode == "quarter-car" and {"z_wheel", "v_wheel", "F_tyre", "a_body"} <= set(frame.columns)
+    np.testing.assert_allclose(frame["x"], frame["z_body"] - frame["z_wheel"], atol=1e-12)
+    assert (frame["F_tyre"] >= 0.0).all()
+    # the tyre is stiffer than the strut: the wheel follows the 30 mm step more than the body does at first
+    k = int(np.searchsorted(frame["time"], 0.15))
+    assert frame["z_wheel"].iloc[k] > frame["z_body"].iloc[k] > 0.0
+    with pytest.raises(ValueError, match="runs in rig mode, not quarter-car"):
+        run_case(protocol="sine-0.01", mode="quarter-car", out=tmp_path, progress=False)

@@ -1,4 +1,4 @@
-"""Build the HydroPneumaticStrut and SprungMassRig FMUs (``strut-cosim build``, ``build_fmu.py``).
+"""Build the HydroPneumaticStrut, SprungMassRig and QuarterCar FMUs (``strut-cosim build``, ``build_fmu.py``).
 
 Two flavours: ``<out>/python/`` (this module) and ``<out>/native/`` (:mod:`cosim.fmu.native_build`).
 Steps per FMU of the Python flavour:
@@ -44,6 +44,7 @@ class FmuSpec:
 FMUS = (
     FmuSpec("HydroPneumaticStrut", "hydropneumatic_strut_slave.py", tables.STRUT_VARIABLES),
     FmuSpec("SprungMassRig", "sprung_mass_rig_slave.py", tables.RIG_VARIABLES),
+    FmuSpec("QuarterCar", "quarter_car_slave.py", tables.QUARTER_CAR_VARIABLES),
 )
 
 

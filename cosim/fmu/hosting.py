@@ -27,6 +27,7 @@ from cosim.inputs.signals import Signal
 
 STRUT = "HydroPneumaticStrut"
 RIG = "SprungMassRig"
+QUARTER_CAR = "QuarterCar"
 
 
 class FmuError(RuntimeError):

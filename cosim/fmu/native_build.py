@@ -76,6 +76,8 @@ NATIVE_FMUS = (
                "strut_fmu.c", "strut_fmu.h", "StrutValues"),
     NativeSpec("SprungMassRig", "sprung_mass_rig_slave.py", tables.RIG_VARIABLES,
                "rig_fmu.c", "rig_fmu.h", "RigValues"),
+    NativeSpec("QuarterCar", "quarter_car_slave.py", tables.QUARTER_CAR_VARIABLES,
+               "quarter_car_fmu.c", "quarter_car_fmu.h", "QuarterCarValues"),
 )
 
 

@@ -12,7 +12,9 @@ controller and the run information once; a coupling supplies the set-up behind f
 - :attr:`Coupling.columns`, the recorded columns of the row after ``time``, in order.
 
 :class:`StrutAlone` is the strut driven by its extension (rig mode); :class:`StrutOnBody` is the
-strut under a body FMU driven by the road (the seed's ``SprungMassRig``: SDOF mode). A body model
+strut under a body FMU driven by the road (the seed's ``SprungMassRig``: SDOF mode);
+:class:`StrutInQuarterCar` is the strut between body and wheel of the ``QuarterCar`` FMU
+(quarter-car mode). A body model
 with the same wiring names (``F_strut``, ``z_road``, ``v_road`` in; ``x``, ``v``, ``z_body``,
 ``v_body``, ``a_body`` out) is a new :data:`COUPLINGS` entry, not a new branch.
 
@@ -26,9 +28,9 @@ from __future__ import annotations
 import math
 from pathlib import Path
 
-from strut_fmi.table import RIG_VARIABLES, STRUT_VARIABLES
+from strut_fmi.table import QUARTER_CAR_VARIABLES, RIG_VARIABLES, STRUT_VARIABLES
 
-from cosim.fmu.hosting import RIG, STRUT, FmuInstance
+from cosim.fmu.hosting import QUARTER_CAR, RIG, STRUT, FmuInstance
 from cosim.fmu.ports import Port, Stepper
 from cosim.harness.parameters import ParameterSet, route_parameters
 from cosim.inputs.motion import Mode
@@ -39,7 +41,11 @@ STRUT_SIGNALS = tuple(v.name for v in STRUT_VARIABLES
                       if v.causality == "output" and v.type == "Real" and v.name != "m_added")
 STRUT_STATES = tuple(v.name for v in STRUT_VARIABLES if v.causality == "output" and v.type == "Integer")
 VALVES = tuple(v.name for v in STRUT_VARIABLES if v.causality == "input" and v.type == "Integer")
-BODY_SIGNALS = tuple(v.name for v in RIG_VARIABLES if v.causality == "output" and v.name not in ("x", "v"))
+# The body's recorded signals (z_actuator, the lagged road, is an output of the rig but not recorded).
+BODY_SIGNALS = tuple(v.name for v in RIG_VARIABLES
+                     if v.causality == "output" and v.name not in ("x", "v", "z_actuator"))
+QUARTER_CAR_SIGNALS = tuple(v.name for v in QUARTER_CAR_VARIABLES
+                            if v.causality == "output" and v.name not in ("x", "v"))
 
 # A strut force this far from the body's static force (relative) moves the body off x = 0.
 EQUILIBRIUM_TOLERANCE = 0.005
@@ -52,14 +58,15 @@ class Coupling:
     roles: tuple[str, ...] = ("strut",)
     leading: tuple[str, ...] = ()  # recorded columns before x, v (after time)
     drives: tuple[str, str] = ("x", "v")  # the row's columns the motion fills: value and rate
+    models: dict[str, str] = {"strut": STRUT, "rig": RIG}  # the FMU (model identifier) of each role
 
     def __init__(self, fmus: dict[str, Path]):
         self.paths = {role: Path(fmus[self.model_of(role)]) for role in self.roles}
         self.instances: dict[str, FmuInstance] = {}
 
-    @staticmethod
-    def model_of(role: str) -> str:
-        return {"strut": STRUT, "rig": RIG}[role]
+    @classmethod
+    def model_of(cls, role: str) -> str:
+        return cls.models[role]
 
     @property
     def columns(self) -> tuple[str, ...]:
@@ -158,28 +165,34 @@ class StrutOnBody(Coupling):
 
     mode = Mode.SDOF
     roles = ("strut", "rig")
+    body_signals = BODY_SIGNALS
     leading = ("z_road", "v_road", *BODY_SIGNALS)
     drives = ("z_road", "v_road")
+    mass_parameter = "m"  # the body FMU's sprung mass
+
+    def strut_start(self, d0: float, rate0: float) -> tuple[float, float]:
+        """The strut's x, v at the start: the body at rest at z = 0 over the actuator at d0."""
+        return -d0, -rate0
 
     @property
     def measured(self) -> frozenset[str]:
         return frozenset({"a_body", "x", "p1", "p2"})
 
     def initialise(self, t0: float, d0: float, rate0: float, parameters: ParameterSet) -> None:
-        # The body starts at rest at z = 0, so the strut starts at x = -z_road(t0).
-        self.instances["strut"].initialize(t0, x=-d0, v=-rate0, **parameters.strut)
+        x0, v0 = self.strut_start(d0, rate0)
+        self.instances["strut"].initialize(t0, x=x0, v=v0, **parameters.strut)
         self.instances["rig"].initialize(t0, z_road=d0, v_road=rate0, **parameters.rig)
         self._ports()
         body = self.instances["rig"]
         self.road = Port(body, ("z_road", "v_road"))
         self.body_xv = Port(body, ("x", "v"))
         self.body_force = Port(body, ("F_strut",))
-        self.body_out = Port(body, BODY_SIGNALS)
+        self.body_out = Port(body, self.body_signals)
         self.body_accel = Port(body, ("a_body",))
         if STRUT_SIGNALS[0] != "F":  # the strut's F is read into the row and set on the body from there
             raise AssertionError("F must be the first strut signal")
         self.at_road, self.at_x, self.at_F = self.offset("z_road"), self.offset("x"), self.offset("F")
-        self.at_body = self.offset(BODY_SIGNALS[0])
+        self.at_body = self.offset(self.body_signals[0])
 
     def exchange(self, row: int) -> None:
         self.road.set_at(row + self.at_road)
@@ -198,7 +211,7 @@ class StrutOnBody(Coupling):
         F_charge = strut["p_static"] * A
         self.body_force.set(F_charge)
         a0 = self.body_accel.get()[0]
-        m, g = body["m"], body["g"]
+        m, g = body[self.mass_parameter], body["g"]
         F_static = F_charge - m * a0
         forces = {"strut_charge_N": F_charge, "rig_static_N": F_static}
         imbalance = F_charge - F_static
@@ -219,7 +232,23 @@ class StrutOnBody(Coupling):
             f"m = {m:g} kg, g = {g:g} m/s2)"]
 
 
-COUPLINGS: dict[Mode, type[Coupling]] = {Mode.RIG: StrutAlone, Mode.SDOF: StrutOnBody}
+class StrutInQuarterCar(StrutOnBody):
+    """Quarter-car mode: the strut between the body and the wheel of the ``QuarterCar`` FMU, whose
+    tyre the road ``z_road`` drives (role ``rig``, so ``--param rig.NAME`` reaches it)."""
+
+    mode = Mode.QUARTER_CAR
+    models = {"strut": STRUT, "rig": QUARTER_CAR}
+    body_signals = QUARTER_CAR_SIGNALS
+    leading = ("z_road", "v_road", *QUARTER_CAR_SIGNALS)
+    mass_parameter = "m_body"
+
+    def strut_start(self, d0: float, rate0: float) -> tuple[float, float]:
+        """Body and wheel start at rest in their static equilibrium: x = 0 whatever the road."""
+        return 0.0, 0.0
+
+
+COUPLINGS: dict[Mode, type[Coupling]] = {Mode.RIG: StrutAlone, Mode.SDOF: StrutOnBody,
+                                         Mode.QUARTER_CAR: StrutInQuarterCar}
 
 
 def coupling_for(mode: Mode | str, fmus: dict[str, Path]) -> Coupling:

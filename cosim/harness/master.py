@@ -413,7 +413,7 @@ def drive_from_trace(trace: Trace, mode: Mode | str) -> TraceDrive:
     time = frame["time"].to_numpy()
     source = str(trace.path) if trace.path else "trace"
     mode = Mode.parse(mode)
-    if mode is Mode.SDOF:
+    if mode.road_driven:
         if "z_road" not in frame:
             raise ValueError(f"{source}: an SDOF run needs a 'z_road' column (actuator displacement)")
         motion = SampledMotion(time, frame["z_road"], frame["v_road"] if "v_road" in frame else None, source)

@@ -30,7 +30,7 @@ def comparable(mode: Mode | str) -> tuple[str, ...]:
     """The channels a run records that a trace may carry as measurements: what the coupling of
     ``mode`` records, less the inputs that drive it."""
     coupling = COUPLINGS[Mode.parse(mode)]
-    inputs = {"z_road", "v_road"} if coupling.mode is Mode.SDOF else {"x", "v"}
+    inputs = {"z_road", "v_road"} if coupling.mode.road_driven else {"x", "v"}
     columns = (*coupling.leading, "x", "v", *STRUT_SIGNALS, "spring_state", "damper_state")
     return tuple(c for c in columns if c not in inputs)
 
@@ -96,9 +96,11 @@ def run_case(trace: Path | None = None, protocol: str | None = None, mode: Mode 
         description = f"trace {Path(trace).name} ({loaded.provenance})"
     else:
         case = named_protocol(protocol)
-        if mode is not None and Mode.parse(mode) is not case.mode:
+        chosen = case.mode if mode is None else Mode.parse(mode)
+        # A road drives an SDOF protocol: the quarter car can take it instead of the rig.
+        if chosen is not case.mode and not (case.mode is Mode.SDOF and chosen is Mode.QUARTER_CAR):
             raise ValueError(f"protocol {protocol!r} runs in {case.mode} mode, not {mode}")
-        mode, motion, commands, t0, t_stop = case.mode, case.motion, dict(case.commands), 0.0, case.t_end
+        mode, motion, commands, t0, t_stop = chosen, case.motion, dict(case.commands), 0.0, case.t_end
         description, step_time, charge = case.description, case.step_time, case.preset
         layers = [{f"strut.{k}": v for k, v in case.parameters.items()}]
     name = name or default_name(trace, protocol)
@@ -143,7 +145,7 @@ def summarise(result: RunResult, step_time: float | None = None) -> dict[str, fl
     summary = {"simulated_s": float(frame["time"].iloc[-1] - frame["time"].iloc[0]),
                "peak_F_N": metrics.peak(frame["F"]), "peak_abs_x_m": metrics.peak(frame["x"]),
                "rms_x_m": metrics.rms(frame["x"] - frame["x"].mean())}
-    if result.mode is Mode.SDOF:
+    if result.mode.road_driven:
         a = frame["a_body"].to_numpy()
         summary.update(rms_a_body=metrics.rms(a), peak_a_body=metrics.peak(a))
         if len(a) * (1.0 / fs) >= 1.0 and fs >= 250.0:
@@ -183,11 +185,11 @@ def compare_with(measured, sim, mode: Mode | str) -> dict[str, metrics.Compariso
 
 def _figures(result: RunResult, measured, stem: Path, mode: Mode, title: str) -> list[Path]:
     """Time histories; in rig mode also the force-displacement loop (the seed's Figures 5-1, 5-4)."""
-    columns = (("z_road", "x", "a_body", "F", "damper_state", "spring_state") if mode is Mode.SDOF
+    columns = (("z_road", "x", "a_body", "F", "damper_state", "spring_state") if mode.road_driven
                else ("x", "F", "p1", "p2", "spring_state"))
     figure = stem.with_name(stem.name + ".png")
     files = [plots.time_history({"simulated": result.frame}, figure, columns, measured=measured, title=title)]
-    if mode is Mode.SDOF and _long_enough_for_spectra(result):
+    if mode.road_driven and _long_enough_for_spectra(result):
         files.append(plots.transmissibility({"simulated": body_transmissibility(result)},
                                             stem.with_name(stem.name + "_transmissibility.png"), title=title))
     if mode is Mode.RIG:
@@ -234,7 +236,7 @@ def run_configurations(configurations: list[tuple[str, str]], trace: Path | None
     if plot and finished:
         out = Path(out)
         first = next(iter(finished.values())).result
-        sdof = first.mode is Mode.SDOF
+        sdof = first.mode.road_driven
         columns = ("z_road", "x", "a_body", "F") if sdof else ("x", "F", "p1", "p2")
         frames = {label: o.result.frame for label, o in finished.items()}
         files = [plots.time_history(frames, out / f"{base}_overlay.png", columns, title=first.info.description)]

@@ -37,7 +37,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-from strut_fmi.table import RIG_VARIABLES, STRUT_VARIABLES
+from strut_fmi.table import QUARTER_CAR_VARIABLES, RIG_VARIABLES, STRUT_VARIABLES
 
 from cosim.common.checks import number
 from cosim.common.files import atomic_path, sha256_of
@@ -56,7 +56,7 @@ COMMAND_COLUMNS = ("spring_cmd", "damper_cmd", "spring_state", "damper_state")
 def _known_columns() -> dict[str, str]:
     """Column name -> SI unit: the FMUs' inputs and outputs, and the rig's other channels."""
     known = {"time": "s"}
-    for var in (*STRUT_VARIABLES, *RIG_VARIABLES):
+    for var in (*STRUT_VARIABLES, *RIG_VARIABLES, *QUARTER_CAR_VARIABLES):
         if var.causality in ("input", "output"):
             known.setdefault(var.name, var.unit)
     # Channels of the seed's rig (Table 4-2) that are no FMU variable.

@@ -15,11 +15,14 @@ class Mode(str, Enum):
     """The set-up a run simulates, and so what its motion is.
 
     - ``RIG``: the strut alone, driven by its extension ``x`` (the seed's characterisation rig);
-    - ``SDOF``: the strut under the 3186 kg ``SprungMassRig``, driven by the actuator ``z_road``.
+    - ``SDOF``: the strut under the 3186 kg ``SprungMassRig``, driven by the actuator ``z_road``;
+    - ``QUARTER_CAR``: the strut between the body and the wheel of the ``QuarterCar``, its tyre on
+      the road ``z_road``.
     """
 
     RIG = "rig"
     SDOF = "sdof"
+    QUARTER_CAR = "quarter-car"
 
     @classmethod
     def parse(cls, value: "Mode | str", where: str = "mode") -> "Mode":
@@ -27,6 +30,11 @@ class Mode(str, Enum):
             return cls(value)
         except ValueError:
             raise ValueError(f"{where} = {value!r} must be one of {[m.value for m in cls]}") from None
+
+    @property
+    def road_driven(self) -> bool:
+        """Driven by a road under a body (SDOF, quarter car), not by the strut's extension."""
+        return self is not Mode.RIG
 
     @property
     def drives(self) -> str:

@@ -1,4 +1,4 @@
-"""The variable tables of the two FMUs: one declaration per variable drives registration with
+"""The variable tables of the FMUs: one declaration per variable drives registration with
 pythonfmu, the value lookups of the slave, and every attribute the build writes into
 ``modelDescription.xml`` (units, descriptions, ranges, variability, initial, dependencies).
 
@@ -15,6 +15,7 @@ import math
 from dataclasses import MISSING, dataclass, fields
 
 from strut_physics.parameters import StrutParameters
+from strut_physics.quarter_car import QuarterCarParameters
 from strut_physics.rig import RigParameters
 
 TYPES = ("Real", "Integer", "Boolean", "String")
@@ -141,13 +142,36 @@ RIG_VARIABLES: tuple[Variable, ...] = (
 )
 
 
+_QC_DEFAULTS = QuarterCarParameters()
+
+QUARTER_CAR_VARIABLES: tuple[Variable, ...] = (
+    _real("F_strut", "input", "N", "strut force between body and wheel, + pushes them apart",
+          _QC_DEFAULTS.static_force),
+    _real("z_road", "input", "m", "road height under the tyre", 0.0),
+    _real("v_road", "input", "m/s", "rate of the road height under the tyre", 0.0),
+    _real("z_body", "output", "m", "sprung-mass displacement from static equilibrium"),
+    _real("v_body", "output", "m/s", "sprung-mass velocity"),
+    _real("a_body", "output", "m/s2", "sprung-mass acceleration", depends_on=("F_strut",)),
+    _real("z_wheel", "output", "m", "unsprung-mass displacement from static equilibrium"),
+    _real("v_wheel", "output", "m/s", "unsprung-mass velocity"),
+    _real("x", "output", "m", "strut extension z_body - z_wheel"),
+    _real("v", "output", "m/s", "strut extension rate v_body - v_wheel"),
+    _real("F_tyre", "output", "N", "tyre force on the wheel, + up; never tensile (0 when the wheel lifts off)",
+          depends_on=("z_road", "v_road")),
+    *_parameter_rows(QuarterCarParameters, overrides={"F_static": _QC_DEFAULTS.static_force}),
+)
+
+FMU_TABLES = (("HydroPneumaticStrut", STRUT_VARIABLES), ("SprungMassRig", RIG_VARIABLES),
+              ("QuarterCar", QUARTER_CAR_VARIABLES))
+
+
 def variables_markdown() -> str:
-    """Both FMUs' variables as Markdown tables (docs/fmu_variables.md)."""
+    """Every FMU's variables as Markdown tables (docs/fmu_variables.md)."""
     lines = ["# FMU variables", "",
              "Generated from `fmu_src/strut_fmi/table.py` by `strut_fmi.table.variables_markdown()`; a test keeps",
              "this page in step with the code.",
              "Value references are append-only: they never change between versions.", ""]
-    for title, table in (("HydroPneumaticStrut", STRUT_VARIABLES), ("SprungMassRig", RIG_VARIABLES)):
+    for title, table in FMU_TABLES:
         lines += [f"## {title}", "", "| vr | name | causality | type | unit | start | meaning |",
                   "|---|---|---|---|---|---|---|"]
         for vr, var in enumerate(table):

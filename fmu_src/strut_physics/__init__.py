@@ -12,6 +12,7 @@ wrap this package. One module per component:
 - :mod:`.parameters`   typed, checked parameters and the seed's two rig presets
 - :mod:`.strut`        the assembly: state, derivatives, outputs, stepping
 - :mod:`.rig`          the single-degree-of-freedom sprung mass
+- :mod:`.quarter_car`  body, wheel and tyre (lift-off) on the strut
 - :mod:`.sdof`         strut and rig coupled (co-simulation loop, monolithic reference)
 """
 
@@ -20,6 +21,7 @@ from .errors import (ActuatorLimitError, BottomingError, DamperTableError, GasSt
                      InvalidParameterError, StrokeLimitError, StrutModelError)
 from .gas import BWRGas, CoolPropGas, IdealGas, make_gas_model
 from .parameters import GAS_MODELS, StrutParameters, characterisation_rig, sdof_rig
+from .quarter_car import QuarterCar, QuarterCarParameters
 from .rig import RigParameters, SprungMass
 from .strut import STATE_NAMES, Strut, StrutOutputs
 
@@ -27,7 +29,8 @@ __version__ = "0.1.0"
 
 __all__ = [
     "ActuatorLimitError", "BWRGas", "BottomingError", "CoolPropGas", "DamperTableError", "DamperTables", "GAS_MODELS",
-    "GasStateError", "IdealGas", "InvalidInputError", "InvalidParameterError", "RigParameters",
+    "GasStateError", "IdealGas", "InvalidInputError", "InvalidParameterError", "QuarterCar", "QuarterCarParameters",
+    "RigParameters",
     "STATE_NAMES", "SprungMass", "StrokeLimitError", "Strut", "StrutModelError", "StrutOutputs",
     "StrutParameters", "characterisation_rig", "default_tables", "make_gas_model", "sdof_rig",
     "__version__",

@@ -12,7 +12,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from cosim.fmu.hosting import RIG, STRUT, FmuError, FmuInstance, run_sdof
+from cosim.fmu.hosting import QUARTER_CAR, RIG, STRUT, FmuError, FmuInstance, run_sdof
 from cosim.inputs.signals import actuator_step
 
 TESTS = Path(__file__).resolve().parents[1]
@@ -43,7 +43,7 @@ def sine_drive(fmu: FmuInstance, n: int, h: float = 1e-3, amplitude: float = 0.0
 
 
 # -- compliance ------------------------------------------------------------------------------------
-@pytest.mark.parametrize("name", [STRUT, RIG])
+@pytest.mark.parametrize("name", [STRUT, RIG, QUARTER_CAR])
 def test_native_fmus_pass_fmpy_validate_and_fmutool_check(native_fmus, name):
     from fmpy import read_model_description
     from fmpy.validation import validate_fmu
@@ -83,7 +83,7 @@ def _description(path: Path):
     return read_model_description(str(path))
 
 
-@pytest.mark.parametrize("name", [STRUT, RIG])
+@pytest.mark.parametrize("name", [STRUT, RIG, QUARTER_CAR])
 def test_both_flavours_declare_the_same_variables(native_fmus, built_fmus, name):
     """Names, value references, types, units, starts, ranges, causality, variability, initial,
     descriptions, dependencies, initial unknowns, units and the default experiment."""
@@ -106,7 +106,7 @@ def test_both_flavours_declare_the_same_variables(native_fmus, built_fmus, name)
 
 
 @pytest.mark.parametrize("flavour", ["native", "python"])
-@pytest.mark.parametrize("name", [STRUT, RIG])
+@pytest.mark.parametrize("name", [STRUT, RIG, QUARTER_CAR])
 def test_value_references_of_both_flavours_keep_the_snapshot(native_fmus, built_fmus, flavour, name):
     paths = native_fmus if flavour == "native" else built_fmus
     snapshot = json.loads((SNAPSHOTS / f"{name}_variables.json").read_text())
@@ -114,7 +114,7 @@ def test_value_references_of_both_flavours_keep_the_snapshot(native_fmus, built_
     assert built[: len(snapshot)] == snapshot
 
 
-@pytest.mark.parametrize("name", [STRUT, RIG])
+@pytest.mark.parametrize("name", [STRUT, RIG, QUARTER_CAR])
 def test_native_sources_are_listed_and_shipped(native_fmus, name):
     md = _description(native_fmus[name])
     files = md.buildConfigurations[0].sourceFileSets[0].sourceFiles
@@ -239,6 +239,28 @@ def test_the_rig_agrees_with_the_python_flavour_including_its_input_hold(native_
     np.testing.assert_allclose(runs[0], runs[1], rtol=1e-12, atol=1e-15)
 
 
+@pytest.mark.parametrize("parameters", [{}, {"m_wheel": 200.0, "F_static": 30000.0}, {"max_step": 4e-4}])
+def test_the_quarter_car_agrees_with_the_python_flavour_through_lift_off(native_fmus, built_fmus, parameters):
+    """A bump that throws the wheel off the road: tyre force 0 while it flies, both flavours bit-equal."""
+    names = ("z_body", "a_body", "z_wheel", "v_wheel", "x", "v", "F_tyre", "F_strut")
+    runs = []
+    for paths in (native_fmus, built_fmus):
+        with FmuInstance(paths[QUARTER_CAR]) as car:
+            car.initialize(0.0, **parameters)
+            rows = [[car.get(name) for name in names]]
+            for k in range(400):
+                t = k * 1e-3
+                bump = 0.08 * math.sin(math.pi * t / 0.05) if t < 0.05 else 0.0
+                rate = 0.08 * math.pi / 0.05 * math.cos(math.pi * t / 0.05) if t < 0.05 else 0.0
+                x = car.get("x")
+                car.set(F_strut=31255.0 - 3.0e5 * x - 5.0e3 * car.get("v"), z_road=bump, v_road=rate)
+                car.do_step(t, 1e-3)
+                rows.append([car.get(name) for name in names])  # held inputs
+            runs.append(np.array(rows))
+    assert np.min(runs[0][:, 6]) == 0.0 and np.max(runs[0][:, 6]) > 5e4  # it lifted off, never pulled
+    np.testing.assert_array_equal(runs[0], runs[1])
+
+
 def test_outputs_after_a_step_follow_the_input_hold_until_new_inputs_arrive(native_fmus):
     h, x0, v0 = 1e-3, 0.01, 0.2
     with FmuInstance(native_fmus[STRUT]) as fmu:
@@ -349,6 +371,7 @@ def test_an_invalid_parameter_is_an_error_at_exit_initialisation(native_fmus, fm
     (STRUT, {"p_static": -1.0}, None), (STRUT, {"tau_thermal": float("inf")}, None),
     (RIG, {}, {"v_road": float("nan")}), (RIG, {"v_bearing": -1.0}, None),
     (RIG, {}, {"F_strut": 2.0e5}), (RIG, {"F_actuator_max": -1.0}, None),
+    (QUARTER_CAR, {}, {"z_road": float("nan")}), (QUARTER_CAR, {"k_tyre": 0.0}, None),
 ])
 def test_both_flavours_word_their_errors_alike(native_fmus, built_fmus, name, parameters, inputs):
     """A refused step (fmi2Discard in both) or initialisation (fmi2Error in the native flavour,

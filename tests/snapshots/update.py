@@ -10,14 +10,14 @@ import json
 import sys
 from pathlib import Path
 
-from strut_fmi.table import RIG_VARIABLES, STRUT_VARIABLES
+from strut_fmi.table import FMU_TABLES
 
 HERE = Path(__file__).resolve().parent
 
 
 def main() -> int:
     status = 0
-    for name, table in (("HydroPneumaticStrut", STRUT_VARIABLES), ("SprungMassRig", RIG_VARIABLES)):
+    for name, table in FMU_TABLES:
         path = HERE / f"{name}_variables.json"
         current = [[vr, v.name, v.type, v.causality] for vr, v in enumerate(table)]
         old = json.loads(path.read_text()) if path.exists() else []

@@ -1,0 +1,122 @@
+/* FMU QuarterCar: body, wheel and tyre behind the generic FMI layer
+ * (the native twin of strut_fmi/quarter_car_adapter.py). */
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "fmu_layer.h"
+#include "quarter_car_fmu.h"
+
+typedef struct QuarterCarModel {
+    QuarterCar car;
+    size_t row_F_strut, row_z_road;
+} QuarterCarModel;
+
+static size_t state_size(void)
+{
+    return sizeof(QuarterCar);
+}
+
+static model_status create(void **out, const void *values, const FmuContext *context, char *msg)
+{
+    const QuarterCarValues *v = values;
+    const FmuVariable *F_static = fmu_variable(context->table, "F_static");
+    QuarterCarParameters p;
+    QuarterCarModel *m;
+    model_status status;
+    *out = NULL;
+    quarter_car_parameters_default(&p);
+    p.m_body = v->par.m_body;
+    p.m_wheel = v->par.m_wheel;
+    p.k_tyre = v->par.k_tyre;
+    p.c_tyre = v->par.c_tyre;
+    p.g = v->par.g;
+    /* F_static follows m_body g unless the master set it to something other than its start value. */
+    p.F_static_set = context->explicitly_set[fmu_row(context->table, "F_static")] &&
+                     v->par.F_static != F_static->start.real;
+    p.F_static = p.F_static_set ? v->par.F_static : 0.0;
+    p.max_step = v->par.max_step;
+    m = calloc(1, sizeof *m);
+    if (m == NULL) {
+        return model_fail(msg, MODEL_INVALID_PARAMETER, "out of memory");
+    }
+    status = quarter_car_init(&m->car, &p, 1, msg);
+    if (status != MODEL_OK) {
+        free(m);
+        return status;
+    }
+    m->car.t = context->start_time;
+    m->row_F_strut = fmu_row(context->table, "F_strut");
+    m->row_z_road = fmu_row(context->table, "z_road");
+    *out = m;
+    return MODEL_OK;
+}
+
+static void destroy(void *model)
+{
+    free(model);
+}
+
+/* An unconnected strut force holds the body in equilibrium. */
+static void initial_inputs(const void *model, void *values, const FmuContext *context)
+{
+    const QuarterCarModel *m = model;
+    if (!context->explicitly_set[m->row_F_strut]) {
+        ((QuarterCarValues *)values)->in.F_strut = m->car.F_body;
+    }
+}
+
+static model_status outputs(const void *model, const void *values, const unsigned char *fresh, void *result,
+                            char *msg)
+{
+    const QuarterCarModel *m = model;
+    const QuarterCarValues *v = values;
+    double F_strut = v->in.F_strut, z_road = v->in.z_road;
+    (void)msg;
+    if (m->car.has_F_end) {  /* after a step: the inputs not set since then as the step held them */
+        if (!fresh[m->row_F_strut]) {
+            F_strut = m->car.F_end;
+        }
+        if (!fresh[m->row_z_road]) {
+            z_road = z_road + v->in.v_road * m->car.h_prev;
+        }
+    }
+    quarter_car_outputs(&m->car, F_strut, z_road, v->in.v_road, &((QuarterCarValues *)result)->out);
+    return MODEL_OK;
+}
+
+static model_status step(void *model, double t, double h, const void *values, char *msg)
+{
+    const QuarterCarValues *v = values;
+    return quarter_car_step(&((QuarterCarModel *)model)->car, t, h, v->in.F_strut, v->in.z_road, v->in.v_road, msg);
+}
+
+static void get_state(const void *model, void *blob)
+{
+    memcpy(blob, &((const QuarterCarModel *)model)->car, sizeof(QuarterCar));
+}
+
+static model_status set_state(void *model, const void *blob, char *msg)
+{
+    QuarterCarModel *m = model;
+    QuarterCar s;
+    int j, finite = 1;
+    memcpy(&s, blob, sizeof s);
+    if (memcmp(&s.params, &m->car.params, sizeof s.params) != 0 || s.extrapolate_force != m->car.extrapolate_force ||
+        s.F_body != m->car.F_body || s.F_tyre0 != m->car.F_tyre0) {
+        return model_fail(msg, MODEL_INVALID_INPUT, "quarter car state: it was taken with other parameters");
+    }
+    for (j = 0; j < 4; j++) {
+        finite = finite && isfinite(s.state[j]);
+    }
+    if (!(finite && isfinite(s.t) && isfinite(s.F_prev) && isfinite(s.h_prev) && isfinite(s.F_end)) ||
+        (s.has_F_prev != 0 && s.has_F_prev != 1) || (s.has_F_end != 0 && s.has_F_end != 1)) {
+        return model_fail(msg, MODEL_INVALID_INPUT, "quarter car state: t = %.17g s, z_body = %.17g m, z_wheel = "
+                          "%.17g m, F_prev = %.17g N, h_prev = %.17g s must be finite", s.t, s.state[0], s.state[2],
+                          s.F_prev, s.h_prev);
+    }
+    m->car = s;
+    return MODEL_OK;
+}
+
+const FmuModel FMU_MODEL = {state_size, create, destroy, initial_inputs, outputs, step, get_state, set_state};
