@@ -67,7 +67,7 @@ def main() -> None:
           f"{physics_us:.0f} us of physics and {fmi_us:.0f} us of FMI calls and wrappers)")
     if not args.no_libcosim:
         try:
-            from cosim.fmu.libcosim import run_sdof_libcosim
+            from cosim.fmu.libcosim import run_sdof_libcosim  # noqa: PLC0415 - libcosimpy is optional
         except ImportError:
             print("  libcosim not installed (pip install libcosimpy)")
         else:
