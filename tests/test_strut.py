@@ -385,3 +385,46 @@ def test_parameter_documentation_is_in_step_with_the_code():
 
     page = (Path(__file__).resolve().parents[1] / "docs" / "parameters.md").read_text()
     assert page.endswith(parameter_table_markdown())
+
+
+# -- spring valve pressure drop and the rebound cavitation limit ----------------------------------
+def test_steady_flow_through_the_open_spring_valve_drops_k_q_squared():
+    from strut_physics import hydraulics
+
+    p = StrutParameters()
+    k = p.k_spring_valve
+    assert k == pytest.approx(5.0e5 / (1000.0 / 60000.0) ** 2, rel=1e-15)  # 5 bar at the rated 1000 l/min
+    geom = hydraulics.HydraulicGeometry.from_dimensions(p.d_piston, p.d_pipe, p.l_pipe, p.rho_oil, 0.0, k)
+    Q = p.spring_valve_Q_rated
+    p2 = 9.0e6
+    p1 = p2 + k * Q * Q  # steady: accumulator 1 holds what the valve drops, so Q2 does not change
+    assert hydraulics.flow_derivative(geom, p1, p2, 0.0, Q) == pytest.approx(0.0, abs=1e-9)
+    assert hydraulics.junction_pressure(geom, p1, p2, 0.0, Q, True) - p2 == pytest.approx(5.0e5, rel=1e-9)
+    # with the linear loss too: R (Q1 - Q2) = k Q2 |Q2| is steady, and p_J - p2 = R Q2 + k Q2 |Q2|
+    geom = hydraulics.HydraulicGeometry.from_dimensions(p.d_piston, p.d_pipe, p.l_pipe, p.rho_oil, p.R_flow, k)
+    Q2 = -4.0e-3  # out of accumulator 2: the drop changes sign with the flow
+    Q1 = Q2 + k * Q2 * abs(Q2) / p.R_flow
+    assert hydraulics.flow_derivative(geom, p2, p2, Q1, Q2) == pytest.approx(0.0, abs=1e-6)
+    expected = p.R_flow * Q2 + k * Q2 * abs(Q2)
+    assert hydraulics.junction_pressure(geom, p2, p2, Q1, Q2, True) - p2 == pytest.approx(expected, rel=1e-9)
+    assert StrutParameters(spring_valve_dp_rated=0.0).k_spring_valve == 0.0  # off
+
+
+@pytest.mark.parametrize("area, capped", [(5.0e-4, True), (0.0, False), (1.47e-3, False)])
+def test_rebound_damping_stops_where_the_oil_would_cavitate(area, capped):
+    p = StrutParameters(damper_annulus_area=area, damper_cmd_start=1)
+    speed, h = 1.5, 1e-3
+    strut = Strut(p)
+    strut.reset(x0=-0.05, v0=speed)
+    out = drive(strut, h, 20, lambda t: (-0.05 + speed * t, speed), damper=1, record=("F_damper",))
+    D = strut.damper.force(speed, True)
+    cap = (p.p_static - p.p_vapour) * area  # 4.7 kN with 5 cm2 of annulus at 9.42 MPa
+    expected = -cap if capped else -D
+    assert capped == (0.0 < cap < D)
+    np.testing.assert_array_equal(out["F_damper"], np.full(21, expected))
+    # compression is driven by the strut, not the accumulator: never capped
+    strut = Strut(p)
+    strut.reset(x0=0.05, v0=-speed)
+    assert strut.outputs(0.05, -speed).F_damper == -strut.damper.force(-speed, True)
+    with pytest.raises(InvalidParameterError, match="p_vapour = 900000.0 Pa must be below p_static"):
+        StrutParameters(p_vapour=9e5, p_static=8e5)

@@ -110,6 +110,18 @@ class StrutParameters:
                                            "damper valve opening (assumed: as closing): shortest response time")
     damper_open_t_response_max: float = _p(0.145, "s", 0.0, 10.0,
                                            "damper valve opening (assumed: as closing): longest response time")
+    # --- spring valve pressure drop and rebound cavitation (assumptions: docs/parameters.md) ----
+    spring_valve_Q_rated: float = _p(1000.0 / 60000.0, "m3/s", 0.0, 1.0,
+                                     "rated flow of the spring valve (seed 4.5.1: 1000 l/min)", True)
+    spring_valve_dp_rated: float = _p(5.0e5, "Pa", 0.0, 1.0e8,
+                                      "pressure drop of the open spring valve at its rated flow: dp = k Q|Q|, "
+                                      "k = dp_rated / Q_rated^2 (assumed 5 bar; the seed gives none); 0: no drop")
+    damper_annulus_area: float = _p(1.47e-3, "m2", 0.0, 1.0,
+                                    "effective annulus area of the damper pack in rebound: rebound damping is at "
+                                    "most (p_static - p_vapour) times it, where the oil would cavitate (seed 4.4.2; "
+                                    "assumed: a 50 mm piston on a 25 mm rod); 0: no limit")
+    p_vapour: float = _p(1.0e3, "Pa", 0.0, 1.0e6, "oil vapour (air-release) pressure, absolute, of the rebound "
+                                                  "cavitation limit")
 
     def __post_init__(self):
         for f in fields(self):
@@ -144,6 +156,9 @@ class StrutParameters:
             raise InvalidParameterError(
                 f"spring_t_response_min = {self.spring_t_response_min!r} s exceeds "
                 f"spring_t_response_max = {self.spring_t_response_max!r} s")
+        if self.p_vapour >= self.p_static:
+            raise InvalidParameterError(
+                f"p_vapour = {self.p_vapour!r} Pa must be below p_static = {self.p_static!r} Pa")
         for prefix in ("damper_t_response", "spring_close_t_response", "damper_open_t_response"):
             low, high = getattr(self, f"{prefix}_min"), getattr(self, f"{prefix}_max")
             if low > high:
@@ -164,6 +179,16 @@ class StrutParameters:
     @property
     def A_piston(self) -> float:
         return math.pi / 4.0 * self.d_piston**2
+
+    @property
+    def k_spring_valve(self) -> float:
+        """Quadratic drop coefficient of the open spring valve, ``dp_rated / Q_rated^2`` [Pa s^2/m^6]."""
+        return self.spring_valve_dp_rated / self.spring_valve_Q_rated**2
+
+    @property
+    def F_cavitation(self) -> float:
+        """Largest rebound damping force before the oil cavitates, ``(p_static - p_vapour) A_annulus``."""
+        return (self.p_static - self.p_vapour) * self.damper_annulus_area
 
     @property
     def F_static(self) -> float:

@@ -66,7 +66,8 @@ class Strut:
     def __init__(self, params: StrutParameters | None = None, damper_tables: DamperTables | None = None):
         self.params = p = params or StrutParameters()
         self.geom = hydraulics.HydraulicGeometry.from_dimensions(
-            p.d_piston, p.d_pipe, p.l_pipe, p.rho_oil, p.R_flow)
+            p.d_piston, p.d_pipe, p.l_pipe, p.rho_oil, p.R_flow, p.k_spring_valve)
+        self.F_cavitation = p.F_cavitation  # 0: no cavitation limit of the rebound damping
         self.A = self.geom.A_piston
         floors = (p.V_floor_fraction * p.V1_static, p.V_floor_fraction * p.V2_static)
         if p.gas_model in THERMAL_GAS_MODELS:
@@ -179,7 +180,7 @@ class Strut:
         pJ = hydraulics.junction_pressure(self.geom, p1, p2, Q1, Q2, spring_open)
         F_gas = self.A * pJ - self.k1 * (x - y)
         hard = self.damper_valve.state == 1
-        F_damper = -self.damper.force(v, hard) if self.damper is not None else 0.0
+        F_damper = -self._damper_force(v, hard) if self.damper is not None else 0.0
         prm = self.params
         F_friction = friction_force(v, prm.F_coulomb, prm.v_friction)
         F_stop = end_stop_force(x, prm.x_min, prm.x_max, prm.k_stop, prm.stop_progression)
@@ -191,6 +192,15 @@ class Strut:
             spring_state=self.spring_valve.state, damper_state=self.damper_valve.state,
             m_added=self.m_added[0 if spring_open else 1],
         )
+
+    def _damper_force(self, v: float, hard: bool) -> float:
+        """The table's resisting force, capped in rebound where the oil would cavitate (seed 4.4.2):
+        the accumulator's pressure drives the rebound flow, so the pack cannot pull the rebound
+        chamber below the oil's vapour pressure."""
+        D = self.damper.force(v, hard)
+        if v > 0.0 and self.F_cavitation > 0.0 and D > self.F_cavitation:
+            return self.F_cavitation
+        return D
 
     # -- stepping --------------------------------------------------------------------------------
     def step(self, t: float, h: float, x: float, v: float, spring_cmd: int, damper_cmd: int) -> None:

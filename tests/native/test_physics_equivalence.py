@@ -473,6 +473,19 @@ def test_valve_switching_both_delay_laws(driver, h, extra):
         assert min(most) >= 2
 
 
+@pytest.mark.parametrize("extra", [{"spring_valve_dp_rated": 5.0e7, "damper_annulus_area": 4.0e-4},
+                                   {"spring_valve_dp_rated": 0.0, "damper_annulus_area": 0.0}])
+def test_valve_drop_and_rebound_cavitation(driver, extra):
+    """A hundredfold spring valve drop and a cavitation cap that binds (both off in the second)."""
+    lines = setup({"damper_cmd_start": 1, **extra}) + trace(sine_motion(0.05, 2.5), 1.0, 1e-3, lambda t: 0,
+                                                            lambda t: 1)
+    py = check(driver, f"valve drop and cavitation {extra}", lines)
+    if extra["damper_annulus_area"] > 0.0:
+        cap = (9.42e6 - 1.0e3) * extra["damper_annulus_area"]
+        F_damper = [r[1][OUT_COLUMNS.index("F_damper")] for r in py if r[0] == "out"]
+        assert min(F_damper) == pytest.approx(-cap, rel=1e-12)
+
+
 @pytest.mark.parametrize("gas_model", ["bwr", "bwr_seed_cv", "ideal", "polytropic", "anelastic"])
 def test_gas_models(driver, gas_model):
     spring = toggles([1.0, 1.6])

@@ -108,6 +108,14 @@ const StrutParameterInfo STRUT_PARAMETER_INFO[] = {
      "damper valve opening (assumed: as closing): shortest response time"},
     {"damper_open_t_response_max", PARAM_REAL, offsetof(StrutParameters, damper_open_t_response_max), "s", 0.0, 10.0, 0,
      "damper valve opening (assumed: as closing): longest response time"},
+    {"spring_valve_Q_rated", PARAM_REAL, offsetof(StrutParameters, spring_valve_Q_rated), "m3/s", 0.0, 1.0, 1,
+     "rated flow of the spring valve (seed 4.5.1: 1000 l/min)"},
+    {"spring_valve_dp_rated", PARAM_REAL, offsetof(StrutParameters, spring_valve_dp_rated), "Pa", 0.0, 100000000.0, 0,
+     "pressure drop of the open spring valve at its rated flow: dp = k Q|Q|, k = dp_rated / Q_rated^2 (assumed 5 bar; the seed gives none); 0: no drop"},
+    {"damper_annulus_area", PARAM_REAL, offsetof(StrutParameters, damper_annulus_area), "m2", 0.0, 1.0, 0,
+     "effective annulus area of the damper pack in rebound: rebound damping is at most (p_static - p_vapour) times it, where the oil would cavitate (seed 4.4.2; assumed: a 50 mm piston on a 25 mm rod); 0: no limit"},
+    {"p_vapour", PARAM_REAL, offsetof(StrutParameters, p_vapour), "Pa", 0.0, 1000000.0, 0,
+     "oil vapour (air-release) pressure, absolute, of the rebound cavitation limit"},
 };
 
 const size_t STRUT_PARAMETER_COUNT = sizeof STRUT_PARAMETER_INFO / sizeof STRUT_PARAMETER_INFO[0];
@@ -163,6 +171,10 @@ void strut_parameters_default(StrutParameters *p)
     p->damper_open_v_knee = 0.5;
     p->damper_open_t_response_min = 0.04;
     p->damper_open_t_response_max = 0.145;
+    p->spring_valve_Q_rated = 0.016666666666666666;
+    p->spring_valve_dp_rated = 500000.0;
+    p->damper_annulus_area = 0.00147;
+    p->p_vapour = 1000.0;
 }
 
 void strut_parameters_characterisation_rig(StrutParameters *p)
@@ -261,6 +273,10 @@ model_status strut_parameters_check(const StrutParameters *p, char *msg)
         return model_fail(msg, MODEL_INVALID_PARAMETER, "spring_t_response_min = %s s exceeds spring_t_response_max = %s s",
                           model_repr(a, p->spring_t_response_min), model_repr(b, p->spring_t_response_max));
     }
+    if (p->p_vapour >= p->p_static) {
+        return model_fail(msg, MODEL_INVALID_PARAMETER, "p_vapour = %s Pa must be below p_static = %s Pa",
+                          model_repr(a, p->p_vapour), model_repr(b, p->p_static));
+    }
     {
         static const char *const prefixes[] = {"damper_t_response", "spring_close_t_response",
                                                "damper_open_t_response"};
@@ -285,4 +301,14 @@ double strut_parameters_A_piston(const StrutParameters *p)
 double strut_parameters_F_static(const StrutParameters *p)
 {
     return p->p_static * strut_parameters_A_piston(p);
+}
+
+double strut_parameters_k_spring_valve(const StrutParameters *p)
+{
+    return p->spring_valve_dp_rated / model_pow(p->spring_valve_Q_rated, 2.0);
+}
+
+double strut_parameters_F_cavitation(const StrutParameters *p)
+{
+    return (p->p_static - p->p_vapour) * p->damper_annulus_area;
 }

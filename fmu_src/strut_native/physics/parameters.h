@@ -64,6 +64,11 @@ typedef struct StrutParameters {
     double damper_open_v_knee;
     double damper_open_t_response_min;
     double damper_open_t_response_max;
+    /* spring valve pressure drop and rebound cavitation (assumptions) */
+    double spring_valve_Q_rated;
+    double spring_valve_dp_rated;
+    double damper_annulus_area;
+    double p_vapour;
 } StrutParameters;
 
 void strut_parameters_default(StrutParameters *p);               /* the dataclass defaults (sdof_rig) */
@@ -90,5 +95,8 @@ const StrutParameterInfo *strut_parameter_info(const char *name);  /* NULL if un
 /* Piston area pi/4 d^2 and static force p_static A (the Python properties). */
 double strut_parameters_A_piston(const StrutParameters *p);
 double strut_parameters_F_static(const StrutParameters *p);
+/* dp_rated / Q_rated^2 and (p_static - p_vapour) A_annulus (the Python properties). */
+double strut_parameters_k_spring_valve(const StrutParameters *p);
+double strut_parameters_F_cavitation(const StrutParameters *p);
 
 #endif

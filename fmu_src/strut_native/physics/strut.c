@@ -54,6 +54,7 @@ struct Strut {
     double k1, k1_over_c;
     int has_damper;
     DamperTables damper;
+    double F_cavitation;
     LinearResponseTime spring_law, spring_close_law;       /* opening (measured), closing */
     ParabolicResponseTime damper_law, damper_open_law;     /* closing (measured), opening */
     double V_circuit;
@@ -154,6 +155,16 @@ static model_status T1_at(const Strut *s, double x, double T1, double V2, double
     }
     *out = T1 + dT;
     return MODEL_OK;
+}
+
+/* The table's resisting force, capped in rebound where the oil would cavitate (seed 4.4.2). */
+static double capped_damper_force(const Strut *s, double v, int hard)
+{
+    double D = damper_force(&s->damper, v, hard);
+    if (v > 0.0 && s->F_cavitation > 0.0 && D > s->F_cavitation) {
+        return s->F_cavitation;
+    }
+    return D;
 }
 
 /* Apply the valve switches due at t; closing the spring valve stops branch 2. */
@@ -262,7 +273,9 @@ model_status strut_create(Strut **out, const StrutParameters *p, const char *res
     s->params.gas_model = s->gas_model_copy;
     s->params.damper_table = s->damper_table_copy;
     p = &s->params;
-    hydraulic_geometry_from_dimensions(&s->geom, p->d_piston, p->d_pipe, p->l_pipe, p->rho_oil, p->R_flow);
+    hydraulic_geometry_from_dimensions(&s->geom, p->d_piston, p->d_pipe, p->l_pipe, p->rho_oil, p->R_flow,
+                                       strut_parameters_k_spring_valve(p));
+    s->F_cavitation = strut_parameters_F_cavitation(p); /* 0: no cavitation limit of the rebound damping */
     s->A = s->geom.A_piston;
     floors[0] = p->V_floor_fraction * p->V1_static;
     floors[1] = p->V_floor_fraction * p->V2_static;
@@ -411,7 +424,7 @@ model_status strut_outputs(const Strut *s, double x, double v, StrutOutputs *out
     pJ = junction_pressure(&s->geom, c.p1, c.p2, c.Q1, c.Q2, spring_open);
     F_gas = s->A * pJ - s->k1 * (x - y);
     hard = s->s.damper_valve.state == 1;
-    F_damper = s->has_damper ? -damper_force(&s->damper, v, hard) : 0.0;
+    F_damper = s->has_damper ? -capped_damper_force(s, v, hard) : 0.0;
     F_friction = friction_force(v, prm->F_coulomb, prm->v_friction);
     F_stop = end_stop_force(x, prm->x_min, prm->x_max, prm->k_stop, prm->stop_progression);
     out->F = F_gas + F_damper + F_friction + F_stop;
