@@ -104,10 +104,12 @@ def _check(out: Path, run: subprocess.CompletedProcess, several: bool) -> list[s
     return stems
 
 
-# 20 interrupts: (moment, delay [s] after the FMU loads for mid-run, several configurations?)
-MOMENTS = ([("start-up", 0.0, False)] * 3 + [("mid-run", d, False) for d in (0.3, 0.5, 0.7, 0.9)]
+# 20 interrupts: (moment, delay [s] after the FMU loads for mid-run, several configurations?). The
+# first step comes about 0.3 s after the strut's binary is mapped with two runs at a time (0.3 s
+# left 0.05 s of simulated time, and then none once the QuarterCar joined the packages): 0.4 s on.
+MOMENTS = ([("start-up", 0.0, False)] * 3 + [("mid-run", d, False) for d in (0.4, 0.5, 0.7, 0.9)]
            + [("writing", 0.0, False)] * 3
-           + [("start-up", 0.0, True)] * 2 + [("mid-run", d, True) for d in (0.3, 0.4, 0.5, 0.7, 0.9)]
+           + [("start-up", 0.0, True)] * 2 + [("mid-run", d, True) for d in (0.4, 0.45, 0.5, 0.7, 0.9)]
            + [("writing", 0.0, True)] * 3)
 
 

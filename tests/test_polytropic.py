@@ -93,15 +93,16 @@ def test_adiabatic_limit_gives_the_ideal_heat_capacity_ratio_and_no_thermal_loss
     gamma = _ideal_gas_heat_capacity_ratio(run.cycle["T1"].mean())  # 1.3996 at 293 K
     assert m["n"] == pytest.approx(gamma, rel=0.01)
     # No heat leaves the gas, so the only loss of the F_gas loop is the pipes' flow loss,
-    # R_flow (Q1^2 + Q2^2) integrated over the cycle (measured: the two agree to 0.01 %).
+    # R_flow (Q1^2 + Q2^2) + k_valve |Q2|^3 integrated over the cycle (measured: the two agree to 0.01 %).
     assert abs(m["thermal_loss_J"]) < 1e-5 * m["F_a_N"] * run.amplitude_m
     c = run.cycle
-    flow = run.R_flow * np.trapezoid(np.append(c["Q1"] ** 2 + c["Q2"] ** 2, c["Q1"][0] ** 2 + c["Q2"][0] ** 2),
-                                     dx=run.h_s)
+    power = run.R_flow * (c["Q1"] ** 2 + c["Q2"] ** 2) + run.k_valve * np.abs(c["Q2"]) ** 3  # pipes and valve
+    flow = np.trapezoid(np.append(power, power.iloc[0]), dx=run.h_s)
     assert m["loss_per_cycle_J"] == pytest.approx(flow, rel=1e-3)
     # ... and without the flow loss the loop encloses nothing: measured loss factor 3.6e-4, left
     # by the undamped 38 Hz accumulator-to-accumulator mode the start excites.
-    lossless = run_sine(1.0, 0.030, {"gas_model": "ideal", "tau_thermal": 1e6, "R_flow": 0.0}, settle=1.0,
+    lossless = run_sine(1.0, 0.030, {"gas_model": "ideal", "tau_thermal": 1e6, "R_flow": 0.0,
+                                     "spring_valve_dp_rated": 0.0}, settle=1.0,
                         strut_fmu=strut_fmu)
     assert abs(cycle_metrics(lossless)["loss_factor"]) < 1e-3
 

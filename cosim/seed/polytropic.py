@@ -81,6 +81,7 @@ class SineRun:
     settle_s: float  # time before the evaluated cycle (whole cycles)
     R_flow: float  # Pa s/m^3, the run's pipe flow loss (for the loss split)
     cycle: object  # pandas.DataFrame: the master's rows for t in [t_end - 1/f, t_end), 1/(f h) of them
+    k_valve: float = 0.0  # Pa s^2/m^6, the open spring valve's quadratic drop (for the loss split)
 
 
 def step_for(frequency: float, h: float | None = None) -> float:
@@ -133,7 +134,8 @@ def run_sine(frequency: float, amplitude: float, parameters: dict | None = None,
     description = f"{amplitude * 1e3:g} mm sine at {frequency:g} Hz, compression first"
     frame = _simulate_sine(frequency, amplitude, settle_cycles + 1, h, spring, params, description,
                            strut_fmu or default_strut_fmu())
-    return SineRun(frequency, amplitude, h, settle_cycles / frequency, typed.R_flow, _last_cycle(frame, frequency, h))
+    return SineRun(frequency, amplitude, h, settle_cycles / frequency, typed.R_flow, _last_cycle(frame, frequency, h),
+                   typed.k_spring_valve)
 
 
 def _settle_time(settle: float | None, tau_thermal: float) -> float:
@@ -192,7 +194,8 @@ def cycle_metrics(run: SineRun) -> dict:
     # Work done on the gas over a closed cycle = heat it rejects: the thermal damping.
     thermal = energy_per_cycle(V1, p1, cycles=1) + energy_per_cycle(V2, p2, cycles=1)
     # Periodic samples over one cycle: the trapezoid rule is the plain sum times the step.
-    flow = run.R_flow * float(np.sum(Q1 * Q1 + Q2 * Q2)) * run.h_s
+    # The flow loss: the pipes' R (Q1^2 + Q2^2) and the open spring valve's k |Q2|^3.
+    flow = (run.R_flow * float(np.sum(Q1 * Q1 + Q2 * Q2)) + run.k_valve * float(np.sum(np.abs(Q2) ** 3))) * run.h_s
     return {"n": -float(fit.slope), "n_r2": float(fit.rvalue) ** 2,
             "p1_min_Pa": float(p1.min()), "p1_max_Pa": float(p1.max()),
             "T1_min_K": float(c["T1"].min()), "T1_max_K": float(c["T1"].max()),
@@ -216,7 +219,7 @@ def exponent_table(frequencies=FREQUENCIES, amplitudes=AMPLITUDES, spring: str =
     fit's R^2); ``loss_per_cycle_J`` (``-closed integral F_gas dx``) and ``loss_factor`` (loss /
     (pi F_a X), ``F_a_N`` half the peak-to-peak of F_gas); ``thermal_loss_J`` (``-closed integral
     (p1 dV1 + p2 dV2)``, the heat the gas rejects) and ``thermal_loss_factor``; ``flow_loss_J``
-    (``R_flow closed integral (Q1^2 + Q2^2) dt``) and ``other_loss_J``, what is left.
+    (``closed integral (R_flow (Q1^2 + Q2^2) + k_valve abs(Q2)^3) dt``) and ``other_loss_J``, what is left.
     Also ``h_s``, ``settle_s``, ``p1_min_Pa``/``p1_max_Pa``, ``T1_min_K``/``T1_max_K``. One row
     per case; ``attrs``: ``spring``, ``parameters`` (the runs' strut parameters) and ``loops``,
     ``{(frequency_Hz, amplitude_m): (x, F_gas)}`` of each last cycle (for

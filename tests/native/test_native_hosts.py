@@ -221,5 +221,6 @@ def test_strut_cosim_build_builds_the_native_flavour_with_its_checks(tmp_path, c
     out = capsys.readouterr().out
     assert (tmp_path / "native" / f"{STRUT}.fmu").exists() and (tmp_path / "native" / f"{RIG}.fmu").exists()
     assert not (tmp_path / "python").exists()
-    assert out.count("linux64: exports the 44 fmi2 functions and nothing else; needs libm.so.6, libc.so.6") == 2
+    assert (tmp_path / "native" / "QuarterCar.fmu").exists()
+    assert out.count("linux64: exports the 44 fmi2 functions and nothing else; needs libm.so.6, libc.so.6") == 3
     assert cli.main(["build", "--flavour", "native", "--platforms", "vax", "--out", str(tmp_path)]) == 1
