@@ -1,4 +1,4 @@
-"""The variable tables of the two FMUs: one declaration per variable drives registration with
+"""The variable tables of the FMUs: one declaration per variable drives registration with
 pythonfmu, the value lookups of the slave, and every attribute the build writes into
 ``modelDescription.xml`` (units, descriptions, ranges, variability, initial, dependencies).
 
@@ -15,6 +15,7 @@ import math
 from dataclasses import MISSING, dataclass, fields
 
 from strut_physics.parameters import StrutParameters
+from strut_physics.quarter_car import QuarterCarParameters
 from strut_physics.rig import RigParameters
 
 TYPES = ("Real", "Integer", "Boolean", "String")
@@ -60,10 +61,11 @@ def _valve(name, causality, description, start=None):
     return Variable(name, "Integer", causality, description, start=start, min=0, max=1)
 
 
-def _parameter_rows(cls, overrides: dict[str, object] | None = None) -> list[Variable]:
-    """One parameter row per dataclass field, typed from the field's default."""
+def _parameter_rows(cls, overrides: dict[str, object] | None = None, first: int = 0,
+                    last: int | None = None) -> list[Variable]:
+    """One parameter row per dataclass field (fields ``first`` to ``last``), typed from its default."""
     rows = []
-    for f in fields(cls):
+    for f in fields(cls)[first:last]:
         meta = f.metadata
         start = (overrides or {}).get(f.name, f.default)
         if start is MISSING or start is None:
@@ -118,6 +120,7 @@ STRUT_VARIABLES: tuple[Variable, ...] = (
 )
 
 _RIG_DEFAULTS = RigParameters()
+_RIG_FIRST_FIELDS = 5  # m, g, F_static, F_bearing, v_bearing: the rows before z_body_start
 
 RIG_VARIABLES: tuple[Variable, ...] = (
     _real("F_strut", "input", "N", "strut force on the mass, + pushes the mass up",
@@ -129,19 +132,46 @@ RIG_VARIABLES: tuple[Variable, ...] = (
     _real("a_body", "output", "m/s2", "sprung-mass acceleration", depends_on=("F_strut",)),
     _real("x", "output", "m", "strut extension z_body - z_road", depends_on=("z_road",)),
     _real("v", "output", "m/s", "strut extension rate v_body - v_road", depends_on=("v_road",)),
-    *_parameter_rows(RigParameters, overrides={"F_static": _RIG_DEFAULTS.static_force}),
+    *_parameter_rows(RigParameters, overrides={"F_static": _RIG_DEFAULTS.static_force}, last=_RIG_FIRST_FIELDS),
     _real("z_body_start", "parameter", "m", "sprung-mass displacement at the start time", 0.0),
     _real("v_body_start", "parameter", "m/s", "sprung-mass velocity at the start time", 0.0),
+    # appended: the rig's limits (RigParameters' fields after the first five)
+    *_parameter_rows(RigParameters, first=_RIG_FIRST_FIELDS),
+    _real("z_actuator", "output", "m", "where the actuator holds the strut's lower end: z_road through the "
+          "actuator's lag (z_road itself with tau_actuator = 0)", depends_on=("z_road",)),
 )
 
 
+_QC_DEFAULTS = QuarterCarParameters()
+
+QUARTER_CAR_VARIABLES: tuple[Variable, ...] = (
+    _real("F_strut", "input", "N", "strut force between body and wheel, + pushes them apart",
+          _QC_DEFAULTS.static_force),
+    _real("z_road", "input", "m", "road height under the tyre", 0.0),
+    _real("v_road", "input", "m/s", "rate of the road height under the tyre", 0.0),
+    _real("z_body", "output", "m", "sprung-mass displacement from static equilibrium"),
+    _real("v_body", "output", "m/s", "sprung-mass velocity"),
+    _real("a_body", "output", "m/s2", "sprung-mass acceleration", depends_on=("F_strut",)),
+    _real("z_wheel", "output", "m", "unsprung-mass displacement from static equilibrium"),
+    _real("v_wheel", "output", "m/s", "unsprung-mass velocity"),
+    _real("x", "output", "m", "strut extension z_body - z_wheel"),
+    _real("v", "output", "m/s", "strut extension rate v_body - v_wheel"),
+    _real("F_tyre", "output", "N", "tyre force on the wheel, + up; never tensile (0 when the wheel lifts off)",
+          depends_on=("z_road", "v_road")),
+    *_parameter_rows(QuarterCarParameters, overrides={"F_static": _QC_DEFAULTS.static_force}),
+)
+
+FMU_TABLES = (("HydroPneumaticStrut", STRUT_VARIABLES), ("SprungMassRig", RIG_VARIABLES),
+              ("QuarterCar", QUARTER_CAR_VARIABLES))
+
+
 def variables_markdown() -> str:
-    """Both FMUs' variables as Markdown tables (docs/fmu_variables.md)."""
+    """Every FMU's variables as Markdown tables (docs/fmu_variables.md)."""
     lines = ["# FMU variables", "",
              "Generated from `fmu_src/strut_fmi/table.py` by `strut_fmi.table.variables_markdown()`; a test keeps",
              "this page in step with the code.",
              "Value references are append-only: they never change between versions.", ""]
-    for title, table in (("HydroPneumaticStrut", STRUT_VARIABLES), ("SprungMassRig", RIG_VARIABLES)):
+    for title, table in FMU_TABLES:
         lines += [f"## {title}", "", "| vr | name | causality | type | unit | start | meaning |",
                   "|---|---|---|---|---|---|---|"]
         for vr, var in enumerate(table):

@@ -12,22 +12,25 @@ wrap this package. One module per component:
 - :mod:`.parameters`   typed, checked parameters and the seed's two rig presets
 - :mod:`.strut`        the assembly: state, derivatives, outputs, stepping
 - :mod:`.rig`          the single-degree-of-freedom sprung mass
+- :mod:`.quarter_car`  body, wheel and tyre (lift-off) on the strut
 - :mod:`.sdof`         strut and rig coupled (co-simulation loop, monolithic reference)
 """
 
 from .damper import DamperTables, default_tables
-from .errors import (BottomingError, DamperTableError, GasStateError, InvalidInputError,
+from .errors import (ActuatorLimitError, BottomingError, DamperTableError, GasStateError, InvalidInputError,
                      InvalidParameterError, StrokeLimitError, StrutModelError)
 from .gas import BWRGas, CoolPropGas, IdealGas, make_gas_model
 from .parameters import GAS_MODELS, StrutParameters, characterisation_rig, sdof_rig
+from .quarter_car import QuarterCar, QuarterCarParameters
 from .rig import RigParameters, SprungMass
 from .strut import STATE_NAMES, Strut, StrutOutputs
 
 __version__ = "0.1.0"
 
 __all__ = [
-    "BWRGas", "BottomingError", "CoolPropGas", "DamperTableError", "DamperTables", "GAS_MODELS",
-    "GasStateError", "IdealGas", "InvalidInputError", "InvalidParameterError", "RigParameters",
+    "ActuatorLimitError", "BWRGas", "BottomingError", "CoolPropGas", "DamperTableError", "DamperTables", "GAS_MODELS",
+    "GasStateError", "IdealGas", "InvalidInputError", "InvalidParameterError", "QuarterCar", "QuarterCarParameters",
+    "RigParameters",
     "STATE_NAMES", "SprungMass", "StrokeLimitError", "Strut", "StrutModelError", "StrutOutputs",
     "StrutParameters", "characterisation_rig", "default_tables", "make_gas_model", "sdof_rig",
     "__version__",

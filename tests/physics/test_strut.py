@@ -123,13 +123,14 @@ def switch_time(out, name):
 @pytest.mark.parametrize("h", [1e-3, 2e-3])
 def test_spring_valve_switches_after_half_its_response_time(h):
     strut = Strut()
-    law = strut.spring_law
+    law, close_law = strut.spring_law, strut.spring_close_law
     t_close, t_open = 0.3, 0.75  # opens at full bump, accumulator 1 compressed alone
     cmd = lambda t: 1 if t_close <= t < t_open else 0
     out = drive(strut, h, int(1.6 / h), sine(0.03, 1.0), spring=cmd, record=("spring_state", "p_junction", "p2"))
     closed_at, opened_at = switch_time(out, "spring_state")
-    # Closing: valve open, almost no pressure difference -> the longest response, 170 ms.
-    assert closed_at == pytest.approx(t_close + 0.5 * law.t_max, abs=h)
+    # Closing: valve open, almost no pressure difference -> the closing law's longest, 130 ms.
+    assert closed_at == pytest.approx(t_close + 0.5 * close_law.t_max, abs=h)
+    assert close_law.t_max == 0.130
     # Opening: accumulator 1 was compressed alone -> a large difference -> a faster valve.
     k = int(round(opened_at / h))
     dF = strut.A * abs(out["p_junction"][k] - out["p2"][k])
@@ -148,6 +149,46 @@ def test_damper_valve_switches_after_half_its_response_time(speed):
     (switched_at,) = switch_time(out, "damper_state")
     expected = 0.1 + 0.5 * strut.damper_law(speed)
     assert switched_at == pytest.approx(expected, abs=h)
+
+
+@pytest.mark.parametrize("valve, direction", [("spring", "close"), ("spring", "open"),
+                                              ("damper", "close"), ("damper", "open")])
+@pytest.mark.parametrize("h", [1e-3, 2.5e-3])
+def test_each_valve_direction_switches_after_its_own_law(valve, direction, h):
+    # Laws far apart per direction, so a switch timed by the wrong one misses by 100 ms or more;
+    # constant conditions (at rest: dF = 0 at the spring valve, v = 0 at the damper) give
+    # delay = fraction x the law at zero, and the switch lands within one internal step of it.
+    params = {"spring_t_response_0": 0.17, "spring_t_response_max": 0.17,
+              "spring_close_t_response_0": 0.40, "spring_close_t_response_max": 0.40,
+              "damper_t_response_max": 0.145, "damper_open_t_response_fast": 0.30,
+              "damper_open_t_response_curvature": 0.0, "damper_open_t_response_min": 0.30,
+              "damper_open_t_response_max": 0.30, "valve_delay_fraction": 0.6}
+    start = 0 if direction == "close" else 1
+    params[f"{valve}_cmd_start"] = start
+    strut = Strut(StrutParameters(**params))
+    t_cmd = 0.1
+    cmd = lambda t: (1 - start) if t >= t_cmd else start
+    kwargs = {valve: cmd}
+    out = drive(strut, h, int(0.6 / h), lambda t: (0.0, 0.0), record=(f"{valve}_state",), **kwargs)
+    (switched_at,) = switch_time(out, f"{valve}_state")
+    law = {("spring", "open"): strut.spring_law, ("spring", "close"): strut.spring_close_law,
+           ("damper", "close"): strut.damper_law, ("damper", "open"): strut.damper_open_law}[valve, direction]
+    expected = t_cmd + 0.6 * law(0.0)
+    assert expected == pytest.approx(t_cmd + 0.6 * {("spring", "open"): 0.17, ("spring", "close"): 0.40,
+                                                     ("damper", "close"): 0.145,
+                                                     ("damper", "open"): 0.30}[valve, direction])
+    assert expected - 1e-12 <= switched_at <= expected + h + 1e-12
+
+
+def test_the_default_laws_are_the_seeds_measured_direction_and_the_assumed_other():
+    p = StrutParameters()
+    strut = Strut(p)
+    assert strut.spring_law(0.0) == 0.170 and strut.spring_close_law(0.0) == 0.130  # 4.5.2 opening; 3.2.5
+    assert strut.spring_close_law(1e6) == strut.spring_law(1e6) == 0.070
+    for speed in np.linspace(0.0, 1.0, 21):
+        assert strut.damper_open_law(speed) == strut.damper_law(speed)  # assumed: as the measured closing
+    with pytest.raises(InvalidParameterError, match="spring_close_t_response_min = 0.2 s exceeds"):
+        StrutParameters(spring_close_t_response_min=0.2)
 
 
 def test_valve_response_laws_reproduce_the_seeds_ranges():
@@ -344,3 +385,46 @@ def test_parameter_documentation_is_in_step_with_the_code():
 
     page = (Path(__file__).resolve().parents[2] / "docs" / "parameters.md").read_text()
     assert page.endswith(parameter_table_markdown())
+
+
+# -- spring valve pressure drop and the rebound cavitation limit ----------------------------------
+def test_steady_flow_through_the_open_spring_valve_drops_k_q_squared():
+    from strut_physics import hydraulics
+
+    p = StrutParameters()
+    k = p.k_spring_valve
+    assert k == pytest.approx(5.0e5 / (1000.0 / 60000.0) ** 2, rel=1e-15)  # 5 bar at the rated 1000 l/min
+    geom = hydraulics.HydraulicGeometry.from_dimensions(p.d_piston, p.d_pipe, p.l_pipe, p.rho_oil, 0.0, k)
+    Q = p.spring_valve_Q_rated
+    p2 = 9.0e6
+    p1 = p2 + k * Q * Q  # steady: accumulator 1 holds what the valve drops, so Q2 does not change
+    assert hydraulics.flow_derivative(geom, p1, p2, 0.0, Q) == pytest.approx(0.0, abs=1e-9)
+    assert hydraulics.junction_pressure(geom, p1, p2, 0.0, Q, True) - p2 == pytest.approx(5.0e5, rel=1e-9)
+    # with the linear loss too: R (Q1 - Q2) = k Q2 |Q2| is steady, and p_J - p2 = R Q2 + k Q2 |Q2|
+    geom = hydraulics.HydraulicGeometry.from_dimensions(p.d_piston, p.d_pipe, p.l_pipe, p.rho_oil, p.R_flow, k)
+    Q2 = -4.0e-3  # out of accumulator 2: the drop changes sign with the flow
+    Q1 = Q2 + k * Q2 * abs(Q2) / p.R_flow
+    assert hydraulics.flow_derivative(geom, p2, p2, Q1, Q2) == pytest.approx(0.0, abs=1e-6)
+    expected = p.R_flow * Q2 + k * Q2 * abs(Q2)
+    assert hydraulics.junction_pressure(geom, p2, p2, Q1, Q2, True) - p2 == pytest.approx(expected, rel=1e-9)
+    assert StrutParameters(spring_valve_dp_rated=0.0).k_spring_valve == 0.0  # off
+
+
+@pytest.mark.parametrize("area, capped", [(5.0e-4, True), (0.0, False), (1.47e-3, False)])
+def test_rebound_damping_stops_where_the_oil_would_cavitate(area, capped):
+    p = StrutParameters(damper_annulus_area=area, damper_cmd_start=1)
+    speed, h = 1.5, 1e-3
+    strut = Strut(p)
+    strut.reset(x0=-0.05, v0=speed)
+    out = drive(strut, h, 20, lambda t: (-0.05 + speed * t, speed), damper=1, record=("F_damper",))
+    D = strut.damper.force(speed, True)
+    cap = (p.p_static - p.p_vapour) * area  # 4.7 kN with 5 cm2 of annulus at 9.42 MPa
+    expected = -cap if capped else -D
+    assert capped == (0.0 < cap < D)
+    np.testing.assert_array_equal(out["F_damper"], np.full(21, expected))
+    # compression is driven by the strut, not the accumulator: never capped
+    strut = Strut(p)
+    strut.reset(x0=0.05, v0=-speed)
+    assert strut.outputs(0.05, -speed).F_damper == -strut.damper.force(-speed, True)
+    with pytest.raises(InvalidParameterError, match="p_vapour = 900000.0 Pa must be below p_static"):
+        StrutParameters(p_vapour=9e5, p_static=8e5)

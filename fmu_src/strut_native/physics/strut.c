@@ -54,8 +54,9 @@ struct Strut {
     double k1, k1_over_c;
     int has_damper;
     DamperTables damper;
-    LinearResponseTime spring_law;
-    ParabolicResponseTime damper_law;
+    double F_cavitation;
+    LinearResponseTime spring_law, spring_close_law;       /* opening (measured), closing */
+    ParabolicResponseTime damper_law, damper_open_law;     /* closing (measured), opening */
     double V_circuit;
     double m_added[2];
     double x_lo, x_hi;
@@ -156,6 +157,16 @@ static model_status T1_at(const Strut *s, double x, double T1, double V2, double
     return MODEL_OK;
 }
 
+/* The table's resisting force, capped in rebound where the oil would cavitate (seed 4.4.2). */
+static double capped_damper_force(const Strut *s, double v, int hard)
+{
+    double D = damper_force(&s->damper, v, hard);
+    if (v > 0.0 && s->F_cavitation > 0.0 && D > s->F_cavitation) {
+        return s->F_cavitation;
+    }
+    return D;
+}
+
 /* Apply the valve switches due at t; closing the spring valve stops branch 2. */
 static model_status update_valves(Strut *s, double t, double state[5], double x, double v, char *msg)
 {
@@ -163,21 +174,24 @@ static model_status update_valves(Strut *s, double t, double state[5], double x,
     DelayedValve *damper = &s->s.damper_valve;
     if (spring->count > 0) {
         int spring_open = spring->state == 0;
-        double pJ, delay;
+        double pJ, dF, delay_open, delay_close;
         Circuit c;
         model_status status = circuit(s, state[iT1], state[iT2], state[iV2], state[iQ2], x, v, spring_open, &c, msg);
         if (status != MODEL_OK) {
             return status;
         }
         pJ = junction_pressure(&s->geom, c.p1, c.p2, c.Q1, c.Q2, spring_open);
-        delay = s->params.valve_delay_fraction * linear_response_time(&s->spring_law, s->A * fabs(pJ - c.p2));
-        if (delayed_valve_update(spring, t, delay) && spring->state == 1) {
+        dF = s->A * fabs(pJ - c.p2);
+        delay_open = s->params.valve_delay_fraction * linear_response_time(&s->spring_law, dF);
+        delay_close = s->params.valve_delay_fraction * linear_response_time(&s->spring_close_law, dF);
+        if (delayed_valve_update(spring, t, delay_open, delay_close) && spring->state == 1) {
             state[iQ2] = 0.0;
         }
     }
     if (damper->count > 0) {
-        double delay = s->params.valve_delay_fraction * parabolic_response_time(&s->damper_law, fabs(v));
-        delayed_valve_update(damper, t, delay);
+        double delay_open = s->params.valve_delay_fraction * parabolic_response_time(&s->damper_open_law, fabs(v));
+        double delay_close = s->params.valve_delay_fraction * parabolic_response_time(&s->damper_law, fabs(v));
+        delayed_valve_update(damper, t, delay_open, delay_close);
     }
     return MODEL_OK;
 }
@@ -259,7 +273,9 @@ model_status strut_create(Strut **out, const StrutParameters *p, const char *res
     s->params.gas_model = s->gas_model_copy;
     s->params.damper_table = s->damper_table_copy;
     p = &s->params;
-    hydraulic_geometry_from_dimensions(&s->geom, p->d_piston, p->d_pipe, p->l_pipe, p->rho_oil, p->R_flow);
+    hydraulic_geometry_from_dimensions(&s->geom, p->d_piston, p->d_pipe, p->l_pipe, p->rho_oil, p->R_flow,
+                                       strut_parameters_k_spring_valve(p));
+    s->F_cavitation = strut_parameters_F_cavitation(p); /* 0: no cavitation limit of the rebound damping */
     s->A = s->geom.A_piston;
     floors[0] = p->V_floor_fraction * p->V1_static;
     floors[1] = p->V_floor_fraction * p->V2_static;
@@ -306,6 +322,16 @@ model_status strut_create(Strut **out, const StrutParameters *p, const char *res
         status = parabolic_response_time_init(&s->damper_law, p->damper_t_response_fast,
                                               p->damper_t_response_curvature, p->damper_v_knee,
                                               p->damper_t_response_min, p->damper_t_response_max, msg);
+    }
+    if (status == MODEL_OK) {
+        status = linear_response_time_init(&s->spring_close_law, p->spring_close_t_response_0,
+                                           p->spring_close_t_response_slope, p->spring_close_t_response_min,
+                                           p->spring_close_t_response_max, msg);
+    }
+    if (status == MODEL_OK) {
+        status = parabolic_response_time_init(&s->damper_open_law, p->damper_open_t_response_fast,
+                                              p->damper_open_t_response_curvature, p->damper_open_v_knee,
+                                              p->damper_open_t_response_min, p->damper_open_t_response_max, msg);
     }
     if (status != MODEL_OK) {
         strut_free(s);
@@ -398,7 +424,7 @@ model_status strut_outputs(const Strut *s, double x, double v, StrutOutputs *out
     pJ = junction_pressure(&s->geom, c.p1, c.p2, c.Q1, c.Q2, spring_open);
     F_gas = s->A * pJ - s->k1 * (x - y);
     hard = s->s.damper_valve.state == 1;
-    F_damper = s->has_damper ? -damper_force(&s->damper, v, hard) : 0.0;
+    F_damper = s->has_damper ? -capped_damper_force(s, v, hard) : 0.0;
     F_friction = friction_force(v, prm->F_coulomb, prm->v_friction);
     F_stop = end_stop_force(x, prm->x_min, prm->x_max, prm->k_stop, prm->stop_progression);
     out->F = F_gas + F_damper + F_friction + F_stop;
