@@ -34,6 +34,12 @@ ISO8608_N0 = 0.1
 ISO8608_GD_N0 = {"A": 16e-6, "B": 64e-6, "C": 256e-6, "D": 1024e-6, "E": 4096e-6, "F": 16384e-6,
                  "G": 65536e-6, "H": 262144e-6}
 
+# The units in which a road's coefficient C may be read: S(n) = C n^-w per cycle/m, or
+# S(Omega) = C Omega^-w per rad/m (Omega = 2 pi n), which is S(n) = 2 pi C (2 pi n)^-w per cycle/m.
+ROUGHNESS_UNITS = ("cycles/m", "rad/m")
+# The seed's rig reproduced the recorded road coherently up to about 1.44 cycles/m (seed 5.3.3).
+ACTUATOR_COHERENCE_N = 1.44
+
 
 class TimedSignal:
     """A Signal with its length: ``signal(t) -> (displacement, velocity, acceleration)`` and
@@ -139,6 +145,50 @@ def sine_by_speed(speed: float, amplitude: float = 0.1, cycles: int = 2, t0: flo
     positive("sine_by_speed", "speed", speed)
     positive("sine_by_speed", "amplitude", amplitude)
     return sine(amplitude, speed / (2.0 * math.pi * amplitude), cycles, t0)
+
+
+def sine_series(amplitude: float, speeds, cycles: int = 2, t0: float = 0.0) -> TimedSignal:
+    """Strut displacement x of the seed's damper characterisation (section 4.4.2): sines of one
+    amplitude at rising peak speeds, back to back.
+
+    One :func:`sine_by_speed` of ``cycles`` whole cycles per entry of ``speeds`` [m/s], each
+    starting where the one before ended (x = 0, compression first), from t0; the seed read the
+    damper force where the strut passes the static position at the sine's peak speed. Zero before
+    t0 and after the last sine (``duration``).
+    """
+    function = "sine_series"
+    positive(function, "amplitude", amplitude)
+    speeds = tuple(float(s) for s in speeds)
+    require(function, "speeds", speeds, len(speeds) >= 1, "at least one speed")
+    for speed in speeds:
+        positive(function, "speed", speed)
+    pieces, start = [], float(t0)
+    for speed in speeds:
+        piece = sine_by_speed(speed, amplitude, cycles, start)
+        pieces.append((start, piece))
+        start = piece.duration
+    starts = [piece_start for piece_start, _ in pieces]
+
+    def x(t: float) -> tuple[float, float, float]:
+        if t < t0 or t >= start:
+            return 0.0, 0.0, 0.0
+        i = max(0, int(np.searchsorted(starts, t, side="right")) - 1)
+        return pieces[i][1](t)
+
+    return TimedSignal(x, start)
+
+
+def triangle_vertices(speed: float, amplitude: float, cycles: int, t0: float = 0.0) -> tuple[list, list]:
+    """Turning points ``(times, x)`` of a triangular strut displacement at constant ``speed``
+    [m/s] between ``-amplitude`` and ``+amplitude`` [m], compression first from x = 0 at t0, for
+    ``cycles`` whole cycles (the seed's valve-timing input, section 4.5.2: constant speed between
+    turning points). Linear between the points, it passes x = 0 at ``t0 + 2 k amplitude / speed``,
+    k = 0 .. 2 cycles: in compression for even k, in rebound for odd k."""
+    positive("triangle_vertices", "speed", speed)
+    positive("triangle_vertices", "amplitude", amplitude)
+    quarter = amplitude / speed
+    xs = [0.0] + [-amplitude, 0.0, amplitude, 0.0] * int(cycles)
+    return [t0 + i * quarter for i in range(len(xs))], xs
 
 
 def sine_sweep(amplitude: float = 0.015, f0: float = 0.1, f1: float = 15.0, duration: float = 78.0) -> TimedSignal:
@@ -331,8 +381,18 @@ def iso8608_coefficient(road_class: str, w: float = 2.0) -> float:
 
 def random_road(speed_kmh: float = 25.0, length: float = 100.0, C: float | None = None, w: float = 2.0,
                 n_max: float = 2.0, dt: float = 1.0e-3, seed: int = 0, road_class: str | None = None,
-                n_min: float | None = None) -> SampledSignal:
+                n_min: float | None = None, roughness_unit: str = "cycles/m",
+                lowpass_n: float | None = None, lowpass_order: int = 2) -> SampledSignal:
     """A random road of spatial PSD ``S(n) = C n^-w`` [m^3], n in cycles/m, driven at a speed.
+
+    ``roughness_unit`` says in which unit C was given (seed 4.6.2 gives none): "cycles/m"
+    (the default) takes ``S(n) = C n^-w`` as written; "rad/m" reads C as the coefficient of
+    ``S(Omega) = C Omega^-w`` with Omega = 2 pi n rad/m, i.e. ``S(n) = 2 pi C (2 pi n)^-w``
+    per cycle/m (for w = 2: ``C / (2 pi n^2)``, 2 pi lower). ``lowpass_n`` [cycles/m], off by
+    default, shapes the lines by a zero-phase Butterworth magnitude of order ``lowpass_order``,
+    ``S(n) / (1 + (n / lowpass_n)^(2 order))``: the reach of the seed's rig actuator, whose
+    coherence with the recorded road ended at about 1.44 cycles/m (``ACTUATOR_COHERENCE_N``,
+    seed 5.3.3).
 
     Defaults: the seed's Belgian paving (C = 2e-5, w = 2, 100 m) at 25 km/h. Instead of C an
     ISO 8608 ``road_class`` ("A".."H", see ``iso8608_coefficient``) may be given, not both; the
@@ -354,6 +414,13 @@ def random_road(speed_kmh: float = 25.0, length: float = 100.0, C: float | None 
     for name, value in (("speed_kmh", speed_kmh), ("length", length), ("C", C), ("n_max", n_max), ("dt", dt)):
         positive("random_road", name, value)
     finite("random_road", "w", w)
+    if roughness_unit not in ROUGHNESS_UNITS:
+        raise ValueError(f"random_road: roughness_unit = {roughness_unit!r} is not one of {ROUGHNESS_UNITS}")
+    if lowpass_n is not None:
+        positive("random_road", "lowpass_n", lowpass_n)
+        require("random_road", "lowpass_order", lowpass_order,
+                isinstance(lowpass_order, int) and not isinstance(lowpass_order, bool) and lowpass_order >= 1,
+                "a whole number >= 1")
     speed = speed_kmh / 3.6
     duration = length / speed
     k_max = int(math.floor(n_max * length))
@@ -371,7 +438,7 @@ def random_road(speed_kmh: float = 25.0, length: float = 100.0, C: float | None 
                              f"n_max = {number(n_max)}")
     k = np.arange(k_min, k_max + 1)
     n = k / length
-    amplitude = np.sqrt(2.0 * C * n ** (-w) / length)
+    amplitude = np.sqrt(2.0 * road_psd(n, C, w, roughness_unit, lowpass_n, lowpass_order) / length)
     phase = np.random.default_rng(seed).uniform(0.0, 2.0 * np.pi, len(k))
     t = np.arange(int(math.floor(duration / dt)) + 1) * dt
     omega = 2.0 * np.pi * n * speed  # rad/s of each line at this speed
@@ -380,6 +447,23 @@ def random_road(speed_kmh: float = 25.0, length: float = 100.0, C: float | None 
     v = -np.sin(arg) @ (amplitude * omega)
     a = -np.cos(arg) @ (amplitude * omega**2)
     return SampledSignal(dt, z - z[0], v, a)
+
+
+def road_psd(n, C: float, w: float = 2.0, roughness_unit: str = "cycles/m", lowpass_n: float | None = None,
+             lowpass_order: int = 2):
+    """The one-sided spatial PSD per cycle/m [m^3] that :func:`random_road` gives its lines at n
+    [cycles/m]: ``C n^-w`` ("cycles/m") or ``2 pi C (2 pi n)^-w`` ("rad/m"), times the low-pass's
+    ``1 / (1 + (n / lowpass_n)^(2 lowpass_order))`` when ``lowpass_n`` is given."""
+    n = np.asarray(n, dtype=float)
+    if roughness_unit == "cycles/m":
+        S = C * n ** (-w)
+    elif roughness_unit == "rad/m":
+        S = 2.0 * np.pi * C * (2.0 * np.pi * n) ** (-w)
+    else:
+        raise ValueError(f"road_psd: roughness_unit = {roughness_unit!r} is not one of {ROUGHNESS_UNITS}")
+    if lowpass_n is not None:
+        S = S / (1.0 + (n / lowpass_n) ** (2 * lowpass_order))
+    return S
 
 
 def sine(amplitude: float, frequency: float, cycles: int, t0: float = 0.0) -> TimedSignal:
