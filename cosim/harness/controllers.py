@@ -305,10 +305,68 @@ class RideHeight(Controller):
         return Command(spring_cmd=0 if self._open else 1)
 
 
+# The pressure-law's set value: accumulator 2's charge after it has given up the oil of a
+# ``target`` raise, at the charge's temperature (Boyle). With the SDOF rig's defaults (9.42 MPa,
+# 0.60 l, A = 33.2 cm^2) and 25 mm: 8.28 MPa.
+def pressure_after_raise(target: float, p_static: float = 9.42e6, V2_static: float = 0.60e-3,
+                         A_piston: float = 3.3183072403542195e-3) -> float:
+    """p2 [Pa] once accumulator 2 has pushed ``A_piston * target`` of oil into the strut and its
+    gas is back at the charge temperature (isothermal ideal gas, ``p V`` constant)."""
+    for label, value in (("p_static", p_static), ("V2_static", V2_static), ("A_piston", A_piston)):
+        if not (math.isfinite(value) and value > 0.0):
+            raise ValueError(f"pressure_after_raise: {label} = {value!r} must be finite and > 0")
+    volume = V2_static + A_piston * target
+    if not (math.isfinite(target) and volume > 0.0):
+        raise ValueError(f"pressure_after_raise: target = {target!r} m leaves no gas in accumulator 2")
+    return p_static * V2_static / volume
+
+
+class RideHeightPressure(Controller):
+    """The seed's ride-height law as its section 4.6.4 states it, on pressures alone.
+
+    To raise the body the spring valve is opened only while accumulator 2 is at the higher
+    pressure (``p2 - p1 > dead_band`` to open, open while ``p2 > p1``), so oil flows from it into
+    the strut and never back; the road's pressure swings pump it across. Once p2 has fallen to
+    ``p_set`` the valve stays closed (spring stiff), which holds the height. The seed gives no set
+    value: ``p_set`` defaults to :func:`pressure_after_raise` of ``target`` at the SDOF rig's charge,
+    the pressure accumulator 2 settles at once it has given up the oil of a 25 mm raise and its gas
+    is back at ambient temperature (8.28 MPa). While the gas is still cold from expanding, p2 reads
+    low, so the valve closes early and opens again as the gas warms. The dead band (the seed's
+    remedy for a valve that chatters on fast pressure changes) is the height law's, 2 bar.
+    Lowering is not implemented (the seed's mirror law: open only while ``p1 > p2``).
+    """
+
+    name = "ride height on pressure"
+    needs = frozenset({"p1", "p2"})
+
+    def __init__(self, target: float = 0.025, p_set: float | None = None, dead_band: float = 2.0e5):
+        if not (math.isfinite(target) and target > 0.0):
+            raise ValueError(f"RideHeightPressure: target = {target!r} m must be finite and > 0 (raising only)")
+        if not (math.isfinite(dead_band) and dead_band >= 0.0):
+            raise ValueError(f"RideHeightPressure: dead_band = {dead_band!r} Pa must be finite and >= 0")
+        p_set = pressure_after_raise(target) if p_set is None else p_set
+        if not (math.isfinite(p_set) and p_set > 0.0):
+            raise ValueError(f"RideHeightPressure: p_set = {p_set!r} Pa must be finite and > 0")
+        self.target, self.p_set, self.dead_band = target, p_set, dead_band
+        self._open = False
+
+    def reset(self, t0: float, h: float) -> None:
+        self._open = False
+
+    def update(self, m: Measurement) -> Command:
+        dp = m.p2 - m.p1  # > 0: accumulator 2 would push oil into the strut
+        if m.p2 <= self.p_set:
+            self._open = False
+        else:
+            self._open = dp > 0.0 if self._open else dp > self.dead_band
+        return Command(spring_cmd=0 if self._open else 1)
+
+
 # Names for the command line and trace sidecars.
 PASSIVE = {"off": 0, "on": 1}
 DAMPER_LAWS = {"karnopp": Karnopp, "hoelscher-huang": HoelscherHuang, "rakheja-sankar": RakhejaSankar}
-SPRING_LAWS = {"karnopp": SpringSkyhook, "acceleration": SpringAcceleration, "ride-height": RideHeight}
+SPRING_LAWS = {"karnopp": SpringSkyhook, "acceleration": SpringAcceleration, "ride-height": RideHeight,
+               "ride-height-pressure": RideHeightPressure}
 SPRING_SETTINGS = [*PASSIVE, *SPRING_LAWS]
 DAMPER_SETTINGS = [*PASSIVE, *DAMPER_LAWS]
 

@@ -64,17 +64,22 @@ def _belgian(speed_kmh: int, roughness_unit: str = "cycles/m") -> Callable[[], P
     return make
 
 
-def belgian(speed_kmh: float = 25.0, seed: int = 0, length: float = 100.0) -> Protocol:
+def belgian(speed_kmh: float = 25.0, seed: int = 0, length: float = 100.0,
+            roughness_unit: str = "cycles/m") -> Protocol:
     """The Belgian paving of any realisation and speed: ``length`` m of ``S(n) = 2e-5 n^-2``
     (:func:`cosim.inputs.signals.random_road`) with the phases of ``seed``, driven at ``speed_kmh``
     in SDOF mode with the defaults (the SDOF rig). ``belgian(25, 0)`` is the ``belgian-25`` protocol's
-    road; a study varies ``seed`` for the road's realisations."""
+    road; a study varies ``seed`` for the road's realisations. ``roughness_unit`` "rad/m" reads the
+    seed's C per rad/m, as the ``belgian-*-rad`` protocols do."""
     if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
         raise ValueError(f"belgian: seed = {seed!r} must be an integer >= 0")
-    road = signals.random_road(speed_kmh=float(speed_kmh), length=float(length), seed=int(seed))
-    description = (f"Belgian paving at {float(speed_kmh):g} km/h: {float(length):g} m, S(n) = 2e-5 n^-2 (our reading "
+    road = signals.random_road(speed_kmh=float(speed_kmh), length=float(length), seed=int(seed),
+                               roughness_unit=roughness_unit)
+    reading = {"cycles/m": "S(n) = 2e-5 n^-2", "rad/m": "S(Omega) = 2e-5 Omega^-2, Omega in rad/m"}[roughness_unit]
+    suffix = "" if roughness_unit == "cycles/m" else "-rad"
+    description = (f"Belgian paving at {float(speed_kmh):g} km/h: {float(length):g} m, {reading} (our reading "
                    f"of the seed), seed {int(seed)}")
-    return Protocol(f"belgian-{float(speed_kmh):g}-seed{int(seed)}", Mode.SDOF, description,
+    return Protocol(f"belgian-{float(speed_kmh):g}-seed{int(seed)}{suffix}", Mode.SDOF, description,
                     SignalMotion(road, description), road.duration)
 
 
