@@ -49,10 +49,15 @@ def _step(amplitude_mm: int) -> Callable[[], Protocol]:
     return make
 
 
-def _belgian(speed_kmh: int, roughness_unit: str = "cycles/m") -> Callable[[], Protocol]:
-    """The Belgian paving; ``roughness_unit`` "rad/m" reads the seed's C = 2e-5 per rad/m
-    (``S(Omega) = 2e-5 Omega^-2``, 2 pi lower per cycle/m) and adds "-rad" to the name."""
-    suffix = "" if roughness_unit == "cycles/m" else "-rad"
+READING_SUFFIX = {"cycles/m": "-cycles", "rad/m": "-rad"}  # a protocol's name in a reading not the default
+
+
+def _belgian(speed_kmh: int, roughness_unit: str | None = None) -> Callable[[], Protocol]:
+    """The Belgian paving in the default reading of the seed's C (``signals.ROUGHNESS_UNIT``), or in
+    ``roughness_unit``, whose suffix ("-rad": ``S(Omega) = 2e-5 Omega^-2``, 2 pi lower per cycle/m
+    than "-cycles": ``S(n) = 2e-5 n^-2``) goes into the name."""
+    suffix = "" if roughness_unit is None else READING_SUFFIX[roughness_unit]
+    roughness_unit = roughness_unit or signals.ROUGHNESS_UNIT
     reading = {"cycles/m": "S(n) = 2e-5 n^-2",
                "rad/m": "S(Omega) = 2e-5 Omega^-2, Omega in rad/m"}[roughness_unit]
 
@@ -65,18 +70,19 @@ def _belgian(speed_kmh: int, roughness_unit: str = "cycles/m") -> Callable[[], P
 
 
 def belgian(speed_kmh: float = 25.0, seed: int = 0, length: float = 100.0,
-            roughness_unit: str = "cycles/m") -> Protocol:
-    """The Belgian paving of any realisation and speed: ``length`` m of ``S(n) = 2e-5 n^-2``
+            roughness_unit: str | None = None) -> Protocol:
+    """The Belgian paving of any realisation and speed: ``length`` m of the seed's roughness C = 2e-5, w = 2
     (:func:`cosim.inputs.signals.random_road`) with the phases of ``seed``, driven at ``speed_kmh``
     in SDOF mode with the defaults (the SDOF rig). ``belgian(25, 0)`` is the ``belgian-25`` protocol's
     road; a study varies ``seed`` for the road's realisations. ``roughness_unit`` "rad/m" reads the
-    seed's C per rad/m, as the ``belgian-*-rad`` protocols do."""
+    seed's C per rad/m (the default, ``signals.ROUGHNESS_UNIT``), "cycles/m" per cycle/m."""
+    roughness_unit = roughness_unit or signals.ROUGHNESS_UNIT
     if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
         raise ValueError(f"belgian: seed = {seed!r} must be an integer >= 0")
     road = signals.random_road(speed_kmh=float(speed_kmh), length=float(length), seed=int(seed),
                                roughness_unit=roughness_unit)
     reading = {"cycles/m": "S(n) = 2e-5 n^-2", "rad/m": "S(Omega) = 2e-5 Omega^-2, Omega in rad/m"}[roughness_unit]
-    suffix = "" if roughness_unit == "cycles/m" else "-rad"
+    suffix = "" if roughness_unit == signals.ROUGHNESS_UNIT else READING_SUFFIX[roughness_unit]
     description = (f"Belgian paving at {float(speed_kmh):g} km/h: {float(length):g} m, {reading} (our reading "
                    f"of the seed), seed {int(seed)}")
     return Protocol(f"belgian-{float(speed_kmh):g}-seed{int(seed)}{suffix}", Mode.SDOF, description,
@@ -161,6 +167,7 @@ PROTOCOLS: dict[str, Callable[[], Protocol]] = {
     "step-30": _step(30), "step-43": _step(43), "step-60": _step(60),
     "belgian-25": _belgian(25), "belgian-20": _belgian(20),
     "belgian-25-rad": _belgian(25, "rad/m"), "belgian-20-rad": _belgian(20, "rad/m"),
+    "belgian-25-cycles": _belgian(25, "cycles/m"), "belgian-20-cycles": _belgian(20, "cycles/m"),
     "sweep": _sweep,
     "sine-0.01": _sine(0.01), "sine-0.01-50mm": _sine(0.01, 50),
     "workspace-0.001": _workspace(0.001), "workspace-0.01": _workspace(0.01), "workspace-0.1": _workspace(0.1),

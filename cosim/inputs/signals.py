@@ -37,6 +37,10 @@ ISO8608_GD_N0 = {"A": 16e-6, "B": 64e-6, "C": 256e-6, "D": 1024e-6, "E": 4096e-6
 # The units in which a road's coefficient C may be read: S(n) = C n^-w per cycle/m, or
 # S(Omega) = C Omega^-w per rad/m (Omega = 2 pi n), which is S(n) = 2 pi C (2 pi n)^-w per cycle/m.
 ROUGHNESS_UNITS = ("cycles/m", "rad/m")
+# The reading of the seed's unitless C = 2e-5 that its measured RMS body accelerations support
+# (``strut-cosim demo``'s road-roughness table: rad/m is within 0.2 in log ratio of the seed's
+# four values over eight roads, cycles/m 0.7 off).
+ROUGHNESS_UNIT = "rad/m"
 # The seed's rig reproduced the recorded road coherently up to about 1.44 cycles/m (seed 5.3.3).
 ACTUATOR_COHERENCE_N = 1.44
 
@@ -381,14 +385,16 @@ def iso8608_coefficient(road_class: str, w: float = 2.0) -> float:
 
 def random_road(speed_kmh: float = 25.0, length: float = 100.0, C: float | None = None, w: float = 2.0,
                 n_max: float = 2.0, dt: float = 1.0e-3, seed: int = 0, road_class: str | None = None,
-                n_min: float | None = None, roughness_unit: str = "cycles/m",
+                n_min: float | None = None, roughness_unit: str | None = None,
                 lowpass_n: float | None = None, lowpass_order: int = 2) -> SampledSignal:
     """A random road of spatial PSD ``S(n) = C n^-w`` [m^3], n in cycles/m, driven at a speed.
 
     ``roughness_unit`` says in which unit C was given (seed 4.6.2 gives none): "cycles/m"
-    (the default) takes ``S(n) = C n^-w`` as written; "rad/m" reads C as the coefficient of
+    takes ``S(n) = C n^-w`` as written; "rad/m" reads C as the coefficient of
     ``S(Omega) = C Omega^-w`` with Omega = 2 pi n rad/m, i.e. ``S(n) = 2 pi C (2 pi n)^-w``
-    per cycle/m (for w = 2: ``C / (2 pi n^2)``, 2 pi lower). ``lowpass_n`` [cycles/m], off by
+    per cycle/m (for w = 2: ``C / (2 pi n^2)``, 2 pi lower). By default (None) the seed's own
+    C = 2e-5 is read in ``ROUGHNESS_UNIT`` (rad/m: the reading its measured accelerations support),
+    and a C or ISO class given here per cycle/m (ISO 8608's unit). ``lowpass_n`` [cycles/m], off by
     default, shapes the lines by a zero-phase Butterworth magnitude of order ``lowpass_order``,
     ``S(n) / (1 + (n / lowpass_n)^(2 order))``: the reach of the seed's rig actuator, whose
     coherence with the recorded road ended at about 1.44 cycles/m (``ACTUATOR_COHERENCE_N``,
@@ -411,6 +417,8 @@ def random_road(speed_kmh: float = 25.0, length: float = 100.0, C: float | None 
         C = iso8608_coefficient(road_class, w)
     elif C is None:
         C = 2.0e-5
+        roughness_unit = roughness_unit or ROUGHNESS_UNIT
+    roughness_unit = roughness_unit or "cycles/m"
     for name, value in (("speed_kmh", speed_kmh), ("length", length), ("C", C), ("n_max", n_max), ("dt", dt)):
         positive("random_road", name, value)
     finite("random_road", "w", w)

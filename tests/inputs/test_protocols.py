@@ -47,7 +47,11 @@ def test_belgian_rad_protocols_read_the_coefficient_per_rad_per_m():
     # The same road with every line sqrt(2 pi) lower: C per rad/m is 2 pi less power per cycle/m.
     times = np.arange(0.0, 14.0, 0.01)
     for speed, length in ((25, 14.4), (20, 18.0)):
-        cycles, rad = protocol(f"belgian-{speed}"), protocol(f"belgian-{speed}-rad")
+        cycles, rad = protocol(f"belgian-{speed}-cycles"), protocol(f"belgian-{speed}-rad")
+        assert "S(n) = 2e-5 n^-2" in cycles.motion.description
+        # The default reading is rad/m (the seed's RMS accelerations support it): the same road.
+        default = protocol(f"belgian-{speed}").motion.on_grid(times)[0]
+        np.testing.assert_array_equal(default, rad.motion.on_grid(times)[0])
         assert rad.name == f"belgian-{speed}-rad" and rad.mode == "sdof" and "rad/m" in rad.motion.description
         assert rad.t_end == pytest.approx(length, rel=1e-6)
         z_c, _ = cycles.motion.on_grid(times)
