@@ -5,6 +5,7 @@ bars across configurations. SI in the data; engineering units (mm, kN, bar) only
 
 from __future__ import annotations
 
+import textwrap
 from pathlib import Path
 
 import numpy as np
@@ -38,14 +39,25 @@ def _label(column: str) -> tuple[str, float]:
     return DISPLAY.get(column, (column, 1.0))
 
 
+def _title(text: str, inches: float) -> str:
+    """A title wrapped to the figure's width (about 13 characters an inch at 10 pt), not cut off."""
+    return textwrap.fill(text, max(30, int(13 * inches)))
+
+
 def time_history(frames: dict, path: Path | str, columns=("z_road", "x", "a_body", "F"), measured=None,
-                 title: str = "", window: tuple[float, float] | None = None) -> Path:
+                 title: str = "", window: tuple[float, float] | None = None,
+                 references: dict | None = None) -> Path:
     """One panel per column, one line per run (``frames``: label -> DataFrame with ``time``).
 
     ``measured`` (a DataFrame) is drawn in black underneath, as in the seed's correlation plots.
+    ``window`` crops the time axis; ``references`` (column -> [(value in SI, label)]) draws dashed
+    horizontal lines, such as a target. A column that is all zero in every run (a valve never
+    switched) gets no panel.
     """
     plt = pyplot()
     columns = [c for c in columns if any(c in f for f in frames.values()) or (measured is not None and c in measured)]
+    columns = [c for c in columns if c in ("z_road", "x", "a_body", "F") or measured is not None
+               or any(c in f and np.any(np.asarray(f[c]) != 0) for f in frames.values())]
     if not columns:
         raise ValueError(f"time_history: none of the columns {columns} is in the results")
     fig, axes = plt.subplots(len(columns), 1, sharex=True, figsize=(9, 1.9 * len(columns) + 0.8), squeeze=False)
@@ -56,14 +68,18 @@ def time_history(frames: dict, path: Path | str, columns=("z_road", "x", "a_body
         for name, frame in frames.items():
             if column in frame:
                 ax.plot(frame["time"], frame[column] * factor, lw=0.9, label=name)
+        for value, text in (references or {}).get(column, []):
+            ax.axhline(value * factor, color="black", ls="--", lw=0.9, label=text)
         ax.set_ylabel(label, fontsize=8)
         ax.grid(True, alpha=0.3)
+        if references and column in references:
+            ax.legend(fontsize=7, loc="best")
     axes[-1, 0].set_xlabel("time [s]")
     if window is not None:
         axes[-1, 0].set_xlim(*window)
     axes[0, 0].legend(fontsize=7, loc="best")
     if title:
-        fig.suptitle(title, fontsize=10)
+        fig.suptitle(_title(title, 9), fontsize=10)
     return save(fig, path)
 
 
@@ -83,34 +99,49 @@ def force_displacement(frames: dict, path: Path | str, x: str = "x", force: str 
     ax.grid(True, alpha=0.3)
     ax.legend(fontsize=7)
     if title:
-        ax.set_title(title, fontsize=10)
+        ax.set_title(_title(title, 6.5), fontsize=10)
     return save(fig, path)
 
 
-def transmissibility(results: dict, path: Path | str, f_range: tuple[float, float] = (0.1, 15.0),
-                     title: str = "", min_coherence: float = 0.5) -> Path:
-    """|H1| (log) above, coherence below; ``results``: label -> object with ``frequency_Hz``,
-    ``magnitude`` and ``coherence`` arrays (:func:`cosim.analysis.metrics.transmissibility`).
+def transmissibility(results: dict, path: Path | str, f_range: tuple[float, float] = (0.3, 15.0),
+                     title: str = "", min_coherence: float = 0.5, band: tuple[float, float] | None = None,
+                     scale_from: float = 0.5) -> Path:
+    """|H1| (log) above, coherence below, on a log frequency axis; ``results``: label -> object
+    with ``frequency_Hz``, ``magnitude`` and ``coherence`` arrays
+    (:func:`cosim.analysis.metrics.transmissibility`).
 
     |H1| is drawn only where the coherence reaches ``min_coherence``: elsewhere the estimate
     says more about the input's lack of power (a sweep's first seconds) than about the system.
+    The |H1| axis is scaled to the lines above ``scale_from`` Hz, so a slow drift below it does not
+    squash the rest; ``band`` (Hz) is shaded, such as the seed's resonance band.
     """
     plt = pyplot()
     fig, (top, bottom) = plt.subplots(2, 1, sharex=True, figsize=(8, 6), gridspec_kw={"height_ratios": [3, 1]})
+    scaled = []
     for name, result in results.items():
         keep = (result.frequency_Hz >= f_range[0]) & (result.frequency_Hz <= f_range[1])
         shown = np.where(result.coherence >= min_coherence, result.magnitude, np.nan)
-        top.semilogy(result.frequency_Hz[keep], shown[keep], lw=1.0, label=name)
-        bottom.plot(result.frequency_Hz[keep], result.coherence[keep], lw=0.8)
+        top.loglog(result.frequency_Hz[keep], shown[keep], lw=1.0, label=name)
+        bottom.semilogx(result.frequency_Hz[keep], result.coherence[keep], lw=0.8)
+        upper = shown[keep & (result.frequency_Hz >= scale_from)]
+        scaled.extend(upper[np.isfinite(upper) & (upper > 0)].tolist())
+    if scaled:
+        top.set_ylim(0.5 * min(scaled), 2.0 * max(scaled))
+    if band is not None:
+        for ax in (top, bottom):
+            ax.axvspan(*band, color="grey", alpha=0.15, lw=0)
+        top.text(np.sqrt(band[0] * band[1]), 0.97, f"{band[0]:g}-{band[1]:g} Hz", transform=top.get_xaxis_transform(),
+                 ha="center", va="top", fontsize=7)
+    top.set_xlim(*f_range)
     top.set_ylabel(f"transmissibility |H1| [-]\n(where coherence ≥ {min_coherence:g})")
     top.grid(True, which="both", alpha=0.3)
     top.legend(fontsize=7)
     bottom.set_ylabel("coherence [-]")
     bottom.set_ylim(0.0, 1.05)
     bottom.set_xlabel("frequency [Hz]")
-    bottom.grid(True, alpha=0.3)
+    bottom.grid(True, which="both", alpha=0.3)
     if title:
-        fig.suptitle(title, fontsize=10)
+        fig.suptitle(_title(title, 8), fontsize=10)
     return save(fig, path)
 
 
@@ -133,7 +164,7 @@ def summary_bars(values: dict[str, float], path: Path | str, ylabel: str, refere
     ax.set_ylabel(ylabel)
     ax.grid(True, axis="y", alpha=0.3)
     if title:
-        ax.set_title(title, fontsize=10)
+        ax.set_title(_title(title, max(6.0, 0.9 * len(labels) + 2)), fontsize=10)
     return save(fig, path)
 
 

@@ -22,15 +22,16 @@ from cosim.common.files import atomic_path
 from cosim.common.machine import machine
 from cosim.fmu.build import DEFAULT_OUT
 from cosim.fmu.hosting import ensure_built
-from cosim.seed import polytropic, reproduce
+from cosim.seed import polytropic, realisations, reproduce
+from cosim.seed.realisations import Spread
 from cosim.seed.reported import by_id
 from cosim.seed.reproduce import Criterion, Finding
 
 STAGES = (
     ("steps (43 mm, four passive states, and a near-isothermal check)", reproduce.step_findings),
-    ("Belgian paving at 25 km/h (damper on, spring off/on; Karnopp)", reproduce.belgian_findings),
+    ("Belgian paving over 8 roads: roughness unit, spring, Karnopp (25 km/h), ride height (20 km/h)",
+     reproduce.belgian_findings),
     ("sine sweep 0.1-15 Hz (four passive states)", reproduce.sweep_findings),
-    ("ride height over Belgian paving at 20 km/h", reproduce.ride_height_findings),
     ("polytropic exponent and thermal damping (real gas and anelastic)", reproduce.polytropic_findings),
 )
 
@@ -111,8 +112,36 @@ def write_report(path: Path, findings: list[Finding], errors: list[str], wall_s:
     return path
 
 
+JUDGES = {"direction": "direction only", "band": "band", "lowest": "lowest of the set"}
+
+
 def _verdict(f: Finding) -> str:
-    return "info" if f.passed is None else ("**pass**" if f.passed else "**FAIL**")
+    """pass/FAIL and what was judged: a direction, a band or the lowest; on medians where the
+    values are over road realisations."""
+    if f.passed is None:
+        return "info"
+    what = []
+    for c in f.criteria:
+        spreads = [f.values[q] for q in c.quantities if isinstance(f.values[q], Spread)]
+        if spreads:
+            n = spreads[0].n
+            runs = f"{n} roads" if n == realisations.REALISATIONS else f"{n} runs"
+            what.append(f"{JUDGES[c.judges]}, on the median of {runs}")
+        else:
+            what.append(JUDGES[c.judges])
+    return ("**pass**" if f.passed else "**FAIL**") + " (" + "; ".join(dict.fromkeys(what)) + ")"
+
+
+def spread(value: Spread, scale: float = 1.0, digits: int = 2, unit: str = "") -> str:
+    """``1.06 (1.05-1.07)``: the median and range over road realisations."""
+    if not value.n:
+        return "n/a"
+    f = f".{digits}f"
+    return (f"{value.median * scale:{f}}{unit} ({value.low * scale:{f}}-{value.high * scale:{f}})")
+
+
+def spread_pct(value: Spread) -> str:
+    return f"{spread(value, 100.0, 0)} %" if value.n else "n/a"
 
 
 def _header_lines(findings: list[Finding], errors: list[str], wall_s: float) -> list[str]:
@@ -133,6 +162,11 @@ def _header_lines(findings: list[Finding], errors: list[str], wall_s: float) -> 
         "Seed: C. L. Giliomee, *Analysis of a four state switchable hydro-pneumatic spring and damper system*, "
         "University of Pretoria, 2005. Its figures are lost; its numbers come from its text "
         "(`reference_data/seed_results.csv`).",
+        "",
+        "Words: spring on = stiff (accumulator 2 isolated), off = soft (both accumulators); damper on = hard "
+        "(bypass closed), off = soft. Belgian-paving results are the median (range) over "
+        f"{realisations.REALISATIONS} road realisations; a verdict says what it judges (a direction only, a band, "
+        "the lowest of a set).",
         "",
         "| result | seed | this model | criterion | verdict |",
         "|---|---|---|---|---|",
@@ -271,24 +305,66 @@ def _one_cycle(f: Finding) -> Text:
                 f"damper on: the peak after one full cycle within {limit:.0%} of the step, both springs", reason)
 
 
+SETTINGS = {"off_off": "spring soft, damper soft", "on_off": "spring stiff, damper soft",
+            "off_on": "spring soft, damper hard", "off_karnopp": "spring soft, damper Karnopp"}
+
+
+def _reading_words() -> str:
+    return ("The 0.72 and 1.36 m/s^2 runs are read as damper soft, after Table D-2 (Figures D-12 and D-13: damper "
+            "OFF), although the text of section 4.6.2 and D-12's caption say damper \"on\"; with the hard damper "
+            "the seed's two spring-soft runs (0.72 and 1.48 m/s^2) would contradict each other.")
+
+
+def _roads(v: Spread) -> str:
+    return f"median (range) of {v.n} roads"
+
+
+def _roughness(f: Finding) -> Text:
+    v, d = f.values, f.diagnostics
+    seed = {k: by_id(i).value for k, i in zip(SETTINGS, (reproduce.SEED_RMS[p] for p in reproduce.ROUGHNESS_PAIRS))}
+    units = {u: k for u, k in reproduce.UNIT_KEYS.items()}
+    n = v[f"rms_rad_{next(iter(SETTINGS))}"].n
+    ours = (f"RMS of ln(model / seed) over the four settings, medians of {n} roads: "
+            + "; ".join(f"C per {u}: {v[f'log_distance_{k}']:.2f}" for u, k in units.items())
+            + f". The seed's values support C per {v['supported_unit']}")
+    lines = ["RMS body acceleration [m/s^2] on the Belgian paving at 25 km/h, median (range) over "
+             f"{n} road realisations (seeds 0-{n - 1}), in both readings of the seed's C = 2e-5, w = 2:", "",
+             "| setting | seed | C per cycle/m: S(n) = C n^-2 | C per rad/m: S(Omega) = C Omega^-2 |",
+             "|---|---|---|---|"]
+    for key, words in SETTINGS.items():
+        lines.append(f"| {words} | {seed[key]:g} | {spread(v[f'rms_cycles_{key}'])} | "
+                     f"{spread(v[f'rms_rad_{key}'])} |")
+    lines += ["", f"Per rad/m the road has 2 pi less power at every wavelength than per cycle/m. {_reading_words()} "
+              f"The runs use {d['h_s'] * 1e3:g} ms communication steps (the strut integrates at 1 ms inside). The "
+              f"default reading of random_road and the belgian protocols is C per {v['default_unit']}."
+              + (" Runs that failed: " + "; ".join(d["failed_runs"]) if d["failed_runs"] else "")]
+    criterion = f.criteria[0]
+    return Text("Belgian paving 25 km/h: the unit of the seed's roughness coefficient",
+                "C = 2e-5, terrain index 2, no unit (section 4.6.2); RMS a_body " + " / ".join(
+                    f"{seed[k]:g}" for k in SETTINGS) + " m/s^2 (" + "; ".join(SETTINGS.values()) + ")",
+                ours, f"the default reading ({v['default_unit']}) is the closer one: "
+                      f"{criterion.quantities[0]} below {criterion.quantities[1]}", "\n".join(lines))
+
+
 BELGIAN_COMMON = (
-    "The seed's two spring-off damper-on runs disagree ({a:g} and {b:g} m/s^2), so compare ratios, not absolutes. "
-    "The default damper tables are illustrative (the seed's measured ones are lost) and the road is a reading of "
-    "its roughness (S(n) = 2e-5 n^-2, lines to 2 cycles/m), so absolute RMS values are not expected to match.")
+    "The seed's two spring-soft damper-hard figures disagree unless its 0.72 run had the damper soft. "
+    "The default damper tables are illustrative (the seed's measured ones are lost), so absolute RMS values are "
+    "not expected to match; each value is the median (range) over the same road realisations, and the gain is "
+    "taken road by road.")
 
 
 def _belgian_common() -> str:
-    return BELGIAN_COMMON.format(a=by_id("belgian_rms_spring_off_damper_on").value,
-                                 b=by_id("belgian_rms_damper_on_spring_off").value)
+    return BELGIAN_COMMON
 
 
 def _belgian_spring(f: Finding) -> Text:
     v = f.values
     off, on = by_id("belgian_rms_spring_off_damper_on").value, by_id("belgian_rms_spring_on_damper_on").value
-    return Text("Belgian paving 25 km/h, damper on: spring off against spring on",
-                f"RMS a_body {off:g} (off) vs {on:g} (on) m/s^2: {f.seed.value:g} % better",
-                f"RMS a_body {v['rms_spring_off']:.2f} (off) vs {v['rms_spring_on']:.2f} (on) m/s^2: "
-                f"{v['improvement']:.0%} better", "RMS a_body lower with the spring off", _belgian_common())
+    return Text("Belgian paving 25 km/h, damper soft: spring soft (off) against stiff (on)",
+                f"RMS a_body {off:g} (soft) vs {on:g} (stiff) m/s^2: {f.seed.value:g} % better",
+                f"RMS a_body {spread(v['rms_spring_off'])} (soft) vs {spread(v['rms_spring_on'])} (stiff) m/s^2: "
+                f"{spread_pct(v['improvement'])} better; {_roads(v['improvement'])}",
+                "RMS a_body lower with the spring soft", _reading_words() + " " + _belgian_common())
 
 
 def _belgian_karnopp(f: Finding) -> Text:
@@ -296,18 +372,21 @@ def _belgian_karnopp(f: Finding) -> Text:
     on, karnopp = by_id("belgian_rms_damper_on_spring_off").value, by_id("belgian_rms_karnopp_spring_off").value
     reason = _belgian_common() + (
         " Karnopp switches between the two damper settings, so what it can gain over the hard damper is of the "
-        f"order of what the soft setting gains: here the passive soft damper gives {d['rms_damper_off']:.2f} m/s^2, "
-        f"{d['soft_improvement']:.0%} below the hard one, and Karnopp {v['improvement']:.0%}. The seed's "
-        f"{f.seed.value:g} % needs a soft setting much softer, relative to the hard one, than the illustrative "
-        "tables (soft about half of hard in compression above 0.25 m/s, as the seed's text says); with the measured "
-        "tables lost this is the part of the result that cannot be checked. The valve delay (40-145 ms) costs the "
-        "law phase at the 1 Hz body mode: with valves that switch at once (valve_delay_fraction = 0, a diagnostic "
-        f"run) Karnopp gives {d['rms_karnopp_instant_valves']:.2f} m/s^2, {d['instant_improvement']:.0%} better "
-        "than the hard damper, and still not below the passive soft one.")
-    return Text("Belgian paving 25 km/h, spring off: Karnopp against damper on",
-                f"RMS a_body {on:g} (on) vs {karnopp:g} (Karnopp) m/s^2: {f.seed.value:g} % better",
-                f"RMS a_body {v['rms_damper_on']:.2f} (on) vs {v['rms_karnopp']:.2f} (Karnopp) m/s^2: "
-                f"{v['improvement']:.0%} better", "RMS a_body lower with Karnopp control", reason)
+        f"order of what the soft setting gains: here the passive soft damper gives {spread(d['rms_damper_off'])} "
+        f"m/s^2, {spread_pct(d['soft_improvement'])} below the hard one, and Karnopp "
+        f"{spread_pct(v['improvement'])}. The seed's {f.seed.value:g} % needs a soft setting much softer, relative "
+        "to the hard one, than the illustrative tables (soft about half of hard in compression above 0.25 m/s, as "
+        "the seed's text says); with the measured tables lost this is the part of the result that cannot be "
+        "checked. The valve delay (40-145 ms) costs the law phase at the 1 Hz body mode: with valves that switch at "
+        f"once (valve_delay_fraction = 0, a diagnostic run on the same roads) Karnopp gives "
+        f"{spread(d['rms_karnopp_instant_valves'])} m/s^2, {spread_pct(d['instant_improvement'])} better than the "
+        "hard damper. The verdict judges the direction only (Karnopp below the hard damper), not the size of the "
+        "gain.")
+    return Text("Belgian paving 25 km/h, spring soft: Karnopp against damper hard (on)",
+                f"RMS a_body {on:g} (hard) vs {karnopp:g} (Karnopp) m/s^2: {f.seed.value:g} % better",
+                f"RMS a_body {spread(v['rms_damper_on'])} (hard) vs {spread(v['rms_karnopp'])} (Karnopp) m/s^2: "
+                f"{spread_pct(v['improvement'])} better; {_roads(v['improvement'])}",
+                "RMS a_body lower with Karnopp control", reason)
 
 
 def _pairs():
@@ -369,36 +448,54 @@ def _sweep_abort(f: Finding) -> Text:
                 "reported (the rig's actuator force limit is not in the model)")
 
 
+LAW_WORDS = {"ride_height_raise": "height law (regulates the low-passed strut extension)",
+             "ride_height_raise_pressure": "pressure law (seed 4.6.4: open only while p2 > p1, until p2 falls to "
+                                           "the set value)"}
+
+
 def _ride_height(f: Finding) -> Text:
-    v, limit = f.values, f.criteria[0].low
-    t0, t1 = v["t_end_s"] - v["window_s"], v["t_end_s"]
-    return Text("ride height over Belgian paving at 20 km/h (spring height control, damper off)",
-                f"raised by {f.seed.value:g} mm within 20 s",
-                f"x {v['raise_end_m'] * 1e3:.1f} mm above the passive run over t = {t0:.0f}-{t1:.0f} s; "
-                f"settled height from the oil moved {v['settled_end_m'] * 1e3:.1f} mm",
-                f"mean of x above the passive run's >= {limit * 1e3:g} mm over the last {v['window_s']:g} s of the "
+    v, d, limit = f.values, f.diagnostics, f.criteria[0].low
+    t1 = v["t_end_s"]
+    runs = v["raise_m"]
+    ours = (f"x above the passive run over the last {v['window_s']:g} s: {spread(runs, 1e3, 1)} mm, median (range) "
+            f"of {runs.n} runs (the roads × both spring-valve start states: open "
+            f"{spread(v['raise_start_0_m'], 1e3, 1)}, closed {spread(v['raise_start_1_m'], 1e3, 1)} mm); instant "
+            f"valves: {spread(d['raise_instant_valves_m'], 1e3, 1)} mm")
+    return Text(f"ride height over Belgian paving at 20 km/h, damper soft: {LAW_WORDS[f.id]}",
+                f"raised by {f.seed.value:g} mm within 20 s", ours,
+                f"median of x above the passive run's >= {limit * 1e3:g} mm over the last {v['window_s']:g} s of the "
                 f"{t1:.0f} s run", _ride_height_reason(f))
 
 
 def _ride_height_reason(f: Finding) -> str:
     v, d = f.values, f.diagnostics
-    return (
-        f"Over the last {v['window_s']:g} s the strut stands {v['raise_end_m'] * 1e3:.1f} mm higher than on the "
-        "same road with the valves passive; the height the body would settle at from the oil moved, (V2 - "
-        f"V2_static) / A, is {v['settled_end_m'] * 1e3:.1f} mm at the end (spring valve closed "
-        f"{d['closed_fraction']:.0%} of the time). The two differ because a progressive gas spring, stiff and "
-        "undamped here (damper off, as in the seed's configuration 10), rides higher the harder it is shaken. The "
-        "law regulates the 0.1 Hz low-passed strut displacement to 25 mm, so it stops moving oil once that "
-        "reading, which includes this rise, is reached. And the oil does not stay moved: the settled height swings "
-        f"between {d['settled_min_m'] * 1e3:.0f} and {d['settled_max_m'] * 1e3:.0f} mm during the run. The valve "
-        "opens when p2 exceeds p1 by the 2 bar dead band, but it takes 70-170 ms to act, and by then the road has "
-        "often swung the pressures round, so oil flows back into accumulator 2. With valves that switch at once "
-        f"(valve_delay_fraction = 0, a diagnostic run) the same law raises the strut by "
-        f"{d['raise_instant_valves_m'] * 1e3:.1f} mm. The seed reports the same weakness: the strategy \"works "
-        "well for big suspension inputs, but not very well when accumulator pressure fluctuates rapidly\" (section "
-        "4.6.4). The road here reads rougher than the seed's track (the Belgian paving rows: RMS body acceleration "
-        "well above the seed's), which makes it worse. The law's dead band, target and filter are this project's "
-        "(the seed gives none); they were not tuned to this result.")
+    common = (
+        f"The raise is the mean extension over the last {v['window_s']:g} s less that of the same road with the "
+        "valves passive (spring soft, damper soft), so the road's own slow content cancels; the spring valve is "
+        f"closed (stiff) {spread_pct(d['closed_fraction'])} of the time, and the height the oil moved would settle "
+        f"at, (V2 - V2_static) / A with the valve closed at the end, is {spread(d['settled_end_m'], 1e3, 1)} mm. A "
+        "progressive gas spring, stiff and undamped here (damper soft, as in the seed's configuration 10), also "
+        "rides higher the harder it is shaken, which the raise includes. The valves take 70-170 ms to act, and by "
+        "then the road has often swung the pressures round; with valves that switch at once "
+        "(valve_delay_fraction = 0, a diagnostic run on the same roads) the raise is "
+        f"{spread(d['raise_instant_valves_m'], 1e3, 1)} mm. The seed names the weakness: the strategy \"works well "
+        "for big suspension inputs, but not very well when accumulator pressure fluctuates rapidly\" (section "
+        "4.6.4). Until one of them reaches its target the two laws move the valve at the same instants (both open "
+        "it when p2 - p1 exceeds 2 bar and close it when the difference falls to zero), so their raises part only "
+        "where a law stops at its target. ")
+    if f.id == "ride_height_raise":
+        return common + ("This law regulates the 0.1 Hz low-passed strut extension to 25 mm, opening the valve only "
+                         "while p2 exceeds p1 by a 2 bar dead band; its target, band and filter are this project's.")
+    from cosim.harness.controllers import pressure_after_raise  # noqa: PLC0415 - the set value, for its words
+
+    return common + (
+        "This law is the seed's as written: the spring valve opens only while p2 - p1 exceeds a 2 bar dead band "
+        "(the seed's remedy for chatter) and stays open while p2 > p1, so oil only ever flows from accumulator 2 "
+        "into the strut, pumped across by the road; it closes for good once p2 has fallen to the set value. The "
+        f"seed gives none: {pressure_after_raise(0.025) / 1e6:.2f} MPa is accumulator 2's charge (9.42 MPa, 0.60 "
+        "l) after giving up the oil of a 25 mm raise (A x 25 mm) at the charge temperature, where it settles once "
+        "its gas, cooled by the expansion, has warmed again (tau_thermal 6 s); until then p2 reads low, the valve "
+        "closes early and opens again as the gas warms.")
 
 
 def _speed(f: Finding) -> Text:
@@ -466,7 +563,8 @@ RENDERERS = {
     "step_damper_on_one_cycle": _one_cycle, "belgian_spring_improvement": _belgian_spring,
     "belgian_karnopp_improvement": _belgian_karnopp, "sweep_resonance_band": _sweep_band,
     "sweep_best_isolation": _sweep_isolation, "sweep_spring_on_damper_off_abort": _sweep_abort,
-    "ride_height_raise": _ride_height, "cpu_time": _speed, "polytropic_exponent_range": _exponent,
+    "ride_height_raise": _ride_height, "ride_height_raise_pressure": _ride_height,
+    "belgian_roughness_unit": _roughness, "cpu_time": _speed, "polytropic_exponent_range": _exponent,
     "thermal_hysteresis": _thermal, "anelastic_match": _anelastic,
 }
 

@@ -19,9 +19,14 @@ from pathlib import Path
 
 import numpy as np
 
-from cosim.analysis import metrics
+from cosim.analysis import metrics, plots
+from cosim.fmu.build import DEFAULT_OUT
+from cosim.fmu.hosting import ensure_built
 from cosim.harness.runner import RunOutcome, body_transmissibility, run_case, run_configurations
+from cosim.inputs import signals
 from cosim.inputs.protocols import protocol as named_protocol
+from cosim.seed import realisations
+from cosim.seed.realisations import RoadCase, RoadResult, Spread
 from cosim.seed.reported import SeedResult, by_id
 
 CRITERIA = {
@@ -31,6 +36,7 @@ CRITERIA = {
     "resonance_band_Hz": (1.0, 2.0),
     "isolation_band_Hz": (3.0, 10.0),   # "above resonance": where the sweep still has coherence
     "ride_height_raise_m": 0.020,
+    "ride_height_target_m": 0.025,  # the laws' target, the seed's 25 mm
     "ride_height_window_s": 5.0,   # the raise is the mean over the run's last 5 s (it ends at 18 s, within 20 s)
 }
 ISOTHERMAL_TAU = 0.005  # s
@@ -51,6 +57,9 @@ class Criterion:
       (None: that side is open);
     - ``"direction"``: the first value is below the second (the seed's result as a direction);
     - ``"lowest"``: the first value is the lowest of them.
+
+    A value over road realisations (:class:`cosim.seed.realisations.Spread`) is judged by its
+    median; the report gives its range beside it.
     """
 
     judges: str
@@ -77,12 +86,13 @@ class Criterion:
 class Finding:
     """One of the seed's results against the model's: numbers and a verdict, no prose."""
 
-    id: str                 # the seed result it answers (cosim.seed.reported)
-    values: dict            # the model's numbers, by name; the criteria judge some of them
+    id: str                 # the result's name: the seed result it answers (cosim.seed.reported), unless ``answers``
+    values: dict            # the model's numbers, by name (a Spread: over road realisations); the criteria judge some
     criteria: tuple[Criterion, ...] = ()  # empty: reported, not judged
     diagnostics: dict = field(default_factory=dict)  # numbers behind the reason (diagnostic runs, bounds)
     figures: list[Path] = field(default_factory=list)
     tables: dict = field(default_factory=dict)  # data frames behind the numbers, by name
+    answers: str = ""       # the seed result it answers, where that is not ``id``
     passed: bool | None = field(init=False)  # every criterion holds; None: not judged
 
     def __post_init__(self):
@@ -91,15 +101,11 @@ class Finding:
     @property
     def seed(self) -> SeedResult:
         """The seed's value, unit, words and place."""
-        return by_id(self.id)
+        return by_id(self.answers or self.id)
 
 
 def _label(spring: str, damper: str) -> str:
     return f"spring {spring}, damper {damper}"
-
-
-def _figures(outcomes) -> list[Path]:
-    return sorted({p for o in outcomes.values() for p in o.files if p.suffix == ".png"})
 
 
 # -- linearised natural frequency, for the reason -------------------------------------------------
@@ -170,15 +176,37 @@ def second_overshoot(outcome: RunOutcome, response: metrics.StepResponse) -> flo
 def step_findings(out: Path, progress: bool = False, **settings) -> list[Finding]:
     """The 43 mm step in the four passive states, and the stiff spring again with a near-isothermal
     gas (omega tau = 0.06 at 1.9 Hz): natural frequencies and damping against the seed's."""
-    outcomes = run_configurations(PASSIVE_PAIRS, protocol=STEP, out=out, progress=progress, **settings)
+    outcomes = run_configurations(PASSIVE_PAIRS, protocol=STEP, out=out, plot=False, progress=progress, **settings)
     responses = {pair: _step(outcomes[_label(*pair)]) for pair in PASSIVE_PAIRS}
     iso = _step(run_case(protocol=STEP, spring="on", damper="off", parameters={"tau_thermal": ISOTHERMAL_TAU},
                          out=out, name=f"{STEP}_spring-on_damper-off_tau-{ISOTHERMAL_TAU:g}s", plot=False,
                          progress=progress, **settings))
-    figures = _figures(outcomes)
+    figures = _step_figure(outcomes, responses, Path(out))
     return [_natural_frequency("off", responses[("off", "off")], None, figures),
             _natural_frequency("on", responses[("on", "off")], iso, figures),
             _underdamped(responses, figures), _one_cycle(outcomes, responses, figures)]
+
+
+def moving_until(outcomes: dict, responses: dict, fraction: float = 0.02) -> float:
+    """The last time [s] any of the step runs is more than ``fraction`` of the step from its final
+    position: where the step figure may end."""
+    last = STEP_TIME
+    for pair, response in responses.items():
+        frame = outcomes[_label(*pair)].result.frame
+        t, z = frame["time"].to_numpy(), frame["z_body"].to_numpy()
+        far = np.abs(z - response.final_value) > fraction * abs(response.final_value - response.initial_value)
+        if far.any():
+            last = max(last, float(t[far][-1]))
+    return last
+
+
+def _step_figure(outcomes: dict, responses: dict, out: Path) -> list[Path]:
+    frames = {_words(*pair): outcomes[_label(*pair)].result.frame for pair in PASSIVE_PAIRS}
+    end = min(max(frame["time"].iloc[-1] for frame in frames.values()), moving_until(outcomes, responses) + 0.3)
+    title = (f"{STEP[-2:]} mm actuator step, SDOF rig (until every run is within 2 % of its final position); "
+             "spring on = stiff (accumulator 2 isolated), damper on = hard")
+    return [plots.time_history(frames, out / f"{STEP}_overlay.png", ("z_road", "z_body", "x", "a_body", "F"),
+                               title=title, window=(0.0, end))]
 
 
 def _natural_frequency(spring: str, r: metrics.StepResponse, iso: metrics.StepResponse | None,
@@ -221,29 +249,175 @@ def _one_cycle(outcomes: dict, responses: dict, figures: list[Path]) -> Finding:
                    (Criterion("band", judged, high=CRITERIA["second_overshoot_max"]),), excursion, figures)
 
 
-# -- Belgian paving ----------------------------------------------------------------------------------
-def belgian_findings(out: Path, progress: bool = False, **settings) -> list[Finding]:
-    """RMS body acceleration on Belgian paving at 25 km/h: spring off against on (damper on), and
-    Karnopp against the hard damper (spring off), with Karnopp's instant-valve diagnostic run."""
-    outcomes = run_configurations(BELGIAN_PAIRS, protocol="belgian-25", out=out, progress=progress, **settings)
-    rms = {pair: outcomes[_label(*pair)].summary.get("rms_a_body", math.nan) for pair in BELGIAN_PAIRS}
-    instant = run_case(protocol="belgian-25", spring="off", damper="karnopp", parameters=INSTANT_VALVES, out=out,
-                       name="belgian-25_spring-off_damper-karnopp_instant-valves", plot=False, progress=progress,
-                       **settings).summary.get("rms_a_body", math.nan)
-    figures = _figures(outcomes)
+# -- Belgian paving over road realisations -----------------------------------------------------------
+# The seed's four RMS body accelerations (sections 4.6.2, 5.3.2) by valve setting. The 0.72 and 1.36
+# runs are read as damper soft: Table D-2 lists Figure D-12 (spring soft) as damper OFF and D-13 (spring
+# stiff) as damper OFF, while the text and D-12's caption say damper "on" (MODEL.md section 7).
+SEED_RMS = {("off", "off"): "belgian_rms_spring_off_damper_on", ("on", "off"): "belgian_rms_spring_on_damper_on",
+            ("off", "on"): "belgian_rms_damper_on_spring_off", ("off", "karnopp"): "belgian_rms_karnopp_spring_off"}
+ROUGHNESS_PAIRS = list(SEED_RMS)
+UNIT_KEYS = {"cycles/m": "cycles", "rad/m": "rad"}
+RIDE_HEIGHT_LAWS = ("ride-height", "ride-height-pressure")
+SPRING_STARTS = (0, 1)  # the spring valve open (soft) or closed (stiff) at t = 0
+
+
+def _pair_key(spring: str, damper: str) -> str:
+    return f"{spring}_{damper}"
+
+
+def road_cases(fmus: dict, n: int = realisations.REALISATIONS) -> list[RoadCase]:
+    """Every Belgian-paving run of the report: the four valve settings in both readings of the
+    roughness at 25 km/h, Karnopp with instant valves, and the two ride-height laws from either
+    valve start state, their instant-valve runs and the passive reference at 20 km/h; ``n`` roads
+    each. Seed 0's runs in the default reading keep their frames (for the figures)."""
+    default = signals.ROUGHNESS_UNIT
+    cases = [RoadCase(25.0, seed, s, d, fmus, unit, keep_frame=seed == 0 and unit == default)
+             for unit in UNIT_KEYS for s, d in ROUGHNESS_PAIRS for seed in range(n)]
+    cases += [RoadCase(25.0, seed, "off", "karnopp", fmus, default, INSTANT_VALVES) for seed in range(n)]
+    cases += [RoadCase(20.0, seed, law, "off", fmus, default, {"strut.spring_cmd_start": start},
+                       keep_frame=seed == 0 and start == 0)
+              for law in RIDE_HEIGHT_LAWS for start in SPRING_STARTS for seed in range(n)]
+    cases += [RoadCase(20.0, seed, law, "off", fmus, default, INSTANT_VALVES) for law in RIDE_HEIGHT_LAWS
+              for seed in range(n)]
+    cases += [RoadCase(20.0, seed, "off", "off", fmus, default, keep_frame=seed == 0) for seed in range(n)]
+    return cases
+
+
+def _select(results: list[RoadResult], speed: float, spring: str, damper: str, unit: str | None = None,
+            instant: bool = False, start: int | None = None) -> list[RoadResult]:
+    unit = unit or signals.ROUGHNESS_UNIT
+    chosen = [r for r in results if r.case.speed_kmh == speed and r.case.spring == spring
+              and r.case.damper == damper and r.case.roughness_unit == unit
+              and ("valve_delay_fraction" in r.case.parameters) == instant
+              and (start is None or r.case.parameters.get("strut.spring_cmd_start", 0) == start)]
+    return sorted(chosen, key=lambda r: r.case.seed)
+
+
+def _rms(results: list[RoadResult]) -> dict[int, float]:
+    return {r.case.seed: r.rms_a_body for r in results}
+
+
+def _paired_gain(better: dict[int, float], worse: dict[int, float]) -> Spread:
+    """1 - better / worse, road by road (the same seed), over the roads both have."""
+    return Spread.of([1.0 - better[k] / worse[k] for k in better if k in worse])
+
+
+def log_distance(model: dict[tuple, float], seed: dict[tuple, float]) -> float:
+    """Root mean square of ln(model / seed) over the settings: how far, as a factor, the model's
+    RMS body accelerations are from the seed's (0: equal; 0.69: a factor 2 off on average)."""
+    terms = [math.log(model[k] / seed[k]) ** 2 for k in seed]
+    return math.sqrt(sum(terms) / len(terms))
+
+
+def belgian_findings(out: Path, progress: bool = False, fmu_dir: Path | None = None, flavour: str = "native",
+                     jobs: int = realisations.JOBS, n: int = realisations.REALISATIONS,
+                     **_settings) -> list[Finding]:
+    """Belgian paving over ``n`` road realisations (two worker processes): the roughness unit the
+    seed's four RMS accelerations support; spring soft against stiff (damper soft); Karnopp
+    against the hard damper (spring soft); the ride-height raise of both laws at 20 km/h."""
+    fmus = {k: str(Path(v).resolve()) for k, v in ensure_built(Path(fmu_dir or DEFAULT_OUT), flavour).items()}
+    results = realisations.run_cases(road_cases(fmus, n), jobs, progress)
+    errors = [f"{r.case.spring}/{r.case.damper} seed {r.case.seed}: {r.error}" for r in results if r.error]
+    out = Path(out)
+    figures = _belgian_figure(results, out)
+    findings = [_roughness(results, n, errors), *_belgian_gains(results, figures),
+                *_ride_heights(results, out)]
+    return findings
+
+
+def _roughness(results: list[RoadResult], n: int, errors: list[str]) -> Finding:
+    seed = {pair: by_id(i).value for pair, i in SEED_RMS.items()}
+    values: dict = {}
+    distances = {}
+    for unit, key in UNIT_KEYS.items():
+        spreads = {pair: Spread.of(_rms(_select(results, 25.0, *pair, unit)).values()) for pair in ROUGHNESS_PAIRS}
+        values.update({f"rms_{key}_{_pair_key(*pair)}": spread for pair, spread in spreads.items()})
+        distances[unit] = log_distance({pair: sp.median for pair, sp in spreads.items()}, seed)
+        values[f"log_distance_{key}"] = distances[unit]
+    supported = min(distances, key=distances.get)
+    values["supported_unit"] = supported
+    values["default_unit"] = signals.ROUGHNESS_UNIT
+    other = next(u for u in UNIT_KEYS if u != signals.ROUGHNESS_UNIT)
+    criterion = Criterion("direction", (f"log_distance_{UNIT_KEYS[signals.ROUGHNESS_UNIT]}",
+                                        f"log_distance_{UNIT_KEYS[other]}"))
+    return Finding("belgian_roughness_unit", values, (criterion,),
+                   {"realisations": n, "failed_runs": errors, "h_s": realisations.H}, answers=SEED_RMS[("off", "off")])
+
+
+def _belgian_gains(results: list[RoadResult], figures: list[Path]) -> list[Finding]:
+    soft, stiff = _rms(_select(results, 25.0, "off", "off")), _rms(_select(results, 25.0, "on", "off"))
+    hard, karnopp = _rms(_select(results, 25.0, "off", "on")), _rms(_select(results, 25.0, "off", "karnopp"))
+    instant = _rms(_select(results, 25.0, "off", "karnopp", instant=True))
     spring = Finding("belgian_spring_improvement",
-                     {"rms_spring_off": rms[("off", "on")], "rms_spring_on": rms[("on", "on")],
-                      "improvement": 1.0 - rms[("off", "on")] / rms[("on", "on")]},
+                     {"rms_spring_off": Spread.of(soft.values()), "rms_spring_on": Spread.of(stiff.values()),
+                      "improvement": _paired_gain(soft, stiff)},
                      (Criterion("direction", ("rms_spring_off", "rms_spring_on")),), figures=figures)
-    hard = rms[("off", "on")]
-    karnopp = Finding("belgian_karnopp_improvement",
-                      {"rms_damper_on": hard, "rms_karnopp": rms[("off", "karnopp")],
-                       "improvement": 1.0 - rms[("off", "karnopp")] / hard},
-                      (Criterion("direction", ("rms_karnopp", "rms_damper_on")),),
-                      {"rms_damper_off": rms[("off", "off")], "soft_improvement": 1.0 - rms[("off", "off")] / hard,
-                       "rms_karnopp_instant_valves": instant, "instant_improvement": 1.0 - instant / hard},
-                      figures)
-    return [spring, karnopp]
+    gain = Finding("belgian_karnopp_improvement",
+                   {"rms_damper_on": Spread.of(hard.values()), "rms_karnopp": Spread.of(karnopp.values()),
+                    "improvement": _paired_gain(karnopp, hard)},
+                   (Criterion("direction", ("rms_karnopp", "rms_damper_on")),),
+                   {"rms_damper_off": Spread.of(soft.values()), "soft_improvement": _paired_gain(soft, hard),
+                    "rms_karnopp_instant_valves": Spread.of(instant.values()),
+                    "instant_improvement": _paired_gain(instant, hard)}, figures)
+    return [spring, gain]
+
+
+def _words(spring: str, damper: str) -> str:
+    """A valve setting in the legend's words: spring on = stiff, damper on = hard."""
+    s = {"off": "soft (off)", "on": "stiff (on)"}.get(spring, spring)
+    d = {"off": "soft (off)", "on": "hard (on)"}.get(damper, damper)
+    return f"spring {s}, damper {d}"
+
+
+def _belgian_figure(results: list[RoadResult], out: Path) -> list[Path]:
+    frames = {_words(r.case.spring, r.case.damper): r.frame for r in results
+              if r.frame is not None and r.case.speed_kmh == 25.0}
+    if not frames:
+        return []
+    title = (f"Belgian paving at 25 km/h, road 0 of {realisations.REALISATIONS} (C = 2e-5 per "
+             f"{signals.ROUGHNESS_UNIT}); spring on = stiff (accumulator 2 isolated), damper on = hard")
+    return [plots.time_history(frames, out / "belgian-25_realisation-0.png", ("z_road", "x", "a_body", "F"),
+                               title=title, window=(0.0, 6.0))]
+
+
+def _raise(results: list[RoadResult], passive: dict[int, float]) -> Spread:
+    return Spread.of([r.mean_x_end - passive[r.case.seed] for r in results if r.case.seed in passive])
+
+
+def _ride_heights(results: list[RoadResult], out: Path) -> list[Finding]:
+    """The raise is measured against the same road with the valves passive (spring soft, damper
+    soft): the mean extension over the run's last 5 s less the passive run's, so the road's own
+    low-frequency content cancels."""
+    passive_runs = _select(results, 20.0, "off", "off")
+    passive = {r.case.seed: r.mean_x_end for r in passive_runs}
+    figure = _ride_height_figure(results, out)
+    findings = []
+    for law in RIDE_HEIGHT_LAWS:
+        runs = _select(results, 20.0, law, "off")
+        by_start = {start: _raise(_select(results, 20.0, law, "off", start=start), passive)
+                    for start in SPRING_STARTS}
+        values = {"raise_m": _raise(runs, passive), "window_s": realisations.WINDOW_S,
+                  **{f"raise_start_{start}_m": spread for start, spread in by_start.items()},
+                  "t_end_s": 100.0 / (20.0 / 3.6)}
+        diagnostics = {"raise_instant_valves_m": _raise(_select(results, 20.0, law, "off", instant=True), passive),
+                       "settled_end_m": Spread.of([r.settled_end for r in runs]),
+                       "closed_fraction": Spread.of([r.closed_fraction for r in runs])}
+        findings.append(Finding("ride_height_raise" if law == "ride-height" else "ride_height_raise_pressure",
+                                values, (Criterion("band", ("raise_m",), low=CRITERIA["ride_height_raise_m"]),),
+                                diagnostics, figure, answers="ride_height_raise"))
+    return findings
+
+
+def _ride_height_figure(results: list[RoadResult], out: Path) -> list[Path]:
+    names = {"ride-height": "height law", "ride-height-pressure": "pressure law (seed 4.6.4)",
+             "off": "passive reference: spring soft, damper soft"}
+    frames = {names[r.case.spring]: r.frame for r in results if r.frame is not None and r.case.speed_kmh == 20.0}
+    if not frames:
+        return []
+    title = ("Ride height on Belgian paving at 20 km/h, road 0, damper soft; spring valve 1 = closed = stiff "
+             "(accumulator 2 isolated); dashed: the 25 mm target")
+    return [plots.time_history(frames, out / "belgian-20_ride-height.png", ("z_road", "x", "p1", "p2", "spring_state"),
+                               title=title, references={"x": [(CRITERIA["ride_height_target_m"], "target")]})]
 
 
 # -- sine sweep ----------------------------------------------------------------------------------------
@@ -272,7 +446,7 @@ def _resonance_and_isolation(outcome: RunOutcome) -> tuple[float, float, float, 
 def sweep_findings(out: Path, progress: bool = False, **settings) -> list[Finding]:
     """The sine sweep in the four passive states: resonance band, isolation above resonance, and
     the stiff undamped strut's resonance (where the seed's rig aborted)."""
-    outcomes = run_configurations(PASSIVE_PAIRS, protocol="sweep", out=out, progress=progress, **settings)
+    outcomes = run_configurations(PASSIVE_PAIRS, protocol="sweep", out=out, plot=False, progress=progress, **settings)
     spectra = {pair: _resonance_and_isolation(outcomes[_label(*pair)]) for pair in PASSIVE_PAIRS}
     keys = [f"{s}_{d}" for s, d in PASSIVE_PAIRS]
     resonance = {f"resonance_{k}_Hz": spectra[pair][0] for k, pair in zip(keys, PASSIVE_PAIRS)}
@@ -282,7 +456,11 @@ def sweep_findings(out: Path, progress: bool = False, **settings) -> list[Findin
     diagnostics = {"spectral_resolution_Hz": spectra[PASSIVE_PAIRS[0]][3],
                    "mean_position_drift_m": mean_position_drift(stiff_undamped),
                    **{f"{k}_spring_{s}": v for s in ("off", "on") for k, v in linearised_band(s).items()}}
-    figures = _figures(outcomes)
+    title = ("sine sweep 15 mm, 0.1-15 Hz over 78 s: body per actuator displacement; shaded: the seed's 1-2 Hz "
+             "resonance band; spring on = stiff (accumulator 2 isolated), damper on = hard")
+    figures = [plots.transmissibility({_words(*pair): body_transmissibility(outcomes[_label(*pair)].result)
+                                       for pair in PASSIVE_PAIRS}, Path(out) / "sweep_transmissibility.png",
+                                      title=title, band=CRITERIA["resonance_band_Hz"])]
     band = Finding("sweep_resonance_band", {**resonance, **magnitude},
                    (Criterion("band", tuple(resonance), *CRITERIA["resonance_band_Hz"]),), diagnostics, figures)
     best = Finding("sweep_best_isolation", isolation, (Criterion("lowest", tuple(isolation)),), figures=figures)
@@ -292,45 +470,6 @@ def sweep_findings(out: Path, progress: bool = False, **settings) -> list[Findin
                      "peak_abs_x_m": stiff_undamped.summary.get("peak_abs_x_m", math.nan),
                      "peak_F_N": stiff_undamped.summary.get("peak_F_N", math.nan)}, figures=figures)
     return [band, best, abort]
-
-
-# -- ride height ------------------------------------------------------------------------------------
-def _raise_over_last(frame, passive, window: float) -> float:
-    """Mean of ``x`` above the passive run's over the last ``window`` s [m]."""
-    t = frame["time"].to_numpy()
-    return float(np.mean((frame["x"].to_numpy() - passive["x"].to_numpy())[t >= t[-1] - window]))
-
-
-def _settled_height(frame) -> np.ndarray:
-    """The height the body would settle at from the oil moved, ``(V2 - V2_static) / A`` while the
-    spring valve is closed (accumulator 1 back at its static charge), else 0 [m]."""
-    from strut_physics.parameters import StrutParameters  # noqa: PLC0415
-
-    p = StrutParameters()
-    return np.where(frame["spring_state"].to_numpy() == 1, (frame["V2"].to_numpy() - p.V2_static) / p.A_piston, 0.0)
-
-
-def ride_height_findings(out: Path, progress: bool = False, **settings) -> list[Finding]:
-    """The raise is measured against the same road with the valves passive (spring off, damper off),
-    so the road's own low-frequency content cancels: ``x_control - x_passive``, averaged over the
-    run's last 5 s. The settled height (:func:`_settled_height`) is reported beside it, and the same
-    law with instant valves as a diagnostic run."""
-    control = run_case(protocol="belgian-20", spring="ride-height", damper="off", out=out,
-                       name="belgian-20_ride-height", progress=progress, **settings)
-    passive = run_case(protocol="belgian-20", spring="off", damper="off", out=out,
-                       name="belgian-20_spring-off_damper-off", plot=False, progress=progress, **settings)
-    instant = run_case(protocol="belgian-20", spring="ride-height", damper="off", parameters=INSTANT_VALVES, out=out,
-                       name="belgian-20_ride-height_instant-valves", plot=False, progress=progress, **settings)
-    window, a, b = CRITERIA["ride_height_window_s"], control.result.frame, passive.result.frame
-    settled = _settled_height(a)
-    values = {"raise_end_m": _raise_over_last(a, b, window), "settled_end_m": float(settled[-1]),
-              "window_s": window, "t_end_s": float(a["time"].iloc[-1])}
-    diagnostics = {"raise_instant_valves_m": _raise_over_last(instant.result.frame, b, window),
-                   "closed_fraction": float(np.mean(a["spring_state"].to_numpy())),
-                   "settled_min_m": float(settled.min()), "settled_max_m": float(settled.max())}
-    return [Finding("ride_height_raise", values, (Criterion("band", ("raise_end_m",),
-                                                            low=CRITERIA["ride_height_raise_m"]),),
-                    diagnostics, [p for p in control.files if p.suffix == ".png"])]
 
 
 # -- speed ------------------------------------------------------------------------------------------
