@@ -6,7 +6,8 @@ import numpy as np
 import pytest
 
 from cosim.harness.controllers import (Combined, Command, Estimator, HoelscherHuang, Karnopp, Measurement, Passive,
-                               RakhejaSankar, RideHeight, SpringAcceleration, SpringSkyhook, make_controller)
+                               RakhejaSankar, RideHeight, RideHeightPressure, SpringAcceleration, SpringSkyhook,
+                               make_controller, pressure_after_raise)
 
 
 def m(t=0.0, a_body=0.0, x=0.0, p1=9.4e6, p2=9.4e6, v_body=0.0, v_rel=0.0):
@@ -125,3 +126,30 @@ def test_strut_rate_estimate_lags_by_the_low_pass_only():
 def test_estimator_refuses_bad_settings():
     with pytest.raises(ValueError, match="f_body = 0.0"):
         Estimator(1e-3, f_body=0.0)
+
+
+def test_pressure_after_raise_is_boyle_at_the_sdof_charge():
+    from strut_physics.parameters import StrutParameters
+
+    p = StrutParameters()
+    expected = p.p_static * p.V2_static / (p.V2_static + p.A_piston * 0.025)
+    assert pressure_after_raise(0.025) == pytest.approx(expected, rel=1e-12)
+    assert pressure_after_raise(0.025, p.p_static, p.V2_static, p.A_piston) == pytest.approx(8.2758e6, rel=1e-4)
+    assert pressure_after_raise(0.0) == pytest.approx(p.p_static)
+    with pytest.raises(ValueError, match="leaves no gas"):
+        pressure_after_raise(-1.0)
+
+
+def test_ride_height_on_pressure_moves_oil_only_out_of_accumulator_2_until_the_set_value():
+    law = RideHeightPressure(target=0.025, dead_band=2e5)
+    law.reset(0.0, 1e-3)
+    assert law.p_set == pytest.approx(pressure_after_raise(0.025))
+    assert law.update(m(t=0.0, p1=9.0e6, p2=9.1e6)).spring_cmd == 1  # dp = 1 bar < dead band: closed
+    assert law.update(m(t=0.001, p1=9.0e6, p2=9.3e6)).spring_cmd == 0  # 3 bar from acc 2: open
+    assert law.update(m(t=0.002, p1=9.0e6, p2=9.05e6)).spring_cmd == 0  # still flowing out: stays open
+    assert law.update(m(t=0.003, p1=9.1e6, p2=9.0e6)).spring_cmd == 1  # reversed: closed, oil never flows back
+    assert law.update(m(t=0.004, p1=7.0e6, p2=law.p_set)).spring_cmd == 1  # at the set value: closed for good
+    assert law.update(m(t=0.005, p1=7.0e6, p2=law.p_set - 1.0)).spring_cmd == 1
+    assert make_controller("ride-height-pressure", None).name == "ride height on pressure"
+    with pytest.raises(ValueError, match="target = -0.01"):
+        RideHeightPressure(target=-0.01)

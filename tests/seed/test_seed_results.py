@@ -5,9 +5,12 @@ result, the test is a strict xfail whose reason says why (and the report says th
 
 from __future__ import annotations
 
+import math
+
 import pytest
 
 from cosim.seed import reproduce
+from cosim.seed.realisations import Spread
 
 
 @pytest.fixture(scope="module")
@@ -79,20 +82,54 @@ def test_step_damper_on_settles_within_one_cycle(steps):
     assert values["second_overshoot_spring_on_damper_off"] > 0.2
 
 
-def test_belgian_paving_spring_off_is_smoother_than_spring_on_with_damper_on(belgian):
+def test_the_seed_measurements_support_the_roughness_coefficient_per_rad_per_m(belgian):
+    finding = belgian["belgian_roughness_unit"]
+    values = finding.values
+    # The seed's four RMS body accelerations (sections 4.6.2, 5.3.2), the 0.72 and 1.36 runs damper soft.
+    seed = {"off_off": 0.72, "on_off": 1.36, "off_on": 1.48, "off_karnopp": 0.83}
+    for unit in ("cycles", "rad"):
+        medians = {k: values[f"rms_{unit}_{k}"].median for k in seed}
+        assert values[f"log_distance_{unit}"] == pytest.approx(reproduce.log_distance(medians, seed))
+        assert all(values[f"rms_{unit}_{k}"].n == 8 for k in seed)
+    assert values["log_distance_rad"] < 0.3 < 0.6 < values["log_distance_cycles"]
+    assert values["supported_unit"] == values["default_unit"] == "rad/m"
+    # Per rad/m the road has 2 pi less power, so about sqrt(2 pi) less acceleration for a near-linear strut.
+    ratio = values["rms_cycles_off_off"].median / values["rms_rad_off_off"].median
+    assert 1.5 < ratio < math.sqrt(2 * math.pi) * 1.1
+    assert finding.passed is True
+
+
+def test_log_distance_is_the_rms_log_ratio():
+    assert reproduce.log_distance({"a": 2.0, "b": 0.5}, {"a": 1.0, "b": 1.0}) == pytest.approx(math.log(2.0))
+    assert reproduce.log_distance({"a": 1.0}, {"a": 1.0}) == 0.0
+
+
+def test_a_spread_is_the_median_and_range_and_reads_as_its_median():
+    spread = Spread.of([3.0, 1.0, 2.0, float("nan"), 10.0])
+    assert (spread.median, spread.low, spread.high, spread.n) == (2.5, 1.0, 10.0, 4)
+    assert float(spread) == 2.5
+    assert reproduce.Criterion("band", ("s",), high=3.0).holds({"s": spread})
+    assert Spread.of([]).n == 0
+
+
+def test_belgian_paving_spring_soft_is_smoother_than_stiff_with_damper_soft(belgian):
     values = belgian["belgian_spring_improvement"].values
-    assert values["rms_spring_off"] < values["rms_spring_on"]
-    assert values["improvement"] == pytest.approx(1 - values["rms_spring_off"] / values["rms_spring_on"])
+    assert values["rms_spring_off"].high < values["rms_spring_on"].low  # on every road, not just the median
+    gain = values["improvement"]
+    assert gain.n == 8 and gain.low <= gain.median <= gain.high
+    # The seed's 47 %, as a band it is not judged by: the model gives about as much on this reading.
+    assert 0.35 < gain.median < 0.6
 
 
-def test_belgian_paving_karnopp_is_smoother_than_damper_on_with_spring_off(belgian):
+def test_belgian_paving_karnopp_is_smoother_than_damper_hard_with_spring_soft(belgian):
     finding = belgian["belgian_karnopp_improvement"]
     values, diagnostics = finding.values, finding.diagnostics
-    assert values["rms_karnopp"] < values["rms_damper_on"]
-    # The report's reasons for 8 % rather than 44 %, checked: the valve delay costs the law, and the
+    assert values["rms_karnopp"].high < values["rms_damper_on"].low
+    # The report's reasons for 15 % rather than 44 %, checked: the valve delay costs the law, and the
     # illustrative soft damper bounds what switching to it can give.
-    assert diagnostics["rms_karnopp_instant_valves"] < values["rms_karnopp"]
-    assert diagnostics["rms_damper_off"] < values["rms_damper_on"]
+    assert diagnostics["rms_karnopp_instant_valves"].median < values["rms_karnopp"].median
+    assert diagnostics["rms_damper_off"].median < values["rms_damper_on"].median
+    assert values["improvement"].median < 0.44
 
 
 @pytest.mark.xfail(strict=True, reason=(
@@ -116,24 +153,25 @@ def test_sweep_spring_on_damper_off_resonates_hardest(sweep):
     assert values["resonance_magnitude"] > 3.0 and values["peak_abs_x_m"] > 0.08
 
 
-@pytest.fixture(scope="module")
-def ride_height(runs, fmu_dir):
-    return _by_id(reproduce.ride_height_findings(runs, fmu_dir=fmu_dir, fmt="parquet"))
+@pytest.mark.xfail(strict=True, reason=(
+    "about 11 mm, not 20, for both laws (the median of 8 roads x both valve start states): the valve's 70-170 ms "
+    "delay lets oil flow back when the road has swung the pressures round, the weakness the seed itself names for "
+    "rapidly fluctuating pressure (section 4.6.4); with valves that switch at once both laws raise it by 20 mm or "
+    "more (tested below)"))
+@pytest.mark.parametrize("law", ["ride_height_raise", "ride_height_raise_pressure"])
+def test_ride_height_raises_the_body_by_20_mm_within_20_s(belgian, law):
+    assert belgian[law].values["raise_m"].median >= 0.020
 
 
-def test_ride_height_raises_the_body_by_20_mm_within_20_s(ride_height):
-    # 24 mm since the spring valve closes by its own law (130 ms at small force difference, seed
-    # 3.2.5) rather than the opening's 170 ms: it traps the oil before the road swings it back.
-    assert ride_height["ride_height_raise"].values["raise_end_m"] >= 0.020
-
-
-def test_ride_height_law_does_raise_the_body(ride_height):
-    # What does hold: the strut stands higher than on the passive run, and the oil is moved both ways.
-    finding = ride_height["ride_height_raise"]
-    assert finding.values["raise_end_m"] > 0.005
-    assert finding.diagnostics["settled_max_m"] > 0.02 and finding.diagnostics["settled_min_m"] < 0.0
+@pytest.mark.parametrize("law", ["ride_height_raise", "ride_height_raise_pressure"])
+def test_ride_height_law_does_raise_the_body(belgian, law):
+    # What does hold: the strut stands higher than on the passive run on every road and start state.
+    finding = belgian[law]
+    values = finding.values
+    assert values["raise_m"].n == 16 and values["raise_m"].low > 0.0
+    assert values["raise_start_0_m"].n == values["raise_start_1_m"].n == 8
     # The report's reason, checked: with valves that switch at once the same law gets there.
-    assert finding.diagnostics["raise_instant_valves_m"] >= 0.020
+    assert finding.diagnostics["raise_instant_valves_m"].median >= 0.020
 
 
 def test_polytropic_exponent_lies_within_1_45_to_1_70(polytropic):
@@ -152,14 +190,14 @@ def test_anelastic_loops_follow_the_real_gas_at_1_to_4_Hz(polytropic):
     assert polytropic["anelastic_match"].values["max_dF_fraction_fast"] < 0.02
 
 
-def test_the_verdicts_are_the_criteria_applied_to_the_numbers(steps, belgian, sweep, ride_height):
+def test_the_verdicts_are_the_criteria_applied_to_the_numbers(steps, belgian, sweep):
     # What the report prints as pass or FAIL: this model's verdicts, read from the findings.
-    findings = {**steps, **belgian, **sweep, **ride_height}
+    findings = {**steps, **belgian, **sweep}
     assert {i: f.passed for i, f in findings.items()} == {
         "step_fn_spring_off": True, "step_fn_spring_on": True, "step_damper_off_underdamped": True,
         "step_damper_on_one_cycle": True, "belgian_spring_improvement": True, "belgian_karnopp_improvement": True,
         "sweep_resonance_band": False, "sweep_best_isolation": True, "sweep_spring_on_damper_off_abort": None,
-        "ride_height_raise": True}
+        "ride_height_raise": False, "ride_height_raise_pressure": False, "belgian_roughness_unit": True}
     for finding in findings.values():
         assert finding.passed == (all(c.holds(finding.values) for c in finding.criteria) if finding.criteria
                                   else None)
