@@ -154,10 +154,11 @@ def test_sweep_spring_on_damper_off_resonates_hardest(sweep):
 
 
 @pytest.mark.xfail(strict=True, reason=(
-    "about 11 mm, not 20, for both laws (the median of 8 roads x both valve start states): the valve's 70-170 ms "
-    "delay lets oil flow back when the road has swung the pressures round, the weakness the seed itself names for "
-    "rapidly fluctuating pressure (section 4.6.4); with valves that switch at once both laws raise it by 20 mm or "
-    "more (tested below)"))
+    "about 11 mm, not 20, for both laws (the median of 8 roads x both valve start states) on the road read per "
+    "rad/m: the valve's 70-170 ms delay lets oil flow back when the road has swung the pressures round, the weakness "
+    "the seed itself names for rapidly fluctuating pressure (section 4.6.4); with valves that switch at once both "
+    "laws raise it by 20 mm or more (tested below); on the rougher road read per cycle/m the height law reached "
+    "24 mm on road 0"))
 @pytest.mark.parametrize("law", ["ride_height_raise", "ride_height_raise_pressure"])
 def test_ride_height_raises_the_body_by_20_mm_within_20_s(belgian, law):
     assert belgian[law].values["raise_m"].median >= 0.020
