@@ -20,8 +20,15 @@ def _demo(args: argparse.Namespace) -> int:
     from cosim.seed.report import exit_status, run_demo, summary_line  # noqa: PLC0415 - keeps --help fast
 
     writable_folder(args.out)
+    studies = None
+    if args.studies:
+        from cosim.studies.seed_questions import run_seed_studies  # noqa: PLC0415 - pandas, the sweep machinery
+
+        def studies(out, progress, fmu_dir, flavour):
+            return run_seed_studies(out, args.jobs, fmu_dir, flavour, progress)
     report, findings, errors = run_demo(Path(args.out), Path(args.fmu_dir),
-                                        progress=not args.quiet and sys.stderr.isatty(), flavour=_flavour(args))
+                                        progress=not args.quiet and sys.stderr.isatty(), flavour=_flavour(args),
+                                        studies=studies)
     print(f"{summary_line(findings, errors)}. Wrote {report}")
     if interrupt.requested():
         print("strut-cosim demo: interrupted: the report covers the stages that ran", file=sys.stderr)
@@ -373,6 +380,11 @@ def _add_demo(sub) -> None:
     _add_fmu_options(demo)
     demo.add_argument("--strict", action="store_true", help="exit 1 when a result does not reproduce")
     demo.add_argument("--quiet", action="store_true", help="no progress bars")
+    demo.add_argument("--studies", action="store_true",
+                      help="also the seed's questions at scale (several minutes): the ride-height raise over 50 roads, "
+                           "the Karnopp gain against the damper contrast, the step frequency against tau_thermal; "
+                           "results under <out>/studies/ (a re-run reuses finished cases)")
+    demo.add_argument("--jobs", type=int, default=2, help="worker processes for --studies (default 2)")
     demo.set_defaults(func=_demo)
 
 

@@ -38,8 +38,11 @@ STAGES = (
 
 # -- the demo ----------------------------------------------------------------------------------------
 def run_demo(out: Path = Path("out"), fmu_dir: Path | None = None, progress: bool = True,
-             log=print, flavour: str = "native") -> tuple[Path, list[Finding], list[str]]:
-    """Run every stage, write ``<out>/report.md``; returns the report, the findings and the errors."""
+             log=print, flavour: str = "native", studies=None) -> tuple[Path, list[Finding], list[str]]:
+    """Run every stage, write ``<out>/report.md``; returns the report, the findings and the errors.
+
+    ``studies`` (``demo --studies``): a callable ``(out, progress, fmu_dir, flavour)`` returning the
+    results tables of the seed's questions at scale by study name, run as a last stage."""
     out = Path(out)
     fmu_dir = Path(fmu_dir or DEFAULT_OUT)
     started, started_epoch = wallclock.perf_counter(), wallclock.time()
@@ -48,8 +51,19 @@ def run_demo(out: Path = Path("out"), fmu_dir: Path | None = None, progress: boo
     settings = {"fmu_dir": fmu_dir, "flavour": flavour, "fmt": "parquet"}
     findings: list[Finding] = []
     errors: list[str] = []
+    total = len(STAGES) + (studies is not None)
     for i, (title, stage) in enumerate(STAGES, 1):
-        log(f"[{i}/{len(STAGES)}] {title} ...")
+        log(f"[{i}/{total}] {title} ...")
+        found, error = _run_stage(title, stage, out / "runs", progress, settings, log)
+        findings.extend(found)
+        if error:
+            errors.append(error)
+    if studies is not None:
+        def stage(_runs, progress=False, fmu_dir=fmu_dir, flavour=flavour, **_settings):
+            return reproduce.study_findings(studies(out, progress, fmu_dir, flavour))
+
+        title = "the seed's questions at scale (studies on 2 worker processes)"
+        log(f"[{total}/{total}] {title} ...")
         found, error = _run_stage(title, stage, out / "runs", progress, settings, log)
         findings.extend(found)
         if error:
@@ -558,13 +572,62 @@ def _anelastic(f: Finding) -> Text:
                 f"k1 and c dissipate {v['loss_ratio_slow']:.0%} of what the real gas does at this charge.")
 
 
+def _study_ride_height(f: Finding) -> Text:
+    v, d = f.values, f.diagnostics
+    ours = "; ".join(f"{name}: {spread(v[f'raise_{k}_m'], 1e3, 1)} mm, {_pct(v[f'share_{k}_reaching'])} of the roads "
+                     f"at {d['threshold_m'] * 1e3:g} mm or more" for name, k in (("height law", "height"),
+                                                                               ("pressure law", "pressure")))
+    n = v["raise_height_m"].n
+    return Text(f"ride height at scale: {n} roads at 20 km/h, both laws, damper soft",
+                f"raised by {f.seed.value:g} mm within 20 s (one run)", ours + f"; median (range) of {n} roads",
+                f"median raise >= {f.criteria[0].low * 1e3:g} mm, both laws",
+                f"The raise is the mean extension over the run's last {d['window_s']:g} s less the passive run's "
+                "(spring soft, damper soft) on the same road; roads drawn from the study's seed (not the demo's "
+                "eight), start state open. The spread says how much of the seed's single 25 mm the road alone "
+                "could explain.")
+
+
+def _study_contrast(f: Finding) -> Text:
+    v = f.values
+    rows = ["| contrast c (hard = D_off + c (D_on - D_off)) | Karnopp gain over damper hard |", "|---|---|"]
+    rows += [f"| {c:g} | {spread_pct(g)} |" for c, g in zip(v["contrasts"], v["gains"])]
+    needed = v["contrast_for_seed_gain"]
+    ours = (f"gain {spread_pct(v['gains'][0])} at the built-in tables (c = 1), at most {_pct(v['largest_gain'])} "
+            f"(median) up to c = {v['contrasts'][-1]:g}; "
+            + (f"the seed's {f.seed.value:g} % at c = {needed:.2f}" if math.isfinite(needed)
+               else f"the seed's {f.seed.value:g} % is not reached"))
+    return Text("Karnopp gain against the damper's soft-to-hard contrast, 25 km/h, spring soft",
+                f"{f.seed.value:g} % better than damper hard", ours, "reported",
+                "The hard curve is scaled away from the soft one (the sweep's damper_contrast); gain = 1 - RMS "
+                "a_body with Karnopp / with the hard damper, road by road, median (range) of the study's roads:\n\n"
+                + "\n".join(rows))
+
+
+def _study_tau(f: Finding) -> Text:
+    v, d = f.values, f.diagnostics
+    rows = ["| tau_thermal [s] | f_n spring stiff [Hz] | f_n spring soft [Hz] |", "|---|---|---|"]
+    rows += [f"| {t:.3g} | {a:.2f} | {b:.2f} |" for t, a, b in zip(v["tau_s"], v["fn_spring_on_Hz"],
+                                                                     v["fn_spring_off_Hz"])]
+    tau = v["tau_for_seed_fn_s"]
+    ours = (f"the stiff spring reaches {f.seed.value:g} Hz at tau_thermal = {tau:.3g} s" if math.isfinite(tau) else
+            f"no tau_thermal from {v['tau_s'][0]:g} to {v['tau_s'][-1]:g} s gives {f.seed.value:g} Hz: the lowest f_n "
+            f"is {v['fn_spring_on_min_Hz']:.2f} Hz (tau {v['tau_at_min_s']:.3g} s)")
+    return Text("step natural frequency against tau_thermal (43 mm, damper soft)",
+                f"about {f.seed.value:g} Hz spring stiff, about 1 Hz soft (section 4.6.1)", ours, "reported",
+                "The stiff spring's linearised natural frequency runs from "
+                f"{d['linearised_isothermal_Hz']:.2f} Hz (isothermal) to {d['linearised_adiabatic_Hz']:.2f} Hz "
+                "(adiabatic); the fitted f_n of the 43 mm step, against the accumulators' thermal time constant:\n\n"
+                + "\n".join(rows))
+
+
 RENDERERS = {
     "step_fn_spring_off": _step_fn, "step_fn_spring_on": _step_fn, "step_damper_off_underdamped": _underdamped,
     "step_damper_on_one_cycle": _one_cycle, "belgian_spring_improvement": _belgian_spring,
     "belgian_karnopp_improvement": _belgian_karnopp, "sweep_resonance_band": _sweep_band,
     "sweep_best_isolation": _sweep_isolation, "sweep_spring_on_damper_off_abort": _sweep_abort,
     "ride_height_raise": _ride_height, "ride_height_raise_pressure": _ride_height,
-    "belgian_roughness_unit": _roughness, "cpu_time": _speed, "polytropic_exponent_range": _exponent,
+    "belgian_roughness_unit": _roughness, "cpu_time": _speed, "study_ride_height": _study_ride_height,
+    "study_karnopp_contrast": _study_contrast, "study_step_tau": _study_tau, "polytropic_exponent_range": _exponent,
     "thermal_hysteresis": _thermal, "anelastic_match": _anelastic,
 }
 

@@ -557,3 +557,79 @@ def _anelastic(comparison, figures: list[Path]) -> Finding:
               "max_dF_fraction_slow": float(slow["max_dF_fraction"].max()),
               "loss_ratio_slow": float(slow["loss_anelastic_J"].sum() / slow["loss_real_J"].sum())}
     return Finding("anelastic_match", values, figures=figures)
+
+
+# -- the seed's questions at scale (demo --studies) ---------------------------------------------------
+def crossing(x, y, level: float, log_x: bool = True) -> float:
+    """The first x at which y reaches ``level``, interpolated between neighbouring points
+    (linearly in log x when ``log_x``); NaN if y never reaches it."""
+    x, y = np.asarray(x, dtype=float), np.asarray(y, dtype=float)
+    order = np.argsort(x)
+    x, y = x[order], y[order]
+    for i in range(len(x) - 1):
+        a, b = y[i] - level, y[i + 1] - level
+        if a == 0.0:
+            return float(x[i])
+        if a * b < 0.0:
+            u = (np.log(x[i]), np.log(x[i + 1])) if log_x else (x[i], x[i + 1])
+            t = u[0] + (u[1] - u[0]) * a / (a - b)
+            return float(np.exp(t) if log_x else t)
+    return float(x[-1]) if len(y) and y[-1] == level else math.nan
+
+
+def _ok(table):
+    return table[table["status"] == "ok"]
+
+
+def study_findings(tables: dict) -> list[Finding]:
+    """Findings from the three studies of ``demo --studies`` (their results tables by study name,
+    :mod:`cosim.studies.seed_questions`): numbers only."""
+    findings = []
+    if "seed-ride-height" in tables:
+        findings.append(_study_ride_height(_ok(tables["seed-ride-height"])))
+    if "seed-karnopp-contrast" in tables:
+        findings.append(_study_contrast(_ok(tables["seed-karnopp-contrast"])))
+    if "seed-step-tau" in tables:
+        findings.append(_study_tau(_ok(tables["seed-step-tau"])))
+    return findings
+
+
+def _study_ride_height(t) -> Finding:
+    passive = t[t["configuration"] == "passive soft"].set_index("road_seed")["ride_height_m"]
+    values = {}
+    for law, key in (("height law", "height"), ("pressure law", "pressure")):
+        rows = t[t["configuration"] == law].set_index("road_seed")["ride_height_m"]
+        raises = (rows - passive.reindex(rows.index)).dropna()
+        values[f"raise_{key}_m"] = Spread.of(raises.tolist())
+        values[f"share_{key}_reaching"] = float(np.mean(raises.to_numpy() >= CRITERIA["ride_height_raise_m"])) \
+            if len(raises) else math.nan
+    return Finding("study_ride_height", values,
+                   (Criterion("band", ("raise_height_m", "raise_pressure_m"), low=CRITERIA["ride_height_raise_m"]),),
+                   {"window_s": 2.0, "threshold_m": CRITERIA["ride_height_raise_m"]}, answers="ride_height_raise")
+
+
+def _study_contrast(t) -> Finding:
+    gains = {}
+    for contrast, group in t.groupby("damper_contrast"):
+        hard = group[group["configuration"] == "damper hard"].set_index("road_seed")["rms_a_body"]
+        karnopp = group[group["configuration"] == "Karnopp"].set_index("road_seed")["rms_a_body"]
+        gains[float(contrast)] = Spread.of((1.0 - karnopp / hard.reindex(karnopp.index)).dropna().tolist())
+    contrasts = sorted(gains)
+    seed_gain = by_id("belgian_karnopp_improvement").value / 100.0
+    values = {"contrasts": contrasts, "gains": [gains[c] for c in contrasts],
+              "contrast_for_seed_gain": crossing(contrasts, [gains[c].median for c in contrasts], seed_gain, False),
+              "largest_gain": max(gains[c].median for c in contrasts)}
+    return Finding("study_karnopp_contrast", values, answers="belgian_karnopp_improvement")
+
+
+def _study_tau(t) -> Finding:
+    curves = {}
+    for label, key in (("spring soft", "off"), ("spring stiff", "on")):
+        rows = t[t["configuration"] == label].sort_values("tau_thermal")
+        curves[key] = (rows["tau_thermal"].tolist(), rows["natural_frequency_Hz"].tolist())
+    target = by_id("step_fn_spring_on").value
+    tau, fn = curves["on"]
+    values = {"tau_s": tau, "fn_spring_on_Hz": fn, "fn_spring_off_Hz": curves["off"][1],
+              "tau_for_seed_fn_s": crossing(tau, fn, target), "fn_spring_on_min_Hz": min(fn),
+              "tau_at_min_s": tau[int(np.argmin(fn))]}
+    return Finding("study_step_tau", values, diagnostics=linearised_band("on"), answers="step_fn_spring_on")
