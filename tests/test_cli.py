@@ -290,3 +290,24 @@ def test_validate_skips_a_runs_own_results_unless_asked(fmu_dir, tmp_path, capsy
     code = main(["validate", str(folder), "--fmu-dir", str(fmu_dir), "--out", str(tmp_path / "w"), "--quiet",
                  "--include-simulated"])
     assert "2 cases" in capsys.readouterr().out and code in (0, 1)
+
+
+def test_demo_studies_runs_the_seed_questions_as_a_last_stage(tmp_path, monkeypatch, fmu_dir, capsys):
+    import pandas as pd
+
+    from cosim.seed import report
+    from cosim.studies import seed_questions
+
+    called = {}
+
+    def fake(out, jobs, fmu_dir, flavour, progress):
+        called.update(out=out, jobs=jobs)
+        frame = pd.DataFrame({"configuration": ["spring stiff", "spring soft"], "tau_thermal": [1.0, 1.0],
+                              "natural_frequency_Hz": [2.0, 1.1], "status": ["ok", "ok"]})
+        return {"seed-step-tau": frame}
+
+    monkeypatch.setattr(report, "STAGES", ())
+    monkeypatch.setattr(seed_questions, "run_seed_studies", fake)
+    assert main(["demo", "--out", str(tmp_path), "--fmu-dir", str(fmu_dir), "--quiet", "--studies"]) == 0
+    assert called == {"out": tmp_path, "jobs": 2}
+    assert "step natural frequency against tau_thermal" in (tmp_path / "report.md").read_text()

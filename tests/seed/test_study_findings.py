@@ -1,0 +1,44 @@
+"""The findings of ``demo --studies`` read from results tables: checked on small synthetic tables
+whose answers are known in closed form (the studies themselves take minutes)."""
+
+import math
+
+import pandas as pd
+import pytest
+
+from cosim.seed import reproduce
+from cosim.seed.report import render
+
+
+def test_crossing_interpolates_linearly_or_in_log_x():
+    assert reproduce.crossing([1.0, 3.0], [0.0, 2.0], 1.0, log_x=False) == pytest.approx(2.0)
+    assert reproduce.crossing([1.0, 100.0], [0.0, 2.0], 1.0) == pytest.approx(10.0)  # geometric middle
+    assert math.isnan(reproduce.crossing([1.0, 2.0], [0.0, 0.5], 1.0))
+
+
+def _rows(**columns):
+    frame = pd.DataFrame(columns)
+    frame["status"] = "ok"
+    return frame
+
+
+def test_study_findings_take_the_raise_gain_and_crossing_road_by_road():
+    ride = _rows(configuration=["height law"] * 2 + ["pressure law"] * 2 + ["passive soft"] * 2,
+                 road_seed=[1, 2] * 3, ride_height_m=[0.030, 0.012, 0.025, 0.026, 0.002, -0.002])
+    contrast = _rows(configuration=["damper hard", "Karnopp"] * 4, road_seed=[1, 1, 2, 2] * 2,
+                     damper_contrast=[1.0] * 4 + [3.0] * 4, rms_a_body=[1.0, 0.9, 2.0, 1.8, 1.0, 0.5, 2.0, 1.0])
+    tau = _rows(configuration=["spring stiff"] * 3 + ["spring soft"] * 3, tau_thermal=[0.1, 1.0, 10.0] * 2,
+                natural_frequency_Hz=[1.4, 1.6, 2.0, 0.9, 1.0, 1.1])
+    found = {f.id: f for f in reproduce.study_findings({"seed-ride-height": ride, "seed-karnopp-contrast": contrast,
+                                                        "seed-step-tau": tau})}
+    ride_height = found["study_ride_height"].values
+    assert ride_height["raise_height_m"].median == pytest.approx(0.021)  # 28 and 14 mm above passive
+    assert ride_height["share_height_reaching"] == 0.5 and ride_height["share_pressure_reaching"] == 1.0
+    assert found["study_ride_height"].passed is True
+    gains = found["study_karnopp_contrast"].values
+    assert [g.median for g in gains["gains"]] == pytest.approx([0.1, 0.5])
+    assert gains["contrast_for_seed_gain"] == pytest.approx(1.0 + 2.0 * (0.44 - 0.1) / 0.4)
+    step = found["study_step_tau"].values
+    assert step["tau_for_seed_fn_s"] == pytest.approx(math.sqrt(0.1 * 1.0))  # 1.5 Hz halfway, in log tau
+    for finding in found.values():  # the report has words for each
+        assert render(finding).title != finding.id
