@@ -66,6 +66,7 @@ class RoadCase:
     parameters: dict = field(default_factory=dict)
     h: float = H
     keep_frame: bool = False
+    mode: str | None = None  # None: the protocol's (SDOF); "quarter-car": the same road under a tyre and wheel
 
 
 @dataclass
@@ -99,7 +100,7 @@ def run_one(case: RoadCase) -> RoadResult:
     result = RoadResult(case)
     try:
         road = _road(case.speed_kmh, case.seed, case.roughness_unit)
-        run = simulate(case.fmus, road.motion, road.t_end, case.h, mode=road.mode,
+        run = simulate(case.fmus, road.motion, road.t_end, case.h, mode=case.mode or road.mode,
                        controller=make_controller(case.spring, case.damper),
                        parameters=[{f"strut.{k}": v for k, v in road.parameters.items()}, dict(case.parameters)],
                        preset=road.preset, description=road.description)
@@ -112,7 +113,8 @@ def run_one(case: RoadCase) -> RoadResult:
         stiff = frame["spring_state"].to_numpy() == 1
         result.rms_a_body = float(np.sqrt(np.mean(a * a)))
         result.mean_x_end = float(np.mean(x[t >= t[-1] - WINDOW_S]))
-        result.settled_end = float((frame["V2"].iloc[-1] - p.V2_static) / p.A_piston) if stiff[-1] else 0.0
+        if "V2" in frame:
+            result.settled_end = float((frame["V2"].iloc[-1] - p.V2_static) / p.A_piston) if stiff[-1] else 0.0
         result.closed_fraction = float(np.mean(stiff))
         if case.keep_frame:
             result.frame = frame[[c for c in KEPT if c in frame]].copy()

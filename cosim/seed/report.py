@@ -60,7 +60,8 @@ def run_demo(out: Path = Path("out"), fmu_dir: Path | None = None, progress: boo
             errors.append(error)
     if studies is not None:
         def stage(_runs, progress=False, fmu_dir=fmu_dir, flavour=flavour, **_settings):
-            return reproduce.study_findings(studies(out, progress, fmu_dir, flavour))
+            found = reproduce.study_findings(studies(out, progress, fmu_dir, flavour))
+            return found + reproduce.quarter_car_findings(fmu_dir, flavour, progress=progress)
 
         title = "the seed's questions at scale (studies on 2 worker processes)"
         log(f"[{total}/{total}] {title} ...")
@@ -620,6 +621,23 @@ def _study_tau(f: Finding) -> Text:
                 + "\n".join(rows))
 
 
+def _quarter_car(f: Finding) -> Text:
+    v, d = f.values, f.diagnostics
+    seed = {k: by_id(reproduce.SEED_RMS[p]).value for k, p in zip(SETTINGS, reproduce.ROUGHNESS_PAIRS)}
+    n = v[f"rms_sdof_{next(iter(SETTINGS))}"].n
+    rows = ["| setting | seed (SDOF rig) | SDOF rig | quarter car |", "|---|---|---|---|"]
+    rows += [f"| {words} | {seed[k]:g} | {spread(v[f'rms_sdof_{k}'])} | {spread(v[f'rms_quarter_car_{k}'])} |"
+             for k, words in SETTINGS.items()]
+    ours = "; ".join(f"{words}: {v[f'rms_sdof_{k}'].median:.2f} (SDOF) vs {v[f'rms_quarter_car_{k}'].median:.2f} "
+                     "(quarter car)" for k, words in SETTINGS.items())
+    return Text("SDOF rig against the quarter car, Belgian paving 25 km/h: RMS body acceleration [m/s^2]",
+                "the SDOF rig only (no tyre: section 4.6.2)", ours + f"; medians of {n} roads", "reported",
+                "The same strut and road: on the SDOF rig the actuator drives the strut's foot, in the quarter car "
+                "it drives a tyre under a wheel (the wheel and tyre values are assumptions). Median (range) of "
+                f"{n} roads:\n\n" + "\n".join(rows)
+                + ("\n\nRuns that failed: " + "; ".join(d["failed_runs"]) if d["failed_runs"] else ""))
+
+
 RENDERERS = {
     "step_fn_spring_off": _step_fn, "step_fn_spring_on": _step_fn, "step_damper_off_underdamped": _underdamped,
     "step_damper_on_one_cycle": _one_cycle, "belgian_spring_improvement": _belgian_spring,
@@ -627,7 +645,8 @@ RENDERERS = {
     "sweep_best_isolation": _sweep_isolation, "sweep_spring_on_damper_off_abort": _sweep_abort,
     "ride_height_raise": _ride_height, "ride_height_raise_pressure": _ride_height,
     "belgian_roughness_unit": _roughness, "cpu_time": _speed, "study_ride_height": _study_ride_height,
-    "study_karnopp_contrast": _study_contrast, "study_step_tau": _study_tau, "polytropic_exponent_range": _exponent,
+    "study_karnopp_contrast": _study_contrast, "study_step_tau": _study_tau, "quarter_car_comparison": _quarter_car,
+    "polytropic_exponent_range": _exponent,
     "thermal_hysteresis": _thermal, "anelastic_match": _anelastic,
 }
 

@@ -633,3 +633,22 @@ def _study_tau(t) -> Finding:
               "tau_for_seed_fn_s": crossing(tau, fn, target), "fn_spring_on_min_Hz": min(fn),
               "tau_at_min_s": tau[int(np.argmin(fn))]}
     return Finding("study_step_tau", values, diagnostics=linearised_band("on"), answers="step_fn_spring_on")
+
+
+def quarter_car_findings(fmu_dir: Path | None = None, flavour: str = "native", jobs: int = realisations.JOBS,
+                         n: int = realisations.REALISATIONS, progress: bool = False) -> list[Finding]:
+    """The four Belgian-paving settings at 25 km/h on the SDOF rig (the seed's set-up) and in the
+    quarter car (the same strut between the body and a wheel on a tyre), over ``n`` roads each."""
+    fmus = {k: str(Path(v).resolve()) for k, v in ensure_built(Path(fmu_dir or DEFAULT_OUT), flavour).items()}
+    cases = [RoadCase(25.0, seed, s, d, fmus, signals.ROUGHNESS_UNIT, mode=mode)
+             for mode in (None, "quarter-car") for s, d in ROUGHNESS_PAIRS for seed in range(n)]
+    results = realisations.run_cases(cases, jobs, progress)
+    values = {}
+    for mode, key in ((None, "sdof"), ("quarter-car", "quarter_car")):
+        for pair in ROUGHNESS_PAIRS:
+            rms = [r.rms_a_body for r in results if r.case.mode == mode and (r.case.spring, r.case.damper) == pair]
+            values[f"rms_{key}_{_pair_key(*pair)}"] = Spread.of(rms)
+    errors = [f"{r.case.mode} {r.case.spring}/{r.case.damper} seed {r.case.seed}: {r.error}" for r in results
+              if r.error]
+    return [Finding("quarter_car_comparison", values, diagnostics={"failed_runs": errors},
+                    answers=SEED_RMS[("off", "off")])]

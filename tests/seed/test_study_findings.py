@@ -42,3 +42,14 @@ def test_study_findings_take_the_raise_gain_and_crossing_road_by_road():
     assert step["tau_for_seed_fn_s"] == pytest.approx(math.sqrt(0.1 * 1.0))  # 1.5 Hz halfway, in log tau
     for finding in found.values():  # the report has words for each
         assert render(finding).title != finding.id
+
+
+def test_the_quarter_car_runs_the_same_four_settings_on_the_same_road(fmu_dir):
+    finding = reproduce.quarter_car_findings(fmu_dir, n=1, jobs=1)[0]
+    values = finding.values
+    assert finding.diagnostics["failed_runs"] == []
+    for key in ("off_off", "on_off", "off_on", "off_karnopp"):
+        sdof, car = values[f"rms_sdof_{key}"], values[f"rms_quarter_car_{key}"]
+        assert sdof.n == car.n == 1 and math.isfinite(car.median) and car.median != sdof.median
+    # The stiff spring shakes the body harder in either set-up.
+    assert values["rms_quarter_car_on_off"].median > values["rms_quarter_car_off_off"].median
