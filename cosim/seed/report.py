@@ -334,14 +334,17 @@ def _roads(v: Spread) -> str:
     return f"median (range) of {v.n} roads"
 
 
+UNIT_WORDS = {"cycles/m": "cycle/m", "rad/m": "rad/m"}
+
+
 def _roughness(f: Finding) -> Text:
     v, d = f.values, f.diagnostics
     seed = {k: by_id(i).value for k, i in zip(SETTINGS, (reproduce.SEED_RMS[p] for p in reproduce.ROUGHNESS_PAIRS))}
     units = {u: k for u, k in reproduce.UNIT_KEYS.items()}
     n = v[f"rms_rad_{next(iter(SETTINGS))}"].n
     ours = (f"RMS of ln(model / seed) over the four settings, medians of {n} roads: "
-            + "; ".join(f"C per {u}: {v[f'log_distance_{k}']:.2f}" for u, k in units.items())
-            + f". The seed's values support C per {v['supported_unit']}")
+            + "; ".join(f"C per {UNIT_WORDS[u]}: {v[f'log_distance_{k}']:.2f}" for u, k in units.items())
+            + f". The seed's values support C per {UNIT_WORDS[v['supported_unit']]}")
     lines = ["RMS body acceleration [m/s^2] on the Belgian paving at 25 km/h, median (range) over "
              f"{n} road realisations (seeds 0-{n - 1}), in both readings of the seed's C = 2e-5, w = 2:", "",
              "| setting | seed | C per cycle/m: S(n) = C n^-2 | C per rad/m: S(Omega) = C Omega^-2 |",
@@ -351,13 +354,13 @@ def _roughness(f: Finding) -> Text:
                      f"{spread(v[f'rms_rad_{key}'])} |")
     lines += ["", f"Per rad/m the road has 2 pi less power at every wavelength than per cycle/m. {_reading_words()} "
               f"The runs use {d['h_s'] * 1e3:g} ms communication steps (the strut integrates at 1 ms inside). The "
-              f"default reading of random_road and the belgian protocols is C per {v['default_unit']}."
+              f"default reading of random_road and the belgian protocols is C per {UNIT_WORDS[v['default_unit']]}."
               + (" Runs that failed: " + "; ".join(d["failed_runs"]) if d["failed_runs"] else "")]
     criterion = f.criteria[0]
     return Text("Belgian paving 25 km/h: the unit of the seed's roughness coefficient",
                 "C = 2e-5, terrain index 2, no unit (section 4.6.2); RMS a_body " + " / ".join(
                     f"{seed[k]:g}" for k in SETTINGS) + " m/s^2 (" + "; ".join(SETTINGS.values()) + ")",
-                ours, f"the default reading ({v['default_unit']}) is the closer one: "
+                ours, f"the default reading (per {UNIT_WORDS[v['default_unit']]}) is the closer one: "
                       f"{criterion.quantities[0]} below {criterion.quantities[1]}", "\n".join(lines))
 
 
