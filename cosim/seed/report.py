@@ -213,6 +213,10 @@ def _check_lines() -> list[str]:
             "simulated reference outputs; add a measured trace there to validate against the rig "
             "(docs/validation.md);",
             "- `strut-cosim polytropic` repeats the polytropic-exponent study on its own (docs/polytropic.md);",
+            "- `strut-cosim run --protocol belgian-20 --spring ride-height-pressure --damper off` runs the seed's "
+            "ride-height law on road 0; `belgian-25-cycles` is the road in the other reading of its roughness;",
+            "- `strut-cosim demo --studies` adds the seed's questions at scale (ride height over 50 roads, Karnopp "
+            "against the damper contrast, step frequency against tau_thermal, the quarter car), under `studies/`;",
             "- every run of this report is in `runs/` with a sidecar of its inputs, parameters and FMU checksums."]
 
 
