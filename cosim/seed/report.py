@@ -13,7 +13,9 @@ import math
 import sys
 import time as wallclock
 import traceback
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
+from functools import partial
 from datetime import datetime, timezone
 from pathlib import Path
 
@@ -36,6 +38,11 @@ STAGES = (
 )
 
 
+def _with_runs(roads, out, progress=False, **settings):
+    """The Belgian-paving findings from the runs a thread made (its exception, if it raised)."""
+    return reproduce.belgian_findings(out, progress, results=roads.result(), **settings)
+
+
 # -- the demo ----------------------------------------------------------------------------------------
 def run_demo(out: Path = Path("out"), fmu_dir: Path | None = None, progress: bool = True,
              log=print, flavour: str = "native", studies=None) -> tuple[Path, list[Finding], list[str]]:
@@ -52,12 +59,18 @@ def run_demo(out: Path = Path("out"), fmu_dir: Path | None = None, progress: boo
     findings: list[Finding] = []
     errors: list[str] = []
     total = len(STAGES) + (studies is not None)
-    for i, (title, stage) in enumerate(STAGES, 1):
-        log(f"[{i}/{total}] {title} ...")
-        found, error = _run_stage(title, stage, out / "runs", progress, settings, log)
-        findings.extend(found)
-        if error:
-            errors.append(error)
+    # The Belgian-paving runs go to worker processes from a thread, started first, so that this
+    # process runs the other stages meanwhile; the findings and figures are made here, in order.
+    with ThreadPoolExecutor(max_workers=1) as thread:
+        roads = thread.submit(reproduce.belgian_runs, fmu_dir, flavour, progress=progress)
+        for i, (title, stage) in enumerate(STAGES, 1):
+            log(f"[{i}/{total}] {title} ...")
+            if stage is reproduce.belgian_findings:
+                stage = partial(_with_runs, roads)
+            found, error = _run_stage(title, stage, out / "runs", progress, settings, log)
+            findings.extend(found)
+            if error:
+                errors.append(error)
     if studies is not None:
         def stage(_runs, progress=False, fmu_dir=fmu_dir, flavour=flavour, **_settings):
             found = reproduce.study_findings(studies(out, progress, fmu_dir, flavour))

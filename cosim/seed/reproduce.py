@@ -309,20 +309,26 @@ def log_distance(model: dict[tuple, float], seed: dict[tuple, float]) -> float:
     return math.sqrt(sum(terms) / len(terms))
 
 
+def belgian_runs(fmu_dir: Path | None = None, flavour: str = "native", jobs: int = realisations.JOBS,
+                 n: int = realisations.REALISATIONS, progress: bool = False) -> list[RoadResult]:
+    """The Belgian-paving runs of :func:`road_cases` on ``jobs`` worker processes (no figures: this
+    may run on a thread beside the other stages)."""
+    fmus = {k: str(Path(v).resolve()) for k, v in ensure_built(Path(fmu_dir or DEFAULT_OUT), flavour).items()}
+    return realisations.run_cases(road_cases(fmus, n), jobs, progress)
+
+
 def belgian_findings(out: Path, progress: bool = False, fmu_dir: Path | None = None, flavour: str = "native",
                      jobs: int = realisations.JOBS, n: int = realisations.REALISATIONS,
-                     **_settings) -> list[Finding]:
+                     results: list[RoadResult] | None = None, **_settings) -> list[Finding]:
     """Belgian paving over ``n`` road realisations (two worker processes): the roughness unit the
     seed's four RMS accelerations support; spring soft against stiff (damper soft); Karnopp
-    against the hard damper (spring soft); the ride-height raise of both laws at 20 km/h."""
-    fmus = {k: str(Path(v).resolve()) for k, v in ensure_built(Path(fmu_dir or DEFAULT_OUT), flavour).items()}
-    results = realisations.run_cases(road_cases(fmus, n), jobs, progress)
+    against the hard damper (spring soft); the ride-height raise of both laws at 20 km/h.
+    ``results``: the runs of :func:`belgian_runs`, if already made."""
+    results = belgian_runs(fmu_dir, flavour, jobs, n, progress) if results is None else results
     errors = [f"{r.case.spring}/{r.case.damper} seed {r.case.seed}: {r.error}" for r in results if r.error]
     out = Path(out)
     figures = _belgian_figure(results, out)
-    findings = [_roughness(results, n, errors), *_belgian_gains(results, figures),
-                *_ride_heights(results, out)]
-    return findings
+    return [_roughness(results, n, errors), *_belgian_gains(results, figures), *_ride_heights(results, out)]
 
 
 def _roughness(results: list[RoadResult], n: int, errors: list[str]) -> Finding:
