@@ -96,7 +96,6 @@ def run_one(case: RoadCase) -> RoadResult:
     """Run one case in this process; a case that fails is a result that says why."""
     from strut_physics.parameters import StrutParameters  # noqa: PLC0415 - only the defaults' V2, A
 
-    instance_pool.enable()
     result = RoadResult(case)
     try:
         road = _road(case.speed_kmh, case.seed, case.roughness_unit)
@@ -132,9 +131,12 @@ def run_cases(cases: list[RoadCase], jobs: int = JOBS, progress: bool = False) -
     batches = list(groups.values())
     results: list[RoadResult | None] = [None] * len(cases)
     spec = ExecutorSpec("local", max(1, min(jobs, len(batches))))
-    for b, outcome in run_tasks(run_road, [tuple(cases[i] for i in batch) for batch in batches], spec, progress,
-                                "roads"):
-        for i, index in enumerate(batches[b]):
-            results[index] = RoadResult(cases[index], error=outcome.reason) if isinstance(outcome, Lost) \
-                else outcome[i]
+    # Each worker reuses its FMU instances from road to road; run here (one job), the pool lasts
+    # only as long as this call.
+    with instance_pool.pooling():
+        for b, outcome in run_tasks(run_road, [tuple(cases[i] for i in batch) for batch in batches], spec,
+                                    progress, "roads", worker_setup=instance_pool.enable):
+            for i, index in enumerate(batches[b]):
+                results[index] = RoadResult(cases[index], error=outcome.reason) if isinstance(outcome, Lost) \
+                    else outcome[i]
     return [r if r is not None else RoadResult(c, error="no result") for r, c in zip(results, cases)]
