@@ -99,13 +99,16 @@ def test_outputs_after_a_step_follow_the_input_hold_until_new_inputs_arrive(buil
         assert fmu.get("F") != F_held
 
 
-def test_the_readme_example_runs_in_fmpy_simulate_fmu(built_fmus):
+@pytest.mark.parametrize("flavour", ["native", "python"])
+def test_the_readme_example_runs_in_fmpy_simulate_fmu(flavour, request):
     import re
 
     readme = (Path(__file__).resolve().parents[2] / "README.md").read_text()
     example = next(block for block in re.findall(r"```python\n(.*?)```", readme, re.S) if "simulate_fmu" in block)
     namespace = {}
-    exec(example.replace("build/fmu/HydroPneumaticStrut.fmu", str(built_fmus[STRUT])), namespace)
+    assert "build/fmu/native/HydroPneumaticStrut.fmu" in example
+    fmus = request.getfixturevalue("native_fmus" if flavour == "native" else "built_fmus")
+    exec(example.replace("build/fmu/native/HydroPneumaticStrut.fmu", str(fmus[STRUT])), namespace)
     result = namespace["result"]
     assert len(result) == 2001 and np.all(np.isfinite(result["F"]))
     assert result["spring_state"][0] == 0 and result["spring_state"][-1] == 1  # commanded stiff at 1 s

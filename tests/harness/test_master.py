@@ -201,8 +201,8 @@ def test_the_user_controller_example_in_docs_harness_runs(built_fmus, tmp_path, 
 
     page = (Path(__file__).resolve().parents[2] / "docs" / "harness.md").read_text()
     example = next(block for block in re.findall(r"```python\n(.*?)```", page, re.S) if "class " in block)
-    example = (example.replace("build/fmu/HydroPneumaticStrut.fmu", str(built_fmus[STRUT]))
-               .replace("build/fmu/SprungMassRig.fmu", str(built_fmus[RIG])))
+    example = (example.replace("build/fmu/native/HydroPneumaticStrut.fmu", str(built_fmus[STRUT]))
+               .replace("build/fmu/native/SprungMassRig.fmu", str(built_fmus[RIG])))
     monkeypatch.chdir(tmp_path)
     namespace = {}
     exec(example, namespace)
