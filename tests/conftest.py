@@ -35,3 +35,9 @@ def native_fmus(fmu_root):
 def fmu_dir(built_fmus, fmu_root):
     """The folder of the session's FMUs, for the functions that take an FMU folder."""
     return fmu_root
+
+
+@pytest.fixture(params=["python", "native"])
+def either_fmus(request):
+    """The FMUs of each flavour in turn, for a behaviour both must show alike."""
+    return request.getfixturevalue("built_fmus" if request.param == "python" else "native_fmus")

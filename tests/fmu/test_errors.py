@@ -1,4 +1,5 @@
-"""The Python flavour's FMUs. Errors: refused by name through FMI status and log, never a crash or
+"""The FMUs (the Python flavour; both flavours where a test takes `either_fmus`).
+Errors: refused by name through FMI status and log, never a crash or
 a NaN output; the seeded fuzz."""
 
 import math
@@ -15,11 +16,11 @@ from cosim.fmu.hosting import RIG, STRUT, FmuError, FmuInstance
 DISCARD = 2  # fmi2Discard
 
 
-def test_a_nan_input_is_refused_by_name_and_loses_nothing(built_fmus):
-    with FmuInstance(built_fmus[STRUT]) as reference:
+def test_a_nan_input_is_refused_by_name_and_loses_nothing(either_fmus):
+    with FmuInstance(either_fmus[STRUT]) as reference:
         reference.initialize(0.0)
         expected = sine_drive(reference, 100)
-    with FmuInstance(built_fmus[STRUT]) as fmu:
+    with FmuInstance(either_fmus[STRUT]) as fmu:
         fmu.initialize(0.0)
         before = sine_drive(fmu, 50)
         F_before = fmu.get("F")

@@ -1,4 +1,5 @@
-"""The Python flavour's FMUs. Life cycle: reset, independent instances, instantiate/free cycles,
+"""The FMUs (the Python flavour; both flavours where a test takes `either_fmus`).
+Life cycle: reset, independent instances, instantiate/free cycles,
 the slave namespace's reference count."""
 
 import math
@@ -28,13 +29,13 @@ def test_reset_gives_a_fresh_instance(built_fmus):
         np.testing.assert_array_equal(sine_drive(fmu, 100), expected)
 
 
-def test_two_instances_in_one_process_are_independent(built_fmus):
+def test_two_instances_in_one_process_are_independent(either_fmus):
     solo = {}
     for amplitude in (0.01, 0.03):
-        with FmuInstance(built_fmus[STRUT]) as fmu:
+        with FmuInstance(either_fmus[STRUT]) as fmu:
             fmu.initialize(0.0)
             solo[amplitude] = sine_drive(fmu, 200, amplitude=amplitude)
-    with FmuInstance(built_fmus[STRUT], "a") as a, FmuInstance(built_fmus[STRUT], "b") as b:
+    with FmuInstance(either_fmus[STRUT], "a") as a, FmuInstance(either_fmus[STRUT], "b") as b:
         a.initialize(0.0)
         b.initialize(0.0)
         rows_a, rows_b = [], []

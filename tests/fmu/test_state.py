@@ -1,4 +1,5 @@
-"""The Python flavour's FMUs. FMU state: get/set and serialise, pending valve switches, foreign states refused."""
+"""The FMUs (the Python flavour; both flavours where a test takes `either_fmus`).
+FMU state: get/set and serialise, pending valve switches, foreign states refused."""
 
 import math
 
@@ -44,7 +45,7 @@ def test_an_unreadable_or_foreign_state_is_refused_and_the_instance_keeps_its_ow
         np.testing.assert_array_equal(np.vstack([before, after]), expected)
 
 
-def test_rig_state_round_trip_includes_its_force_extrapolation(built_fmus):
+def test_rig_state_round_trip_includes_its_force_extrapolation(either_fmus):
     def run(rig, k0, n):
         out = []
         for k in range(k0, k0 + n):
@@ -53,7 +54,7 @@ def test_rig_state_round_trip_includes_its_force_extrapolation(built_fmus):
             out.append((rig.get("z_body"), rig.get("a_body"), rig.get("x")))
         return np.array(out)
 
-    with FmuInstance(built_fmus[RIG]) as rig:
+    with FmuInstance(either_fmus[RIG]) as rig:
         rig.initialize(0.0)
         run(rig, 0, 50)
         state = rig.get_state()

@@ -303,22 +303,8 @@ def test_a_damper_table_in_the_fmu_resources_is_found_by_its_name(native_fmus, t
 
 
 # -- errors --------------------------------------------------------------------------------------------
-def test_a_nan_input_is_accepted_by_set_refused_by_the_step_and_loses_nothing(native_fmus):
-    with FmuInstance(native_fmus[STRUT]) as reference:
-        reference.initialize(0.0)
-        expected = sine_drive(reference, 100)
-    with FmuInstance(native_fmus[STRUT]) as fmu:
-        fmu.initialize(0.0)
-        before = sine_drive(fmu, 50)
-        F_before = fmu.get("F")
-        fmu.set(x=float("nan"))
-        assert fmu.get("F") == F_before  # never NaN: the last valid output is held
-        with pytest.raises(FmuError, match=r"input x = nan is not finite") as failure:
-            fmu.do_step(0.05, 1e-3)
-        assert failure.value.status == DISCARD
-        assert any("outputs held at their last valid values" in m for m in fmu.messages)
-        after = sine_drive(fmu, 50, k0=50)
-        np.testing.assert_array_equal(np.vstack([before, after]), expected)
+def test_a_non_finite_rig_input_is_refused_by_the_step(native_fmus):
+    # The strut's NaN input: tests/fmu/test_errors.py, on both flavours.
     with FmuInstance(native_fmus[RIG]) as rig:
         rig.initialize(0.0)
         rig.set(z_road=float("inf"))
@@ -459,24 +445,6 @@ def test_a_damaged_or_foreign_state_is_refused_and_the_instance_keeps_its_own(na
         np.testing.assert_array_equal(np.vstack([before, after]), expected)
 
 
-def test_rig_state_round_trip_includes_its_force_extrapolation(native_fmus):
-    def run(rig, k0, n):
-        out = []
-        for k in range(k0, k0 + n):
-            rig.set(F_strut=31254.66 + 500.0 * math.sin(0.01 * k**1.5), z_road=1e-4 * k, v_road=0.1)
-            rig.do_step(k * 1e-3, 1e-3)
-            out.append((rig.get("z_body"), rig.get("a_body"), rig.get("x")))
-        return np.array(out)
-
-    with FmuInstance(native_fmus[RIG]) as rig:
-        rig.initialize(0.0)
-        run(rig, 0, 50)
-        state = rig.get_state()
-        first = run(rig, 50, 50)
-        rig.set_state(state)
-        np.testing.assert_array_equal(run(rig, 50, 50), first)
-
-
 def test_reset_gives_a_fresh_instance(native_fmus):
     with FmuInstance(native_fmus[STRUT]) as fresh:
         fresh.initialize(0.0)
@@ -493,23 +461,6 @@ def test_reset_gives_a_fresh_instance(native_fmus):
         fmu.reset()  # out of the error state
         fmu.initialize(0.0)
         np.testing.assert_array_equal(sine_drive(fmu, 100), expected)
-
-
-def test_two_instances_in_one_process_are_independent(native_fmus):
-    solo = {}
-    for amplitude in (0.01, 0.03):
-        with FmuInstance(native_fmus[STRUT]) as fmu:
-            fmu.initialize(0.0)
-            solo[amplitude] = sine_drive(fmu, 200, amplitude=amplitude)
-    with FmuInstance(native_fmus[STRUT], "a") as a, FmuInstance(native_fmus[STRUT], "b") as b:
-        a.initialize(0.0)
-        b.initialize(0.0)
-        rows_a, rows_b = [], []
-        for k in range(200):
-            rows_a.append(sine_drive(a, 1, amplitude=0.01, k0=k)[0])
-            rows_b.append(sine_drive(b, 1, amplitude=0.03, k0=k)[0])
-        np.testing.assert_array_equal(np.array(rows_a), solo[0.01])
-        np.testing.assert_array_equal(np.array(rows_b), solo[0.03])
 
 
 def test_the_status_functions_answer(native_fmus):
