@@ -30,7 +30,7 @@ def comparable(mode: Mode | str) -> tuple[str, ...]:
     """The channels a run records that a trace may carry as measurements: what the coupling of
     ``mode`` records, less the inputs that drive it."""
     coupling = COUPLINGS[Mode.parse(mode)]
-    inputs = {"z_road", "v_road"} if coupling.mode.road_driven else {"x", "v"}
+    inputs = set(coupling.drives)  # what the motion fills in, value and rate
     columns = (*coupling.leading, "x", "v", *STRUT_SIGNALS, "spring_state", "damper_state")
     return tuple(c for c in columns if c not in inputs)
 
