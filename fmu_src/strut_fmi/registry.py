@@ -1,0 +1,67 @@
+"""The FMUs this project builds, as data: one :class:`FmuSpec` per FMU.
+
+Everything that needs the list of FMUs or a fact about one (the Python and native builds, the
+hosting, the couplings, the slave scripts, the docs) reads it here. A new FMU is one spec in
+:data:`FMUS` plus its physics, its variable table and its native binding.
+
+Pure data: this module imports no pythonfmu and no fmpy.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from . import table as tables
+
+AUTHOR = "hydropneumatic-strut-fmu developers"
+
+
+@dataclass(frozen=True)
+class DefaultExperiment:
+    start_time: float = 0.0
+    stop_time: float = 2.0
+    step_size: float = 1e-3
+
+
+@dataclass(frozen=True)
+class FmuSpec:
+    """One FMU, in both flavours.
+
+    ``variables`` is its table (value reference = position). ``slave_script`` is the Python
+    flavour's script in ``strut_fmi/slaves``; ``binding``, ``header`` and ``values_type`` name the
+    native flavour's C binding in ``strut_native/fmi`` and the struct its values live in.
+    """
+
+    model_identifier: str
+    variables: tuple
+    description: str
+    slave_script: str
+    binding: str
+    header: str
+    values_type: str
+    default_experiment: DefaultExperiment = DefaultExperiment()
+    author: str = AUTHOR
+
+
+STRUT = FmuSpec(
+    "HydroPneumaticStrut", tables.STRUT_VARIABLES,
+    "Semi-active hydro-pneumatic strut (Giliomee 2005): BWR gas springs, pipe flow, damper, valves",
+    "hydropneumatic_strut_slave.py", "strut_fmu.c", "strut_fmu.h", "StrutValues")
+RIG = FmuSpec(
+    "SprungMassRig", tables.RIG_VARIABLES,
+    "Single-degree-of-freedom rig of Giliomee (2005): sprung mass over an actuator",
+    "sprung_mass_rig_slave.py", "rig_fmu.c", "rig_fmu.h", "RigValues")
+QUARTER_CAR = FmuSpec(
+    "QuarterCar", tables.QUARTER_CAR_VARIABLES,
+    "Quarter car for the strut of Giliomee (2005): body, wheel and a tyre that can lift off",
+    "quarter_car_slave.py", "quarter_car_fmu.c", "quarter_car_fmu.h", "QuarterCarValues")
+
+FMUS: tuple[FmuSpec, ...] = (STRUT, RIG, QUARTER_CAR)
+
+
+def spec(model_identifier: str) -> FmuSpec:
+    """The spec of the FMU with this model identifier."""
+    for candidate in FMUS:
+        if candidate.model_identifier == model_identifier:
+            return candidate
+    raise KeyError(f"no FMU {model_identifier!r}; the FMUs are {', '.join(s.model_identifier for s in FMUS)}")
