@@ -12,7 +12,7 @@ measured; :class:`Estimator` derives them:
 - strut rate by differentiating ``x`` with a first-order low-pass at ``f_strut`` = 20 Hz
   (about 4 degrees of lag at 1.5 Hz), which keeps the potentiometer's noise out.
 
-Conventions (``MODEL.md`` section 2 and 6): ``x = z_body - z_road`` is the extension, ``v_rel``
+Conventions (``docs/model.md``, sections 2.1 and 6): ``x = z_body - z_road`` is the extension, ``v_rel``
 its rate; the body moves up with positive ``v_body``. "hard" damper = ``damper_cmd`` 1 (bypass
 closed); "stiff" spring = ``spring_cmd`` 1 (accumulator 2 isolated).
 
@@ -134,7 +134,7 @@ class SwitchingLaw(Controller):
 
     The valve goes to 1 when ``s > dead_band``, to 0 when ``s < -dead_band``, and stays put in
     between; after a switch it is held for at least ``min_dwell`` seconds. Both keep the law from
-    chattering faster than the valves respond (40-170 ms, MODEL.md section 2). ``valve`` is
+    chattering faster than the valves respond (40-170 ms, docs/model.md, section 2.5). ``valve`` is
     ``"damper"`` or ``"spring"``.
     """
 
@@ -214,7 +214,7 @@ class SpringSkyhook(SwitchingLaw):
 
     The stiff spring adds ``-dk x`` to the force on the body; that opposes the body velocity
     when ``x`` and ``v_body`` share a sign. The seed's configuration 9 ("spring Karnopp") read
-    this way (MODEL.md section 6). Product in m2/s.
+    this way (docs/model.md, section 6). Product in m2/s.
     """
 
     valve = "spring"

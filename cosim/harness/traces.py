@@ -1,7 +1,7 @@
 """Trace files: one CSV (or gzip-compressed ``.csv.gz``, or Parquet) per run, with a JSON or TOML
 sidecar of the same stem (``run.csv.gz`` -> ``run.json``).
 
-The contract is in ``INTERFACE.md``: the first column is ``time`` [s]; the other columns are
+The contract is in ``docs/interface.md``, section 6: the first column is ``time`` [s]; the other columns are
 named as the FMU variables (``z_road``, ``x``, ``spring_cmd``, ``F``, ``a_body``, ``p1`` ...)
 and are SI unless the sidecar's ``units`` table says otherwise, in which case they are
 converted on loading. A file that breaks the contract is refused with a :class:`TraceError`
@@ -316,7 +316,7 @@ def write_trace(path: Path | str, frame, sidecar: dict, float_format: str = "%.1
         raise ValueError(f"write_trace: the first column must be 'time', not {list(frame.columns[:1])}")
     unknown = [c for c in frame.columns if c not in KNOWN_COLUMNS]
     if unknown:
-        raise ValueError(f"write_trace: columns {unknown} are not trace columns (INTERFACE.md)")
+        raise ValueError(f"write_trace: columns {unknown} are not trace columns (docs/interface.md, section 6)")
     suffix = trace_suffix(path)
     if suffix is None:
         raise ValueError(f"write_trace: {path} must end in {', '.join(TRACE_SUFFIXES)}")

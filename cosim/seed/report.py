@@ -179,7 +179,7 @@ def _header_lines(findings: list[Finding], errors: list[str], wall_s: float) -> 
         "# The seed's results, reproduced on the strut FMU",
         "",
         f"hydropneumatic-strut-fmu {__version__}, {datetime.now(timezone.utc):%Y-%m-%d %H:%M} UTC, "
-        f"{machine()}. Default parameters throughout (MODEL.md section 4: the SDOF rig's charge; the "
+        f"{machine()}. Default parameters throughout (docs/model.md, section 4: the SDOF rig's charge; the "
         f"polytropic rows also run the characterisation rig's); nothing was tuned to meet a criterion. "
         f"Run time {wall_s:.0f} s.",
         "",

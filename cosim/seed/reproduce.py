@@ -252,7 +252,7 @@ def _one_cycle(outcomes: dict, responses: dict, figures: list[Path]) -> Finding:
 # -- Belgian paving over road realisations -----------------------------------------------------------
 # The seed's four RMS body accelerations (sections 4.6.2, 5.3.2) by valve setting. The 0.72 and 1.36
 # runs are read as damper soft: Table D-2 lists Figure D-12 (spring soft) as damper OFF and D-13 (spring
-# stiff) as damper OFF, while the text and D-12's caption say damper "on" (MODEL.md section 7).
+# stiff) as damper OFF, while the text and D-12's caption say damper "on" (docs/model.md, section 7).
 SEED_RMS = {("off", "off"): "belgian_rms_spring_off_damper_on", ("on", "off"): "belgian_rms_spring_on_damper_on",
             ("off", "on"): "belgian_rms_damper_on_spring_off", ("off", "karnopp"): "belgian_rms_karnopp_spring_off"}
 ROUGHNESS_PAIRS = list(SEED_RMS)

@@ -1,6 +1,6 @@
 """The seed's test programme as trace files: one case per test and configuration it reports.
 
-Each case of :data:`CASES` is one run of the seed's programme (MODEL.md section 5): the
+Each case of :data:`CASES` is one run of the seed's programme (docs/model.md, section 5): the
 protocol (:mod:`cosim.inputs.protocols`), the valve settings of the seed's configuration tables
 (Table 5-1, Tables D-1 to D-3, E-1 to E-5) and where the seed shows it. :func:`write_case`
 turns one into a trace file of ``reference_data/``:

@@ -13,7 +13,7 @@ Each model refuses states outside its valid range with :class:`GasStateError` na
 
 The BWR constants printed in the seed are corrupted (c and C0 lost their exponent signs); the
 default set is Cooper & Goldfrank (1967) as tabulated by Moran & Shapiro, converted to Pa and
-per-kg units (``../shared/design/MODEL.md`` section 3).
+per-kg units (``docs/model.md``, section 3).
 """
 
 from __future__ import annotations
@@ -55,7 +55,7 @@ BWR_NITROGEN_SEED_PRINTED = BWRConstants(
     c=7.3806143e-5, C0=1.0405873e-6, alpha=5.7863972e-9, gamma=6.7539311e-6,
 )
 
-# Jacobsen et al. ideal-gas heat capacity of nitrogen (seed eq. 3-3, constants from MODEL.md).
+# Jacobsen et al. ideal-gas heat capacity of nitrogen (seed eq. 3-3; constants: docs/model.md, section 3.2).
 _N1, _N2, _N3 = -837.079888737, 37.9147114487, -0.601737844275
 _N4, _N5, _N6 = 3.50418363823, -8.74955653028e-6, 1.48958507239e-8
 _N7, _N8, _N9 = -2.56370354277e-12, 1.00773735767, 3353.4061

@@ -8,7 +8,7 @@ time a fitted function of the operating condition, clipped to the measured range
 - damper valve: a parabola in the strut speed ``|v|``.
 
 The seed's fit plots are lost; the coefficients are parameters whose defaults reproduce the
-ranges it quotes (MODEL.md section 2).
+ranges it quotes (docs/model.md, section 2.5).
 
 Direction. Each valve has one law for closing (a switch to state 1: the spring valve isolating
 accumulator 2, the damper's bypass closing) and one for opening (a switch to state 0). The

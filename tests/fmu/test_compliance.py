@@ -74,7 +74,7 @@ def test_output_dependencies_say_which_outputs_feed_through(built_fmus):
     assert deps["z_body"] == [] and deps["v_body"] == []
 
 
-# The contract of ../shared/design/INTERFACE.md, written out independently of strut_fmi.table.
+# The contract of docs/interface.md, section 2, written out independently of strut_fmi.table.
 INTERFACE = {
     STRUT: {
         "x": ("input", "Real", "m"), "v": ("input", "Real", "m/s"),

@@ -1,4 +1,4 @@
-"""Trace files: the contract of INTERFACE.md, and a clear refusal of every malformed file."""
+"""Trace files: the contract of docs/interface.md (section 6), and a clear refusal of every malformed file."""
 
 import json
 

@@ -54,7 +54,7 @@ def test_ideal_cv_matches_coolprop_ideal_gas_part():
 
 
 def test_seed_reference_values_of_cv_at_the_static_charge():
-    # MODEL.md: 742.8 J/(kg K) ideal, 764.8 real at 9.42 MPa, 293 K (CoolProp).
+    # docs/model.md, section 3.3: 742.8 J/(kg K) ideal, 764.8 real at 9.42 MPa, 293 K (CoolProp).
     v = 1.0 / coolprop_density(293.0, 9.42e6)
     assert BWRGas(real_gas_cv=False).cv(293.0, v) == pytest.approx(742.8, abs=0.2)
     assert BWRGas().cv(293.0, v) == pytest.approx(CP.PropsSI("CVMASS", "T", 293.0, "P", 9.42e6, "Nitrogen"),

@@ -41,7 +41,7 @@ def test_open_valve_shares_flow_and_equalises_pressure():
 
 def test_accumulator_to_accumulator_mode_matches_its_closed_form():
     # Oil between the accumulators on two adiabatic gas springs: f = sqrt(K / (L1 + L2)) / 2 pi
-    # with K = kappa p (1/V1 + 1/V2) and kappa CoolProp's isentropic exponent (MODEL.md: ~38 Hz).
+    # with K = kappa p (1/V1 + 1/V2) and kappa CoolProp's isentropic exponent (docs/model.md, section 4: ~38 Hz).
     CP = pytest.importorskip("CoolProp.CoolProp")
     from strut_physics.gas import CoolPropGas
 
@@ -110,7 +110,7 @@ def test_gas_masses_of_the_static_charge_match_coolprop(preset, masses_g):
     rho = CP.PropsSI("D", "P", params.p_static, "T", params.T_static, "Nitrogen")
     for acc, V, grams in ((strut.acc1, params.V1_static, masses_g[0]), (strut.acc2, params.V2_static, masses_g[1])):
         assert acc.mass == pytest.approx(rho * V, rel=3e-3)  # the BWR's density error at the charge
-        assert 1000 * acc.mass == pytest.approx(grams, abs=0.15)  # MODEL.md section 4
+        assert 1000 * acc.mass == pytest.approx(grams, abs=0.15)  # docs/model.md, section 4
 
 
 # -- valve delays --------------------------------------------------------------------------
@@ -235,7 +235,8 @@ def test_end_stop_is_progressive():
 
 def test_added_mass_matches_piston_and_oil():
     strut = Strut()
-    # MODEL.md: about 16 kg of piston and pipe-0 oil; the branch oil adds 3.2 kg (open) or 6.4 kg (closed).
+    # docs/model.md, section 4: about 16 kg of piston and pipe-0 oil; the branch oil adds 3.2 kg (open)
+    # or 6.4 kg (closed).
     A = strut.A
     L = 917 * 0.3 / (math.pi / 4 * 0.0245**2)
     assert strut.outputs(0.0, 0.0).m_added == pytest.approx(10.0 + A * A * 1.5 * L, rel=1e-12)

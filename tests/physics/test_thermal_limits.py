@@ -132,7 +132,7 @@ def small_amplitude_frequency(spring, frequency, amplitude=1e-3):
 ])
 def test_linearised_natural_frequency_lies_in_coolprop_band(spring, volume, band_model):
     f_iso, f_ad = coolprop_band(volume)
-    assert (f_iso, f_ad) == pytest.approx(band_model, abs=0.01)  # MODEL.md section 4
+    assert (f_iso, f_ad) == pytest.approx(band_model, abs=0.01)  # docs/model.md, section 4
     f = small_amplitude_frequency(spring, frequency=f_ad)
     assert 0.98 * f_iso <= f <= 1.02 * f_ad
     # tau = 6 s against a period below 1 s: the gas is near its adiabatic end.

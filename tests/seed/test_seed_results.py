@@ -61,7 +61,7 @@ def test_step_natural_frequency_spring_on_within_1_35_to_2_1_Hz_near_adiabatic(s
 
 
 def test_linearised_band_matches_the_coolprop_numbers_of_the_design_card():
-    # MODEL.md section 4 (CoolProp): spring on 1.55-1.94 Hz, spring off 0.94-1.18 Hz.
+    # docs/model.md, section 4 (CoolProp): spring on 1.55-1.94 Hz, spring off 0.94-1.18 Hz.
     assert reproduce.linearised_frequency("on", "isothermal") == pytest.approx(1.55, abs=0.01)
     assert reproduce.linearised_frequency("on", "isentropic") == pytest.approx(1.94, abs=0.01)
     assert reproduce.linearised_frequency("off", "isothermal") == pytest.approx(0.94, abs=0.01)
