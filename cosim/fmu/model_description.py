@@ -4,20 +4,17 @@
 ``UnitDefinitions``, descriptions, min/max, variability, ``initial``, output dependencies,
 ``InitialUnknowns``) to a description that lists the variables: pythonfmu's for the Python
 flavour, :func:`native_skeleton`'s for the native one. :func:`slave_metadata` reads the model's
-description, author, licence and default experiment from the Python slave script, so both
-flavours declare them once, there.
+description, author, licence and default experiment from its spec in ``strut_fmi/registry.py``,
+which the Python slave script reads too, so both flavours declare them once, there.
 """
 
 from __future__ import annotations
 
-import ast
 import datetime
-from pathlib import Path
 from xml.dom import minidom
 from xml.etree import ElementTree as ET
 
-import strut_fmi
-import strut_physics
+from strut_fmi import registry
 from strut_fmi.units import BASE_UNITS, base_exponents
 
 LOG_CATEGORIES = (
@@ -103,24 +100,16 @@ def rewrite_model_description(xml_text: bytes, variables) -> bytes:
 
 
 def slave_metadata(script: str) -> dict[str, object]:
-    """description, author, license, version and the default experiment of a slave script in
-    ``strut_fmi/slaves`` (read from its source: the script imports the FMU's private packages)."""
-    path = Path(strut_fmi.__file__).resolve().parent / "slaves" / script
-    tree = ast.parse(path.read_text())
-    cls = next(node for node in tree.body if isinstance(node, ast.ClassDef))
-    found: dict[str, object] = {"version": strut_physics.__version__}
-    for node in cls.body:
-        if not (isinstance(node, ast.Assign) and len(node.targets) == 1 and isinstance(node.targets[0], ast.Name)):
-            continue
-        name = node.targets[0].id
-        if name in ("description", "author", "license") and isinstance(node.value, ast.Constant):
-            found[name] = node.value.value
-        elif name == "default_experiment" and isinstance(node.value, ast.Call):
-            found[name] = {kw.arg: ast.literal_eval(kw.value) for kw in node.value.keywords}
-    missing = {"description", "author", "license", "default_experiment"} - set(found)
-    if missing:
-        raise BuildError(f"{script}: cannot read {sorted(missing)} from the slave class")
-    return found
+    """description, author, license, version and the default experiment of the FMU whose slave
+    script in ``strut_fmi/slaves`` is ``script``, from its spec in :mod:`strut_fmi.registry`."""
+    spec = next((s for s in registry.FMUS if s.slave_script == script), None)
+    if spec is None:
+        raise BuildError(f"{script}: no FMU in strut_fmi/registry.py has this slave script")
+    experiment = spec.default_experiment
+    return {"description": spec.description, "author": spec.author, "license": spec.license,
+            "version": spec.version, "default_experiment": {
+                "start_time": experiment.start_time, "stop_time": experiment.stop_time,
+                "step_size": experiment.step_size}}
 
 
 def native_skeleton(model_identifier: str, guid: str, variables, metadata: dict, source_files: list[str],

@@ -1,16 +1,11 @@
-"""FMI plumbing for the strut physics: the variable tables, the table-driven pythonfmu slave
-base and the slave scripts (:mod:`strut_fmi.slaves`).
+"""FMI plumbing for the strut physics: the registry of FMUs (:mod:`.registry`), their variable
+tables (:mod:`.table`), the table-driven pythonfmu slave base (:mod:`.runtime`), the adapters of
+the physics, and the slave scripts (``slaves/``).
 
 This package adapts :mod:`strut_physics` to FMI 2.0 co-simulation; the physics never imports
 it. The build (:mod:`cosim.fmu.build`) embeds both packages in each FMU.
+
+Importing the package, its registry or its tables imports no pythonfmu: only :mod:`.runtime`
+and the adapters need it. Inside an FMU the loader (``private_import.py``) imports every module
+of the package under a private name, so nothing here has to.
 """
-
-import strut_physics
-
-# Every module is imported here, once: the FMU imports this package under a private name, and
-# a lazy import later would find the host's copy instead (see private_import.py).
-from . import quarter_car_adapter, registry, rig_adapter, runtime, strut_adapter, table, units  # noqa: F401
-
-
-def physics_version() -> str:
-    return strut_physics.__version__

@@ -7,8 +7,11 @@ FMU's own copies from its resources folder, then files them under private names 
 whatever the host had: the FMU always runs the code it was built with, and the host is left as
 it was.
 
-The packages must not import their own modules lazily (inside functions): such an import would
-resolve to the host's copy. This file itself is loaded by path, so it needs no package.
+The loader imports every module of the packages while their folder is on the path, so a
+package's ``__init__`` need not import its modules (``strut_fmi``'s imports only the pure data:
+the registry and the tables import without pythonfmu). The packages must not import their own
+modules lazily (inside functions): such an import would resolve to the host's copy. This file
+itself is loaded by path, so it needs no package.
 """
 
 from __future__ import annotations
@@ -16,6 +19,7 @@ from __future__ import annotations
 import ctypes
 import hashlib
 import importlib
+import pkgutil
 import sys
 from pathlib import Path
 
@@ -53,6 +57,9 @@ def import_private(packages: tuple[str, ...], root: Path, tag: str) -> dict[str,
     sys.path.insert(0, str(root))
     try:
         loaded = {pkg: importlib.import_module(pkg) for pkg in packages}
+        for pkg, module in loaded.items():
+            for info in pkgutil.walk_packages(module.__path__, f"{pkg}."):
+                importlib.import_module(info.name)
     finally:
         sys.path.remove(str(root))
         ours = {name: sys.modules.pop(name) for name in list(sys.modules) if _owned(name, packages)}

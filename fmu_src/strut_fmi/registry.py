@@ -11,9 +11,12 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+import strut_physics
+
 from . import table as tables
 
 AUTHOR = "hydropneumatic-strut-fmu developers"
+LICENSE = "MIT"
 
 
 @dataclass(frozen=True)
@@ -41,6 +44,12 @@ class FmuSpec:
     values_type: str
     default_experiment: DefaultExperiment = DefaultExperiment()
     author: str = AUTHOR
+    license: str = LICENSE
+
+    @property
+    def version(self) -> str:
+        """The FMU's version: the project's one version, ``strut_physics.__version__``."""
+        return strut_physics.__version__
 
 
 STRUT = FmuSpec(

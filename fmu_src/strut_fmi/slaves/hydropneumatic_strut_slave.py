@@ -25,10 +25,13 @@ class HydroPneumaticStrut(Fmi2Slave):
     """Inputs x, v, spring_cmd, damper_cmd; outputs F and its parts, pressures, temperatures,
     volumes, flows and valve states; parameters as in docs/parameters.md."""
 
-    description = "Semi-active hydro-pneumatic strut (Giliomee 2005): BWR gas springs, pipe flow, damper, valves"
-    author = "hydropneumatic-strut-fmu developers"
-    license = "MIT"
-    version = _fmi.physics_version()
-    default_experiment = DefaultExperiment(start_time=0.0, stop_time=2.0, step_size=1e-3)
-    variables = _fmi.table.STRUT_VARIABLES
+    spec = _fmi.registry.STRUT  # description, author, version, default experiment: strut_fmi/registry.py
+    description = spec.description
+    author = spec.author
+    license = spec.license
+    version = spec.version
+    default_experiment = DefaultExperiment(start_time=spec.default_experiment.start_time,
+                                           stop_time=spec.default_experiment.stop_time,
+                                           step_size=spec.default_experiment.step_size)
+    variables = spec.variables
     adapter = _fmi.strut_adapter.StrutAdapter

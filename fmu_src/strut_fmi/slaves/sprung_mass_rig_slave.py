@@ -25,10 +25,13 @@ Fmi2Slave = _fmi.runtime.TableDrivenSlave
 class SprungMassRig(Fmi2Slave):
     """Inputs F_strut, z_road, v_road; outputs z_body, v_body, a_body, x, v."""
 
-    description = "Single-degree-of-freedom rig of Giliomee (2005): sprung mass over an actuator"
-    author = "hydropneumatic-strut-fmu developers"
-    license = "MIT"
-    version = _fmi.physics_version()
-    default_experiment = DefaultExperiment(start_time=0.0, stop_time=2.0, step_size=1e-3)
-    variables = _fmi.table.RIG_VARIABLES
+    spec = _fmi.registry.RIG  # description, author, version, default experiment: strut_fmi/registry.py
+    description = spec.description
+    author = spec.author
+    license = spec.license
+    version = spec.version
+    default_experiment = DefaultExperiment(start_time=spec.default_experiment.start_time,
+                                           stop_time=spec.default_experiment.stop_time,
+                                           step_size=spec.default_experiment.step_size)
+    variables = spec.variables
     adapter = _fmi.rig_adapter.RigAdapter
