@@ -74,3 +74,20 @@ def spec(model_identifier: str) -> FmuSpec:
         if candidate.model_identifier == model_identifier:
             return candidate
     raise KeyError(f"no FMU {model_identifier!r}; the FMUs are {', '.join(s.model_identifier for s in FMUS)}")
+
+
+def variables_markdown() -> str:
+    """Every FMU's variables as Markdown tables (docs/fmu_variables.md)."""
+    lines = ["# FMU variables", "",
+             "Generated from `fmu_src/strut_fmi/table.py` (the tables) and `registry.py` (the FMUs) by",
+             "`strut_fmi.registry.variables_markdown()`; a test keeps this page in step with the code.",
+             "Value references are append-only: they never change between versions.", ""]
+    for fmu in FMUS:
+        lines += [f"## {fmu.model_identifier}", "", "| vr | name | causality | type | unit | start | meaning |",
+                  "|---|---|---|---|---|---|---|"]
+        for vr, var in enumerate(fmu.variables):
+            start = "" if var.start is None else f"`{var.start!r}`" if isinstance(var.start, str) else repr(var.start)
+            lines.append(f"| {vr} | `{var.name}` | {var.causality} | {var.type} | {var.unit} | {start} "
+                         f"| {var.description} |")
+        lines.append("")
+    return "\n".join(lines)

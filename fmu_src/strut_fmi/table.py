@@ -160,23 +160,3 @@ QUARTER_CAR_VARIABLES: tuple[Variable, ...] = (
           depends_on=("z_road", "v_road")),
     *_parameter_rows(QuarterCarParameters, overrides={"F_static": _QC_DEFAULTS.static_force}),
 )
-
-FMU_TABLES = (("HydroPneumaticStrut", STRUT_VARIABLES), ("SprungMassRig", RIG_VARIABLES),
-              ("QuarterCar", QUARTER_CAR_VARIABLES))
-
-
-def variables_markdown() -> str:
-    """Every FMU's variables as Markdown tables (docs/fmu_variables.md)."""
-    lines = ["# FMU variables", "",
-             "Generated from `fmu_src/strut_fmi/table.py` by `strut_fmi.table.variables_markdown()`; a test keeps",
-             "this page in step with the code.",
-             "Value references are append-only: they never change between versions.", ""]
-    for title, table in FMU_TABLES:
-        lines += [f"## {title}", "", "| vr | name | causality | type | unit | start | meaning |",
-                  "|---|---|---|---|---|---|---|"]
-        for vr, var in enumerate(table):
-            start = "" if var.start is None else f"`{var.start!r}`" if isinstance(var.start, str) else repr(var.start)
-            lines.append(f"| {vr} | `{var.name}` | {var.causality} | {var.type} | {var.unit} | {start} "
-                         f"| {var.description} |")
-        lines.append("")
-    return "\n".join(lines)

@@ -147,7 +147,7 @@ def test_value_references_are_append_only(built_fmus, name, table):
 
 
 def test_variable_documentation_is_in_step_with_the_table():
-    from strut_fmi.table import variables_markdown
+    from strut_fmi.registry import variables_markdown
 
     assert (Path(__file__).resolve().parents[2] / "docs" / "fmu_variables.md").read_text() == variables_markdown()
 

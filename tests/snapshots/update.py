@@ -10,14 +10,15 @@ import json
 import sys
 from pathlib import Path
 
-from strut_fmi.table import FMU_TABLES
+from strut_fmi.registry import FMUS
 
 HERE = Path(__file__).resolve().parent
 
 
 def main() -> int:
     status = 0
-    for name, table in FMU_TABLES:
+    for fmu in FMUS:
+        name, table = fmu.model_identifier, fmu.variables
         path = HERE / f"{name}_variables.json"
         current = [[vr, v.name, v.type, v.causality] for vr, v in enumerate(table)]
         old = json.loads(path.read_text()) if path.exists() else []
