@@ -1,4 +1,4 @@
-"""Build the HydroPneumaticStrut, SprungMassRig and QuarterCar FMUs (``strut-cosim build``, ``build_fmu.py``).
+"""Build the FMUs of ``strut_fmi/registry.py`` (``strut-cosim build``, ``build_fmu.py``).
 
 Two flavours: ``<out>/python/`` (this module) and ``<out>/native/`` (:mod:`cosim.fmu.native_build`).
 Steps per FMU of the Python flavour:
@@ -24,7 +24,7 @@ from pathlib import Path
 
 import strut_fmi
 import strut_physics
-from strut_fmi import table as tables
+from strut_fmi.registry import FMUS, FmuSpec
 
 from cosim.fmu.compliance import fmutool_check, replace_in_zip, validate
 from cosim.fmu.model_description import BuildError, rewrite_model_description
@@ -32,20 +32,7 @@ from cosim.fmu.native_build import PLATFORMS, NativeBuild, build_native_all, c_c
 
 DEFAULT_OUT = Path("build") / "fmu"
 FLAVOURS = ("native", "python")
-
-
-@dataclass(frozen=True)
-class FmuSpec:
-    model_identifier: str
-    script: str  # file name in strut_fmi/slaves
-    variables: tuple
-
-
-FMUS = (
-    FmuSpec("HydroPneumaticStrut", "hydropneumatic_strut_slave.py", tables.STRUT_VARIABLES),
-    FmuSpec("SprungMassRig", "sprung_mass_rig_slave.py", tables.RIG_VARIABLES),
-    FmuSpec("QuarterCar", "quarter_car_slave.py", tables.QUARTER_CAR_VARIABLES),
-)
+# The FMUs built are those of strut_fmi/registry.py (FMUS), each from its spec's slave script.
 
 
 def _copy_package(package, dest: Path) -> None:
@@ -63,7 +50,7 @@ def stage(spec: FmuSpec, staging: Path) -> Path:
     """
     _copy_package(strut_physics, staging)
     _copy_package(strut_fmi, staging)
-    source = Path(strut_fmi.__file__).resolve().parent / "slaves" / spec.script
+    source = Path(strut_fmi.__file__).resolve().parent / "slaves" / spec.slave_script
     digest = hashlib.sha256(source.read_bytes())
     for path in sorted(staging.rglob("*.py")):
         digest.update(path.relative_to(staging).as_posix().encode())

@@ -19,15 +19,17 @@ from fmpy.fmi1 import FMICallException
 from fmpy.fmi2 import (FMU2Slave, fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE, fmi2CallbackFunctions,
                        fmi2CallbackLoggerTYPE)
 
+from strut_fmi import registry
 from strut_fmi.runtime import INITIALISATION_FAILED
 
-from cosim.fmu.build import DEFAULT_OUT, FLAVOURS, FMUS, build_all
+from cosim.fmu.build import DEFAULT_OUT, FLAVOURS, build_all
 from cosim.fmu.native_build import build_native_all, c_compiler
 from cosim.inputs.signals import Signal
 
-STRUT = "HydroPneumaticStrut"
-RIG = "SprungMassRig"
-QUARTER_CAR = "QuarterCar"
+# The model identifiers of the FMUs (strut_fmi/registry.py): the keys of fmu_paths.
+STRUT = registry.STRUT.model_identifier
+RIG = registry.RIG.model_identifier
+QUARTER_CAR = registry.QUARTER_CAR.model_identifier
 
 
 class FmuError(RuntimeError):
@@ -44,10 +46,10 @@ class FmuError(RuntimeError):
 
 
 def fmu_paths(folder: Path = DEFAULT_OUT, flavour: str = "native") -> dict[str, Path]:
-    """Where the FMUs of a flavour are: ``<folder>/<flavour>/<Model>.fmu``."""
+    """Where the FMUs of a flavour are: ``<folder>/<flavour>/<Model>.fmu``, for each FMU of the registry."""
     if flavour not in FLAVOURS:
         raise ValueError(f"flavour {flavour!r} not in {FLAVOURS}")
-    return {spec.model_identifier: Path(folder) / flavour / f"{spec.model_identifier}.fmu" for spec in FMUS}
+    return {spec.model_identifier: Path(folder) / flavour / f"{spec.model_identifier}.fmu" for spec in registry.FMUS}
 
 
 def resolve_flavour(option: str | None = None) -> str:

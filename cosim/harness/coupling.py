@@ -28,10 +28,11 @@ from __future__ import annotations
 import math
 from pathlib import Path
 
+from strut_fmi import registry
 from strut_fmi.table import QUARTER_CAR_VARIABLES, RIG_VARIABLES, STRUT_VARIABLES
 
 from cosim.fmu import pool as instance_pool
-from cosim.fmu.hosting import QUARTER_CAR, RIG, STRUT, FmuInstance
+from cosim.fmu.hosting import FmuInstance
 from cosim.fmu.ports import CallSequence, Port, Stepper
 from cosim.harness.parameters import ParameterSet, route_parameters
 from cosim.inputs.motion import Mode
@@ -59,7 +60,8 @@ class Coupling:
     roles: tuple[str, ...] = ("strut",)
     leading: tuple[str, ...] = ()  # recorded columns before x, v (after time)
     drives: tuple[str, str] = ("x", "v")  # the row's columns the motion fills: value and rate
-    models: dict[str, str] = {"strut": STRUT, "rig": RIG}  # the FMU (model identifier) of each role
+    # The FMU (model identifier, strut_fmi/registry.py) of each role.
+    models: dict[str, str] = {"strut": registry.STRUT.model_identifier, "rig": registry.RIG.model_identifier}
 
     def __init__(self, fmus: dict[str, Path]):
         self.paths = {role: Path(fmus[self.model_of(role)]) for role in self.roles}
@@ -242,7 +244,7 @@ class StrutInQuarterCar(StrutOnBody):
     tyre the road ``z_road`` drives (role ``rig``, so ``--param rig.NAME`` reaches it)."""
 
     mode = Mode.QUARTER_CAR
-    models = {"strut": STRUT, "rig": QUARTER_CAR}
+    models = {"strut": registry.STRUT.model_identifier, "rig": registry.QUARTER_CAR.model_identifier}
     body_signals = QUARTER_CAR_SIGNALS
     leading = ("z_road", "v_road", *QUARTER_CAR_SIGNALS)
     mass_parameter = "m_body"
