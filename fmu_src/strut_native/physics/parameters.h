@@ -1,6 +1,7 @@
 /* Typed, checked parameters of the strut (mirror of strut_physics/parameters.py).
- * One member per field of the Python StrutParameters dataclass, same names, same order:
- * double for float fields, int for int and bool fields, const char * for str fields (not owned). */
+ * The struct, the field table's rows and the defaults are generated from the Python dataclass
+ * (python -m cosim.fmu.parameter_codegen writes parameter_table.h): one member per field, same
+ * names, same order; double for float fields, int for int and bool, const char * for str (not owned). */
 #ifndef STRUT_PARAMETERS_H
 #define STRUT_PARAMETERS_H
 
@@ -8,68 +9,8 @@
 
 #include "model_status.h"
 
-typedef struct StrutParameters {
-    /* gas charge and heat transfer */
-    double p_static;
-    double T_static;
-    double T_ambient;
-    double V1_static;
-    double V2_static;
-    double tau_thermal;
-    const char *gas_model;
-    double polytropic_n;
-    double anelastic_k1;
-    double anelastic_c;
-    double V_floor_fraction;
-    /* strut and oil */
-    double d_piston;
-    double d_pipe;
-    double l_pipe;
-    double rho_oil;
-    double R_flow;
-    double m_piston;
-    /* friction and end stops */
-    double F_coulomb;
-    double v_friction;
-    double x_min;
-    double x_max;
-    double k_stop;
-    double stop_progression;
-    double stop_max_penetration;
-    /* damper */
-    int damper_fitted;
-    const char *damper_table;
-    /* valves */
-    double valve_delay_fraction;
-    double spring_t_response_0;
-    double spring_t_response_slope;
-    double spring_t_response_min;
-    double spring_t_response_max;
-    double damper_t_response_fast;
-    double damper_t_response_curvature;
-    double damper_v_knee;
-    double damper_t_response_min;
-    double damper_t_response_max;
-    int spring_cmd_start;
-    int damper_cmd_start;
-    /* numerics */
-    double max_step;
-    /* valves, the unmeasured direction of each (assumptions) */
-    double spring_close_t_response_0;
-    double spring_close_t_response_slope;
-    double spring_close_t_response_min;
-    double spring_close_t_response_max;
-    double damper_open_t_response_fast;
-    double damper_open_t_response_curvature;
-    double damper_open_v_knee;
-    double damper_open_t_response_min;
-    double damper_open_t_response_max;
-    /* spring valve pressure drop and rebound cavitation (assumptions) */
-    double spring_valve_Q_rated;
-    double spring_valve_dp_rated;
-    double damper_annulus_area;
-    double p_vapour;
-} StrutParameters;
+/* The struct StrutParameters: generated from the Python metadata into parameter_table.h. */
+#include "parameter_table.h"
 
 void strut_parameters_default(StrutParameters *p);               /* the dataclass defaults (sdof_rig) */
 void strut_parameters_characterisation_rig(StrutParameters *p);  /* the characterisation_rig() preset */

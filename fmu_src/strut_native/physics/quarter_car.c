@@ -3,19 +3,14 @@
  * time and the strut force held or extrapolated along the line through its last two values. */
 #include "quarter_car.h"
 
+#include "parameter_table.h"
+
 #include <math.h>
 #include <string.h>
 
 void quarter_car_parameters_default(QuarterCarParameters *p)
 {
-    p->m_body = 3186.0;
-    p->m_wheel = 350.0;
-    p->k_tyre = 1.2e6;
-    p->c_tyre = 2000.0;
-    p->g = 9.81;
-    p->F_static = 0.0;
-    p->F_static_set = 0;
-    p->max_step = 1.0e-3;
+    QUARTER_CAR_PARAMETER_DEFAULTS(p);  /* generated from the Python dataclass's defaults */
 }
 
 model_status quarter_car_parameters_check(const QuarterCarParameters *p, char *msg)

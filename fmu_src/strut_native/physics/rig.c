@@ -3,19 +3,14 @@
  * strut force held or, with extrapolate_force, continued along the line through its last two values. */
 #include "rig.h"
 
+#include "parameter_table.h"
+
 #include <math.h>
 #include <string.h>
 
 void rig_parameters_default(RigParameters *p)
 {
-    p->m = 3186.0;
-    p->g = 9.81;
-    p->F_static = 0.0;
-    p->F_static_set = 0;
-    p->F_bearing = 0.0;
-    p->v_bearing = 1.0e-3;
-    p->tau_actuator = 0.0;
-    p->F_actuator_max = 160.0e3;
+    RIG_PARAMETER_DEFAULTS(p);  /* generated from the Python dataclass's defaults */
 }
 
 model_status rig_parameters_check(const RigParameters *p, char *msg)
