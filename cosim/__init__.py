@@ -11,12 +11,8 @@
 """
 
 import importlib
-from importlib import metadata as _metadata
 
-try:
-    __version__ = _metadata.version("hydropneumatic-strut-fmu")
-except _metadata.PackageNotFoundError:  # run from a source tree that was never installed
-    __version__ = "unknown"
+from strut_physics import __version__  # noqa: F401 - the project's one version (pyproject.toml reads it too)
 
 _LAZY = {"simulate": "cosim.harness.master", "run_case": "cosim.harness.runner"}
 

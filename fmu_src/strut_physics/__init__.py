@@ -25,7 +25,9 @@ from .quarter_car import QuarterCar, QuarterCarParameters
 from .rig import RigParameters, SprungMass
 from .strut import STATE_NAMES, Strut, StrutOutputs
 
-__version__ = "0.1.0"
+# The project's one version: pyproject.toml, cosim, the FMUs (strut_fmi/registry.py), the report and
+# the results sidecars all read it from here.
+__version__ = "0.3.0"
 
 __all__ = [
     "ActuatorLimitError", "BWRGas", "BottomingError", "CoolPropGas", "DamperTableError", "DamperTables", "GAS_MODELS",

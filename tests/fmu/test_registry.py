@@ -62,3 +62,17 @@ def test_model_identifiers_are_unique_and_found_by_name():
     assert all(registry.spec(name).model_identifier == name for name in names)
     with pytest.raises(KeyError, match="the FMUs are HydroPneumaticStrut"):
         registry.spec("Strut")
+
+
+def test_both_flavours_declare_what_the_registry_says(either_fmus):
+    from fmpy import read_model_description  # noqa: PLC0415 - fmpy only where an FMU is read
+
+    for spec in registry.FMUS:
+        md = read_model_description(str(either_fmus[spec.model_identifier]))
+        assert (md.coSimulation.modelIdentifier, md.description, md.author, md.license, md.version) == (
+            spec.model_identifier, spec.description, spec.author, spec.license, spec.version)
+        experiment = spec.default_experiment
+        assert (float(md.defaultExperiment.startTime), float(md.defaultExperiment.stopTime),
+                float(md.defaultExperiment.stepSize)) == (experiment.start_time, experiment.stop_time,
+                                                          experiment.step_size)
+        assert [v.name for v in md.modelVariables] == [v.name for v in spec.variables]
