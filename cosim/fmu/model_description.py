@@ -99,17 +99,21 @@ def rewrite_model_description(xml_text: bytes, variables) -> bytes:
     return b"\n".join(line for line in pretty.splitlines() if line.strip())
 
 
-def slave_metadata(script: str) -> dict[str, object]:
-    """description, author, license, version and the default experiment of the FMU whose slave
-    script in ``strut_fmi/slaves`` is ``script``, from its spec in :mod:`strut_fmi.registry`."""
-    spec = next((s for s in registry.FMUS if s.slave_script == script), None)
-    if spec is None:
-        raise BuildError(f"{script}: no FMU in strut_fmi/registry.py has this slave script")
+def spec_metadata(spec: registry.FmuSpec) -> dict[str, object]:
+    """description, author, license, version and the default experiment of an FMU, from its spec."""
     experiment = spec.default_experiment
     return {"description": spec.description, "author": spec.author, "license": spec.license,
             "version": spec.version, "default_experiment": {
                 "start_time": experiment.start_time, "stop_time": experiment.stop_time,
                 "step_size": experiment.step_size}}
+
+
+def slave_metadata(script: str) -> dict[str, object]:
+    """:func:`spec_metadata` of the FMU whose slave script in ``strut_fmi/slaves`` is ``script``."""
+    spec = next((s for s in registry.FMUS if s.slave_script == script), None)
+    if spec is None:
+        raise BuildError(f"{script}: no FMU in strut_fmi/registry.py has this slave script")
+    return spec_metadata(spec)
 
 
 def native_skeleton(model_identifier: str, guid: str, variables, metadata: dict, source_files: list[str],
