@@ -7,11 +7,11 @@ FMU's own copies from its resources folder, then files them under private names 
 whatever the host had: the FMU always runs the code it was built with, and the host is left as
 it was.
 
-The loader imports every module of the packages while their folder is on the path, so a
-package's ``__init__`` need not import its modules (``strut_fmi``'s imports only the pure data:
-the registry and the tables import without pythonfmu). The packages must not import their own
-modules lazily (inside functions): such an import would resolve to the host's copy. This file
-itself is loaded by path, so it needs no package.
+The loader imports every module of ``strut_fmi`` while its folder is on the path, so the
+package's ``__init__`` need not import them (and the registry and tables import without
+pythonfmu); ``strut_physics``' ``__init__`` imports its modules itself. The packages must not
+import their own modules lazily (inside functions): such an import would resolve to the host's
+copy. This file itself is loaded by path, so it needs no package.
 """
 
 from __future__ import annotations
@@ -24,6 +24,10 @@ import sys
 from pathlib import Path
 
 PACKAGES = ("strut_physics", "strut_fmi")
+# Packages whose every module the loader imports: strut_fmi's __init__ imports none of them (so
+# that its registry and tables import without pythonfmu). strut_physics' __init__ imports what
+# the FMU runs (not sdof, which needs numpy).
+IMPORT_ALL_MODULES = ("strut_fmi",)
 
 
 def bootstrap(namespace: dict, model_identifier: str, resources: Path):
@@ -57,8 +61,8 @@ def import_private(packages: tuple[str, ...], root: Path, tag: str) -> dict[str,
     sys.path.insert(0, str(root))
     try:
         loaded = {pkg: importlib.import_module(pkg) for pkg in packages}
-        for pkg, module in loaded.items():
-            for info in pkgutil.walk_packages(module.__path__, f"{pkg}."):
+        for pkg in (name for name in packages if name in IMPORT_ALL_MODULES):
+            for info in pkgutil.walk_packages(loaded[pkg].__path__, f"{pkg}."):
                 importlib.import_module(info.name)
     finally:
         sys.path.remove(str(root))

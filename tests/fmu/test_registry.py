@@ -8,6 +8,7 @@ import textwrap
 from pathlib import Path
 
 import pytest
+from fmpy import read_model_description
 from strut_fmi import registry, table
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -65,8 +66,6 @@ def test_model_identifiers_are_unique_and_found_by_name():
 
 
 def test_both_flavours_declare_what_the_registry_says(either_fmus):
-    from fmpy import read_model_description  # noqa: PLC0415 - fmpy only where an FMU is read
-
     for spec in registry.FMUS:
         md = read_model_description(str(either_fmus[spec.model_identifier]))
         assert (md.coSimulation.modelIdentifier, md.description, md.author, md.license, md.version) == (
