@@ -20,7 +20,7 @@ from fmpy.fmi2 import (FMU2Slave, fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFr
                        fmi2CallbackLoggerTYPE)
 
 from strut_fmi import registry
-from strut_fmi.runtime import INITIALISATION_FAILED
+from strut_fmi.registry import INITIALISATION_FAILED
 
 from cosim.fmu.build import DEFAULT_OUT, FLAVOURS, build_all
 from cosim.fmu.native_build import build_native_all, c_compiler

@@ -16,6 +16,8 @@ import strut_physics
 from . import table as tables
 
 AUTHOR = "hydropneumatic-strut-fmu developers"
+# How every FMU's log marks a model that could not be built (both flavours; the hosts look for it).
+INITIALISATION_FAILED = "initialisation failed"
 LICENSE = "MIT"
 
 

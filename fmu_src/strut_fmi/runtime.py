@@ -27,9 +27,8 @@ from typing import Any
 from pythonfmu import Boolean, Fmi2Slave, Integer, Real, String
 from pythonfmu.enums import Fmi2Causality, Fmi2Initial, Fmi2Status, Fmi2Variability
 
+from .registry import INITIALISATION_FAILED
 from .table import Variable
-
-INITIALISATION_FAILED = "initialisation failed"  # how the log marks a model that could not be built
 
 _PYTHONFMU_TYPE = {"Real": Real, "Integer": Integer, "Boolean": Boolean, "String": String}
 _CAST = {"Real": float, "Integer": int, "Boolean": bool, "String": str}
