@@ -11,9 +11,14 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+import strut_physics
+
 from . import table as tables
 
 AUTHOR = "hydropneumatic-strut-fmu developers"
+# How every FMU's log marks a model that could not be built (both flavours; the hosts look for it).
+INITIALISATION_FAILED = "initialisation failed"
+LICENSE = "MIT"
 
 
 @dataclass(frozen=True)
@@ -41,6 +46,12 @@ class FmuSpec:
     values_type: str
     default_experiment: DefaultExperiment = DefaultExperiment()
     author: str = AUTHOR
+    license: str = LICENSE
+
+    @property
+    def version(self) -> str:
+        """The FMU's version: the project's one version, ``strut_physics.__version__``."""
+        return strut_physics.__version__
 
 
 STRUT = FmuSpec(
@@ -65,3 +76,20 @@ def spec(model_identifier: str) -> FmuSpec:
         if candidate.model_identifier == model_identifier:
             return candidate
     raise KeyError(f"no FMU {model_identifier!r}; the FMUs are {', '.join(s.model_identifier for s in FMUS)}")
+
+
+def variables_markdown() -> str:
+    """Every FMU's variables as Markdown tables (docs/fmu_variables.md)."""
+    lines = ["# FMU variables", "",
+             "Generated from `fmu_src/strut_fmi/table.py` (the tables) and `registry.py` (the FMUs) by",
+             "`strut_fmi.registry.variables_markdown()`; a test keeps this page in step with the code.",
+             "Value references are append-only: they never change between versions.", ""]
+    for fmu in FMUS:
+        lines += [f"## {fmu.model_identifier}", "", "| vr | name | causality | type | unit | start | meaning |",
+                  "|---|---|---|---|---|---|---|"]
+        for vr, var in enumerate(fmu.variables):
+            start = "" if var.start is None else f"`{var.start!r}`" if isinstance(var.start, str) else repr(var.start)
+            lines.append(f"| {vr} | `{var.name}` | {var.causality} | {var.type} | {var.unit} | {start} "
+                         f"| {var.description} |")
+        lines.append("")
+    return "\n".join(lines)
