@@ -59,17 +59,28 @@ BWR_NITROGEN_SEED_PRINTED = BWRConstants(
 _N1, _N2, _N3 = -837.079888737, 37.9147114487, -0.601737844275
 _N4, _N5, _N6 = 3.50418363823, -8.74955653028e-6, 1.48958507239e-8
 _N7, _N8, _N9 = -2.56370354277e-12, 1.00773735767, 3353.4061
+_N4_MINUS_1 = _N4 - 1.0
 
 
 def cv_ideal_nitrogen(T: float, R: float = R_N2) -> float:
     """Ideal-gas c_v of nitrogen [J/(kg K)] from the Jacobsen correlation (seed eq. 3-3)."""
-    y = _N9 / T
+    return _cv_ideal(T, 1.0 / T, R)
+
+
+def _cv_ideal(T: float, iT: float, R: float) -> float:
+    """:func:`cv_ideal_nitrogen` given iT = 1/T as well, which the BWR state shares.
+
+    ``N1/T^3 + N2/T^2 + N3/T`` in Horner form on 1/T, ``N8 y^2 e^y / (e^y - 1)^2`` as
+    ``N8 r r e^y`` with ``r = y / (e^y - 1)``: one division instead of five and no pow, on the
+    hot path (gas.c does the same operations in the same order, so the flavours agree bit for bit).
+    """
+    y = _N9 * iT
     ey = math.exp(y)
-    em1 = ey - 1.0
+    r = y / (ey - 1.0)
     return R * (
-        _N1 / T**3 + _N2 / T**2 + _N3 / T + (_N4 - 1.0)
+        ((_N1 * iT + _N2) * iT + _N3) * iT + _N4_MINUS_1
         + T * (_N5 + T * (_N6 + T * _N7))
-        + _N8 * y * y * ey / (em1 * em1)
+        + _N8 * r * r * ey
     )
 
 
@@ -168,6 +179,7 @@ class BWRGas(GasModel):
         self.k = constants
         self.R = constants.R
         self.real_gas_cv = real_gas_cv
+        self._c_over_gamma = constants.c / constants.gamma  # once, not per call: the same bits
         self.name = "bwr" if real_gas_cv else "bwr_seed_cv"
 
     def state(self, T: float, v: float) -> tuple[float, float, float]:
@@ -179,14 +191,15 @@ class BWRGas(GasModel):
         gw2 = k.gamma * w2
         e = math.exp(-gw2)
         RT = k.R * T
-        iT2 = 1.0 / (T * T)
+        iT = 1.0 / T
+        iT2 = iT * iT
         exp_term = k.c * w3 * (1.0 + gw2) * e * iT2
         p = (RT * w + (k.B0 * RT - k.A0 - k.C0 * iT2) * w2 + (k.b * RT - k.a) * w3
              + k.a * k.alpha * w3 * w3 + exp_term)
         T_dpdT = RT * w + (k.B0 * RT + 2.0 * k.C0 * iT2) * w2 + k.b * RT * w3 - 2.0 * exp_term
-        cv = cv_ideal_nitrogen(T, k.R)
+        cv = _cv_ideal(T, iT, k.R)
         if self.real_gas_cv:
-            cv += 6.0 * iT2 / T * (k.C0 * w - (k.c / k.gamma) * (1.0 - (1.0 + 0.5 * gw2) * e))
+            cv += 6.0 * iT2 * iT * (k.C0 * w - self._c_over_gamma * (1.0 - (1.0 + 0.5 * gw2) * e))
         return p, T_dpdT, cv
 
     def _dp_dw(self, T: float, w: float) -> float:
@@ -197,7 +210,7 @@ class BWRGas(GasModel):
         e = math.exp(-k.gamma * w2)
         return (RT + 2.0 * (k.B0 * RT - k.A0 - k.C0 * iT2) * w + 3.0 * (k.b * RT - k.a) * w2
                 + 6.0 * k.a * k.alpha * w2 * w2 * w
-                + k.c * iT2 * e * (3.0 * w2 + 3.0 * k.gamma * w2 * w2 - 2.0 * k.gamma**2 * w2**3))
+                + k.c * iT2 * e * (3.0 * w2 + 3.0 * k.gamma * w2 * w2 - 2.0 * (k.gamma * k.gamma) * (w2 * w2 * w2)))
 
 
 class IdealGas(GasModel):

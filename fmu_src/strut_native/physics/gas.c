@@ -20,17 +20,26 @@ const BWRConstants BWR_NITROGEN_SEED_PRINTED = {
 
 /* Jacobsen et al. ideal-gas heat capacity of nitrogen (seed eq. 3-3). */
 static const double N1 = -837.079888737, N2 = 37.9147114487, N3 = -0.601737844275;
-static const double N4 = 3.50418363823, N5 = -8.74955653028e-6, N6 = 1.48958507239e-8;
+static const double N4_MINUS_1 = 3.50418363823 - 1.0; /* N4 - 1.0, folded once, as gas.py's _N4_MINUS_1 */
+static const double N5 = -8.74955653028e-6, N6 = 1.48958507239e-8;
 static const double N7 = -2.56370354277e-12, N8 = 1.00773735767, N9 = 3353.4061;
+
+/* cv_ideal_nitrogen given iT = 1/T as well, which the BWR state shares: N1/T^3 + N2/T^2 + N3/T in
+ * Horner form on 1/T, N8 y^2 e^y / (e^y - 1)^2 as N8 r r e^y with r = y / (e^y - 1). One division
+ * instead of five and no pow, in the order of gas.py's _cv_ideal. */
+static double cv_ideal(double T, double iT, double R)
+{
+    double y = N9 * iT;
+    double ey = exp(y);
+    double r = y / (ey - 1.0);
+    return R * (((N1 * iT + N2) * iT + N3) * iT + N4_MINUS_1
+                + T * (N5 + T * (N6 + T * N7))
+                + N8 * r * r * ey);
+}
 
 double cv_ideal_nitrogen(double T, double R)
 {
-    double y = N9 / T;
-    double ey = exp(y);
-    double em1 = ey - 1.0;
-    return R * (N1 / model_pow(T, 3.0) + N2 / model_pow(T, 2.0) + N3 / T + (N4 - 1.0)
-                + T * (N5 + T * (N6 + T * N7))
-                + N8 * y * y * ey / (em1 * em1));
+    return cv_ideal(T, 1.0 / T, R);
 }
 
 void gas_bwr_init(GasModel *g, const BWRConstants *constants, int real_gas_cv)
@@ -40,6 +49,7 @@ void gas_bwr_init(GasModel *g, const BWRConstants *constants, int real_gas_cv)
     g->k = *constants;
     g->R = constants->R;
     g->real_gas_cv = real_gas_cv;
+    g->c_over_gamma = constants->c / constants->gamma; /* once, not per call: the same bits */
     g->name = real_gas_cv ? "bwr" : "bwr_seed_cv";
     g->T_min = 150.0;
     g->T_max = 600.0;
@@ -135,14 +145,15 @@ model_status gas_state(const GasModel *g, double T, double v, double *p_out, dou
         double gw2 = k->gamma * w2;
         double e = exp(-gw2);
         double RT = k->R * T;
-        double iT2 = 1.0 / (T * T);
+        double iT = 1.0 / T;
+        double iT2 = iT * iT;
         double exp_term = k->c * w3 * (1.0 + gw2) * e * iT2;
         double p = (RT * w + (k->B0 * RT - k->A0 - k->C0 * iT2) * w2 + (k->b * RT - k->a) * w3
                     + k->a * k->alpha * w3 * w3 + exp_term);
         double T_dpdT = RT * w + (k->B0 * RT + 2.0 * k->C0 * iT2) * w2 + k->b * RT * w3 - 2.0 * exp_term;
-        double cv = cv_ideal_nitrogen(T, k->R);
+        double cv = cv_ideal(T, iT, k->R);
         if (g->real_gas_cv) {
-            cv += 6.0 * iT2 / T * (k->C0 * w - (k->c / k->gamma) * (1.0 - (1.0 + 0.5 * gw2) * e));
+            cv += 6.0 * iT2 * iT * (k->C0 * w - g->c_over_gamma * (1.0 - (1.0 + 0.5 * gw2) * e));
         }
         *p_out = p;
         *T_dpdT_out = T_dpdT;
@@ -174,7 +185,7 @@ double gas_dp_dw(const GasModel *g, double T, double w)
         return (RT + 2.0 * (k->B0 * RT - k->A0 - k->C0 * iT2) * w + 3.0 * (k->b * RT - k->a) * w2
                 + 6.0 * k->a * k->alpha * w2 * w2 * w
                 + k->c * iT2 * e * (3.0 * w2 + 3.0 * k->gamma * w2 * w2
-                                    - 2.0 * model_pow(k->gamma, 2.0) * model_pow(w2, 3.0)));
+                                    - 2.0 * (k->gamma * k->gamma) * (w2 * w2 * w2)));
     }
     return g->R * T;
 }

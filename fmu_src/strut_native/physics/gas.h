@@ -21,6 +21,7 @@ typedef struct GasModel {
     double R, T_min, T_max, rho_max;
     BWRConstants k;        /* BWR only */
     int real_gas_cv;       /* BWR only */
+    double c_over_gamma;   /* BWR only: k.c / k.gamma, computed once */
 } GasModel;
 
 double cv_ideal_nitrogen(double T, double R);
