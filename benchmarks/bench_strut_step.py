@@ -1,6 +1,6 @@
 """CPU cost of the native strut FMU's co-simulation step in a C host: CPU time and instructions.
 
-    python benchmarks/bench_strut_step.py [--repeat 20] [--fmu-dir build/fmu] [--baseline DIR] [--callgrind]
+    python benchmarks/bench_strut_step.py [--repeat 20] [--fmu-dir build/fmu] [--baseline DIR ...] [--callgrind]
 
 The case of benchmarks/bench_native.py: the native strut FMU (BWR gas, damper on, spring off) on
 the native rig FMU at a 1 ms communication step over 14.4 s of the seed's Belgian paving at
@@ -13,7 +13,7 @@ the native rig FMU at a 1 ms communication step over 14.4 s of the seed's Belgia
 and prints the best CPU time of the repeats per 1 ms step (CPU time, not wall-clock time, so that
 other processes on a shared machine do not count). ``--callgrind`` runs the host once more under
 valgrind's callgrind and prints the instructions per step of each loop: a count that does not
-depend on the machine's load. ``--baseline DIR`` times a second build (say one of main, built with
+depend on the machine's load. ``--baseline DIR`` (repeatable) times another build (say one of main, built with
 ``strut-cosim build --flavour native --output DIR``) in the same run, alternating with this one.
 
 A benchmark, not a test: nothing passes or fails.
@@ -107,13 +107,14 @@ def main() -> None:
     parser.add_argument("--repeat", type=int, default=20, help="runs of each loop per host call (best taken)")
     parser.add_argument("--rounds", type=int, default=3, help="host calls per build, alternating between builds")
     parser.add_argument("--fmu-dir", type=Path, default=ROOT / "build" / "fmu")
-    parser.add_argument("--baseline", type=Path, help="an FMU folder (with native/) to time beside --fmu-dir")
+    parser.add_argument("--baseline", type=Path, action="append", default=[],
+                        help="an FMU folder (with native/) to time beside --fmu-dir (repeatable)")
     parser.add_argument("--callgrind", action="store_true", help="count instructions under valgrind's callgrind")
     args = parser.parse_args()
     road = random_road(25.0)
     t_end = road.duration
     steps = int(round(t_end / H))
-    builds = {"this build": args.fmu_dir, **({"baseline": args.baseline} if args.baseline else {})}
+    builds = {"this build": args.fmu_dir, **{f"baseline {i + 1}": folder for i, folder in enumerate(args.baseline)}}
     print(f"machine: {machine()}")
     print(f"native strut + rig FMUs, BWR, damper on, 1 ms steps, Belgian paving at 25 km/h: {t_end:g} s simulated, "
           f"{steps} steps; best of {args.rounds} x {args.repeat} runs, CPU time")

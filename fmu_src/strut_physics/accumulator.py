@@ -38,6 +38,10 @@ def gas_mass_from_charge(gas: GasModel, p_static: float, T_static: float, V_stat
     return V_static / gas.specific_volume(p_static, T_static)
 
 
+# No (T, v) equals NaN: the memo of a new accumulator matches nothing.
+_EMPTY_MEMO = (math.nan, math.nan, None, math.nan, math.nan, None)
+
+
 class ThermalAccumulator:
     """Fixed gas mass with the thermal-time-constant energy equation."""
 
@@ -56,12 +60,29 @@ class ThermalAccumulator:
         self.T_ambient = T_ambient
         self.inv_tau = 1.0 / tau
         self.V_floor = V_floor
+        self._memo = _EMPTY_MEMO
+
+    def _gas_state(self, T: float, v: float) -> tuple[float, float, float]:
+        """``gas.state(T, v)``, remembering the last two states evaluated (newest first).
+
+        A host reads the outputs before each step, at the state the step then starts from, so the
+        step's correction of T1 and its first Runge-Kutta stage find their gas states here: 3 of
+        the 12 evaluations of a step. A cache of a pure function: the same bits, no state.
+        """
+        memo = self._memo
+        if T == memo[0] and v == memo[1]:
+            return memo[2]
+        if T == memo[3] and v == memo[4]:
+            return memo[5]
+        state = self.gas.state(T, v)
+        self._memo = (T, v, state, memo[0], memo[1], memo[2])
+        return state
 
     def evaluate(self, T: float, V: float, dV_dt: float) -> tuple[float, float]:
         """Pressure [Pa] and dT/dt [K/s] at gas temperature T, volume V and its rate dV_dt."""
         if not V >= self.V_floor:
             _raise_bottoming(self.name, V, self.V_floor)
-        p, T_dpdT, cv = self.gas.state(T, V * self.inv_mass)
+        p, T_dpdT, cv = self._gas_state(T, V * self.inv_mass)
         dT_dt = (self.T_ambient - T) * self.inv_tau - T_dpdT / cv * dV_dt * self.inv_mass
         return p, dT_dt
 
@@ -70,7 +91,7 @@ class ThermalAccumulator:
 
     def adiabatic_temperature_change(self, T: float, V: float, dV: float) -> float:
         """Temperature change [K] of a small, fast volume change dV [m^3] from (T, V)."""
-        _, T_dpdT, cv = self.gas.state(T, V * self.inv_mass)
+        _, T_dpdT, cv = self._gas_state(T, V * self.inv_mass)
         return -T_dpdT / cv * dV * self.inv_mass
 
 

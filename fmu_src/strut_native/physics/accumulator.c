@@ -73,6 +73,8 @@ model_status thermal_accumulator_init(Accumulator *acc, const char *name, const 
     acc->T_ambient = T_ambient;
     acc->inv_tau = 1.0 / tau;
     acc->V_floor = V_floor;
+    acc->memo.T[0] = acc->memo.T[1] = NAN; /* no (T, v) equals NaN: the memo matches nothing */
+    acc->memo.v[0] = acc->memo.v[1] = NAN;
     return MODEL_OK;
 }
 
@@ -98,6 +100,37 @@ model_status polytropic_accumulator_init(Accumulator *acc, const char *name, dou
     return MODEL_OK;
 }
 
+/* gas_state(T, v), remembering the last two states evaluated (accumulator.py: _gas_state). A host
+ * reads the outputs before each step, at the state the step then starts from, so the step's
+ * correction of T1 and its first Runge-Kutta stage find their gas states here: 3 of the 12
+ * evaluations of a step. The memo caches a pure function, so it is written through the const
+ * pointer: every Accumulator lives in a malloc'ed Strut, none is defined const. */
+static inline model_status memo_gas_state(const Accumulator *acc, double T, double v, double *p, double *T_dpdT,
+                                          double *cv, char *msg)
+{
+    GasMemo *memo = (GasMemo *)&acc->memo;
+    model_status status;
+    int i = T == memo->T[0] && v == memo->v[0] ? 0 : T == memo->T[1] && v == memo->v[1] ? 1 : -1;
+    if (i < 0) {
+        status = gas_state(&acc->gas, T, v, p, T_dpdT, cv, msg);
+        if (status != MODEL_OK) {
+            return status;
+        }
+        i = 1 - memo->newest; /* the older entry makes way */
+        memo->T[i] = T;
+        memo->v[i] = v;
+        memo->p[i] = *p;
+        memo->T_dpdT[i] = *T_dpdT;
+        memo->cv[i] = *cv;
+        memo->newest = i;
+        return MODEL_OK;
+    }
+    *p = memo->p[i];
+    *T_dpdT = memo->T_dpdT[i];
+    *cv = memo->cv[i];
+    return MODEL_OK;
+}
+
 model_status accumulator_evaluate(const Accumulator *acc, double T, double V, double dV_dt,
                                   double *p_out, double *dT_dt, char *msg)
 {
@@ -106,7 +139,7 @@ model_status accumulator_evaluate(const Accumulator *acc, double T, double V, do
     }
     if (acc->thermal) {
         double p, T_dpdT, cv;
-        model_status status = gas_state(&acc->gas, T, V * acc->inv_mass, &p, &T_dpdT, &cv, msg);
+        model_status status = memo_gas_state(acc, T, V * acc->inv_mass, &p, &T_dpdT, &cv, msg);
         if (status != MODEL_OK) {
             return status;
         }
@@ -131,7 +164,7 @@ model_status accumulator_adiabatic_temperature_change(const Accumulator *acc, do
                                                       double *dT, char *msg)
 {
     double p, T_dpdT, cv;
-    model_status status = gas_state(&acc->gas, T, V * acc->inv_mass, &p, &T_dpdT, &cv, msg);
+    model_status status = memo_gas_state(acc, T, V * acc->inv_mass, &p, &T_dpdT, &cv, msg);
     if (status != MODEL_OK) {
         return status;
     }

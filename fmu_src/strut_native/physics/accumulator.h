@@ -6,6 +6,9 @@
 #include "gas.h"
 #include "model_status.h"
 
+/* The last two gas states a thermal accumulator evaluated (accumulator.c: memo_gas_state). */
+typedef struct GasMemo { double T[2], v[2], p[2], T_dpdT[2], cv[2]; int newest; } GasMemo;
+
 typedef struct Accumulator {
     int thermal;            /* 1: ThermalAccumulator, 0: PolytropicAccumulator */
     const char *name;       /* "1" or "2" (static strings) */
@@ -13,6 +16,7 @@ typedef struct Accumulator {
     /* thermal */
     GasModel gas;
     double mass, inv_mass, T_ambient, inv_tau;
+    GasMemo memo;           /* a cache of a pure function, written through const Accumulator pointers */
     /* polytropic */
     double p_static, T_static, V_static, n;
 } Accumulator;

@@ -27,7 +27,7 @@ static const double N7 = -2.56370354277e-12, N8 = 1.00773735767, N9 = 3353.4061;
 /* cv_ideal_nitrogen given iT = 1/T as well, which the BWR state shares: N1/T^3 + N2/T^2 + N3/T in
  * Horner form on 1/T, N8 y^2 e^y / (e^y - 1)^2 as N8 r r e^y with r = y / (e^y - 1). One division
  * instead of five and no pow, in the order of gas.py's _cv_ideal. */
-static double cv_ideal(double T, double iT, double R)
+static inline double cv_ideal(double T, double iT, double R)
 {
     double y = N9 * iT;
     double ey = exp(y);
@@ -133,9 +133,8 @@ model_status gas_check(const GasModel *g, double T, double v, char *msg)
 model_status gas_state(const GasModel *g, double T, double v, double *p_out, double *T_dpdT_out, double *cv_out,
                        char *msg)
 {
-    model_status status = gas_check(g, T, v, msg);
-    if (status != MODEL_OK) {
-        return status;
+    if (!(g->T_min <= T && T <= g->T_max && v * g->rho_max >= 1.0)) {
+        return gas_check(g, T, v, msg); /* the test of gas_check, inline on the hot path; it words the message */
     }
     if (g->kind == GAS_KIND_BWR) {
         const BWRConstants *k = &g->k;
