@@ -24,13 +24,12 @@ static const double N4_MINUS_1 = 3.50418363823 - 1.0; /* N4 - 1.0, folded once, 
 static const double N5 = -8.74955653028e-6, N6 = 1.48958507239e-8;
 static const double N7 = -2.56370354277e-12, N8 = 1.00773735767, N9 = 3353.4061;
 
-/* cv_ideal_nitrogen given iT = 1/T as well, which the BWR state shares: N1/T^3 + N2/T^2 + N3/T in
+/* cv_ideal_nitrogen from iT = 1/T, y = N9 iT and ey = exp(y), which the BWR state computes up front
+ * (both of its exp calls first, so that fewer values live across them): N1/T^3 + N2/T^2 + N3/T in
  * Horner form on 1/T, N8 y^2 e^y / (e^y - 1)^2 as N8 r r e^y with r = y / (e^y - 1). One division
- * instead of five and no pow, in the order of gas.py's _cv_ideal. */
-static inline double cv_ideal(double T, double iT, double R)
+ * instead of five and no pow, the operations of gas.py's _cv_ideal. */
+static inline double cv_ideal(double T, double iT, double y, double ey, double R)
 {
-    double y = N9 * iT;
-    double ey = exp(y);
     double r = y / (ey - 1.0);
     return R * (((N1 * iT + N2) * iT + N3) * iT + N4_MINUS_1
                 + T * (N5 + T * (N6 + T * N7))
@@ -39,7 +38,9 @@ static inline double cv_ideal(double T, double iT, double R)
 
 double cv_ideal_nitrogen(double T, double R)
 {
-    return cv_ideal(T, 1.0 / T, R);
+    double iT = 1.0 / T;
+    double y = N9 * iT;
+    return cv_ideal(T, iT, y, exp(y), R);
 }
 
 void gas_bwr_init(GasModel *g, const BWRConstants *constants, int real_gas_cv)
@@ -140,17 +141,19 @@ model_status gas_state(const GasModel *g, double T, double v, double *p_out, dou
         const BWRConstants *k = &g->k;
         double w = 1.0 / v;
         double w2 = w * w;
-        double w3 = w2 * w;
         double gw2 = k->gamma * w2;
-        double e = exp(-gw2);
-        double RT = k->R * T;
         double iT = 1.0 / T;
+        double y = N9 * iT;
+        double e = exp(-gw2);
+        double ey = exp(y);
+        double w3 = w2 * w;
+        double RT = k->R * T;
         double iT2 = iT * iT;
         double exp_term = k->c * w3 * (1.0 + gw2) * e * iT2;
         double p = (RT * w + (k->B0 * RT - k->A0 - k->C0 * iT2) * w2 + (k->b * RT - k->a) * w3
                     + k->a * k->alpha * w3 * w3 + exp_term);
         double T_dpdT = RT * w + (k->B0 * RT + 2.0 * k->C0 * iT2) * w2 + k->b * RT * w3 - 2.0 * exp_term;
-        double cv = cv_ideal(T, iT, k->R);
+        double cv = cv_ideal(T, iT, y, ey, k->R);
         if (g->real_gas_cv) {
             cv += 6.0 * iT2 * iT * (k->C0 * w - g->c_over_gamma * (1.0 - (1.0 + 0.5 * gw2) * e));
         }
