@@ -78,7 +78,8 @@ class ParabolicResponseTime:
 
     def __call__(self, speed: float) -> float:
         s = abs(speed)
-        t = self.t_fast + self.curvature * (s - self.v_knee) ** 2 if s < self.v_knee else self.t_fast
+        d = s - self.v_knee  # squared as d * d, not pow: as valves.c
+        t = self.t_fast + self.curvature * (d * d) if s < self.v_knee else self.t_fast
         return _clip(t, self.t_min, self.t_max)
 
 

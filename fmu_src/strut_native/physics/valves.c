@@ -71,7 +71,8 @@ model_status parabolic_response_time_init(ParabolicResponseTime *law, double t_f
 double parabolic_response_time(const ParabolicResponseTime *law, double speed)
 {
     double s = fabs(speed);
-    double t = s < law->v_knee ? law->t_fast + law->curvature * model_pow(s - law->v_knee, 2.0) : law->t_fast;
+    double d = s - law->v_knee; /* squared as d * d, not pow: as valves.py */
+    double t = s < law->v_knee ? law->t_fast + law->curvature * (d * d) : law->t_fast;
     return clip(t, law->t_min, law->t_max);
 }
 
