@@ -102,6 +102,19 @@ def report(name: str, result: dict, counts: dict[str, int] | None, t_end: float,
               f"coupled loop {counts['coupled_loop'] / (steps + 1):.0f}")
 
 
+def c_host_cost(fmu_dir: Path, repeat: int = 10) -> dict[str, float]:
+    """CPU microseconds per 1 ms step of the native FMUs under fmu_dir in the C host, best of
+    ``repeat``: ``coupled`` (strut + rig loop) and ``strut`` (the strut's calls alone)."""
+    road = random_road(25.0)
+    steps = int(round(road.duration / H))
+    with tempfile.TemporaryDirectory(prefix="c_host_cost_") as tmp:
+        work = Path(tmp)
+        road_file = work / "road.txt"
+        road_file.write_text("".join(f"{z!r} {v!r}\n" for z, v, _ in (road(k * H) for k in range(steps + 1))))
+        result = run_host([str(compile_host(work)), *host_arguments(fmu_dir, work / "fmu", road_file, steps)], repeat)
+    return {"coupled": 1e6 * result["coupled_cpu_seconds"] / steps, "strut": 1e6 * result["strut_cpu_seconds"] / steps}
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeat", type=int, default=20, help="runs of each loop per host call (best taken)")
