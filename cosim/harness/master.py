@@ -36,8 +36,8 @@ from cosim.common.progress import Progress
 from cosim.fmu.hosting import FmuError, FmuInstance
 from cosim.harness.controllers import MEASURED, Command, Controller, Estimator, Measurement, Passive
 from cosim.harness.coupling import STRUT_STATES, VALVES, Coupling, coupling_for
-from cosim.harness.traces import Trace, write_trace
-from cosim.inputs.motion import CommandSchedule, Mode, Motion, SampledMotion
+from cosim.harness.traces import write_trace
+from cosim.inputs.motion import CommandSchedule, Mode, Motion
 
 _EVENT_TOLERANCE = 1e-9  # of h: an event this close to a grid point happens at the grid point
 _PROGRESS_EVERY = 250  # steps between progress-bar updates (cheap enough for the inner loop)
@@ -393,40 +393,3 @@ def _run_loop(loop: _Loop, at_point: dict, inside: dict, bar: Progress) -> Failu
     except FmuError as exc:
         return Failure.from_fmu_error(times[k], exc)
     return None
-
-
-# -- convenience: from trace files ------------------------------------------------------------------
-@dataclass
-class TraceDrive:
-    """What a trace file drives: the motion, the valve schedules, and its time span."""
-
-    motion: Motion
-    commands: dict[str, CommandSchedule] = field(default_factory=dict)
-    t0: float = 0.0
-    t_end: float = 0.0
-
-
-def drive_from_trace(trace: Trace, mode: Mode | str) -> TraceDrive:
-    """Motion and commands of a trace for ``mode`` SDOF (``z_road``) or rig (``x``).
-
-    In rig mode a trace with only ``z_road`` (the actuator's LVDT) drives ``x = -z_road``: the
-    actuator pushes the strut's lower end up against the fixed frame, compressing it.
-    """
-    frame = trace.frame
-    time = frame["time"].to_numpy()
-    source = str(trace.path) if trace.path else "trace"
-    mode = Mode.parse(mode)
-    if mode.road_driven:
-        if "z_road" not in frame:
-            raise ValueError(f"{source}: an SDOF run needs a 'z_road' column (actuator displacement)")
-        motion = SampledMotion(time, frame["z_road"], frame["v_road"] if "v_road" in frame else None, source)
-    else:
-        if "x" in frame:
-            motion = SampledMotion(time, frame["x"], frame["v"] if "v" in frame else None, source)
-        elif "z_road" in frame:
-            motion = SampledMotion(time, -frame["z_road"].to_numpy(),
-                                   -frame["v_road"].to_numpy() if "v_road" in frame else None, source)
-        else:
-            raise ValueError(f"{source}: a rig run needs an 'x' (strut) or 'z_road' (actuator) column")
-    commands = {name: CommandSchedule.from_samples(time, frame[name]) for name in VALVES if name in frame}
-    return TraceDrive(motion, commands, float(time[0]), float(time[-1]))

@@ -17,10 +17,10 @@ from cosim.fmu.build import DEFAULT_OUT
 from cosim.fmu.hosting import ensure_built
 from cosim.harness.controllers import make_controller
 from cosim.harness.coupling import COUPLINGS, STRUT_SIGNALS
-from cosim.harness.master import RunResult, drive_from_trace, simulate
-from cosim.harness.traces import Trace, load_trace, stem_of
+from cosim.harness.case import drive_from_trace, trace_setup
+from cosim.harness.master import RunResult, simulate
+from cosim.harness.traces import load_trace, stem_of
 from cosim.inputs.motion import Mode
-from cosim.inputs.presets import DEFAULT_PRESET, preset as preset_values
 from cosim.inputs.protocols import protocol as named_protocol
 
 SPECTRUM_MIN_S = 20.0  # s: shorter SDOF runs get no transmissibility figure (too few Welch averages)
@@ -33,28 +33,6 @@ def comparable(mode: Mode | str) -> tuple[str, ...]:
     inputs = set(coupling.drives)  # what the motion fills in, value and rate
     columns = (*coupling.leading, "x", "v", *STRUT_SIGNALS, "spring_state", "damper_state")
     return tuple(c for c in columns if c not in inputs)
-
-
-@dataclass(frozen=True)
-class TraceSetup:
-    """What a trace's sidecar says about the set-up: the mode, the strut charge, the parameters."""
-
-    mode: Mode
-    preset: str
-    parameters: list[dict]  # layers, later ones win: the preset's, the sidecar's strut and rig values
-
-
-def trace_setup(trace: Trace, mode: Mode | str | None = None) -> TraceSetup:
-    """The set-up of a trace: ``rig.mode`` (else SDOF if it has ``z_road``, else rig), ``rig.preset``
-    (default sdof_rig, the FMU's defaults), ``parameters`` (either FMU's, qualified where both have
-    the name) and ``rig.parameters`` (the body FMU's)."""
-    rig = trace.sidecar.get("rig", {})
-    chosen = mode or rig.get("mode") or (Mode.SDOF if trace.has("z_road") else Mode.RIG)
-    name = rig.get("preset", DEFAULT_PRESET)
-    layers = [{f"strut.{k}": v for k, v in preset_values(name, "rig.preset").items()},
-              dict(trace.sidecar.get("parameters", {})),
-              {f"rig.{k}": v for k, v in rig.get("parameters", {}).items()}]
-    return TraceSetup(Mode.parse(chosen, "mode"), name, layers)
 
 
 @dataclass

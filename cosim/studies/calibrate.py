@@ -34,9 +34,10 @@ from cosim.common.files import atomic_path, sha256_of
 from cosim.fmu import pool as instance_pool
 from cosim.fmu.build import DEFAULT_OUT
 from cosim.fmu.hosting import ensure_built
-from cosim.harness.master import drive_from_trace, simulate
+from cosim.harness.case import drive_from_trace, trace_setup
+from cosim.harness.master import simulate
 from cosim.harness.parameters import split_qualified
-from cosim.harness.runner import comparable, trace_setup
+from cosim.harness.runner import comparable
 from cosim.harness.traces import TraceError, load_trace, stem_of
 from cosim.validation.validate import validate_case, write_markdown
 

@@ -31,8 +31,9 @@ from cosim.fmu import pool as instance_pool
 from cosim.fmu.build import DEFAULT_OUT
 from cosim.fmu.hosting import ensure_built
 from cosim.harness.controllers import make_controller
-from cosim.harness.master import drive_from_trace, harness_versions, simulate
-from cosim.harness.runner import summarise, trace_setup
+from cosim.harness.case import drive_from_trace, trace_setup
+from cosim.harness.master import harness_versions, simulate
+from cosim.harness.runner import summarise
 from cosim.harness.traces import load_trace
 from cosim.inputs.protocols import belgian, protocol as named_protocol
 from cosim.studies.spec import BUILDERS, Case, Study, law_arguments, load_study

@@ -30,8 +30,8 @@ import numpy as np
 
 from cosim import __version__
 from cosim.harness.controllers import DAMPER_LAWS, PASSIVE, SPRING_LAWS, make_controller
-from cosim.harness.master import drive_from_trace, simulate
-from cosim.harness.runner import trace_setup
+from cosim.harness.case import drive_from_trace, trace_setup
+from cosim.harness.master import simulate
 from cosim.harness.traces import Trace, write_trace
 from cosim.inputs.motion import CommandSchedule, Mode
 from cosim.inputs.protocols import protocol as named_protocol
@@ -191,7 +191,7 @@ def input_frame(spec: ProgrammeCase, fmus: dict[str, Path], progress: bool = Fal
 
 def replay(frame, sidecar: dict, fmus: dict[str, Path], h: float, progress: bool = False, description: str = ""):
     """Run a trace's inputs through the FMUs by the same path as ``strut-cosim validate``
-    (:func:`cosim.harness.runner.trace_setup`, :func:`cosim.harness.master.drive_from_trace`),
+    (:func:`cosim.harness.case.trace_setup`, :func:`cosim.harness.case.drive_from_trace`),
     so the reference is what a replay gives."""
     trace = Trace(None, frame, sidecar, "")
     setup = trace_setup(trace)

@@ -48,8 +48,9 @@ from cosim.common.executors import ExecutorSpec, Lost, run_tasks
 from cosim.common.files import atomic_path
 from cosim.fmu import pool as instance_pool
 from cosim.fmu.hosting import ensure_built
-from cosim.harness.master import drive_from_trace, simulate
-from cosim.harness.runner import comparable, trace_setup
+from cosim.harness.case import drive_from_trace, trace_setup
+from cosim.harness.master import simulate
+from cosim.harness.runner import comparable
 from cosim.harness.traces import TraceError, load_trace, read_sidecar, sidecar_path, stem_of, trace_suffix
 from cosim.inputs.motion import Mode
 

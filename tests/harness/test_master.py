@@ -8,7 +8,8 @@ from strut_fmi.table import RIG_VARIABLES, STRUT_VARIABLES
 
 from cosim.harness.controllers import Controller, Command, Karnopp, make_controller
 from cosim.fmu.hosting import RIG, STRUT, run_sdof
-from cosim.harness.master import drive_from_trace, simulate
+from cosim.harness.case import drive_from_trace
+from cosim.harness.master import simulate
 from cosim.inputs.motion import CommandSchedule, SampledMotion, SignalMotion
 from cosim.inputs.signals import actuator_step
 from cosim.harness.traces import load_trace
