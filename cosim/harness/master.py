@@ -34,6 +34,7 @@ from cosim.common import interrupt
 from cosim.common.files import sha256_of
 from cosim.common.progress import Progress
 from cosim.fmu.hosting import FmuError, FmuInstance
+from cosim.harness.case import DEFAULT_H, RunSetup
 from cosim.harness.controllers import MEASURED, Command, Controller, Estimator, Measurement, Passive
 from cosim.harness.coupling import STRUT_STATES, VALVES, Coupling, coupling_for
 from cosim.harness.traces import write_trace
@@ -311,51 +312,71 @@ class _Loop:
         return values[np.searchsorted(rows, np.arange(n), side="right")]
 
 
-def simulate(fmus: dict[str, Path], motion: Motion, t_end: float, h: float = 1e-3, t0: float = 0.0, *,
-             mode: Mode | str, commands: dict[str, CommandSchedule] | None = None,
-             controller: Controller | None = None, parameters: dict | list[dict] | None = None,
-             preset: str | None = None, progress: bool = False, description: str = "") -> RunResult:
-    """One co-simulation on the grid ``t0 + k h`` up to ``t_end``.
+def simulate(fmus: dict[str, Path], setup: RunSetup | Motion, t_end: float | None = None, h: float | None = None,
+             t0: float | None = None, *, progress: bool = False, **fields) -> RunResult:
+    """One co-simulation of ``setup`` (:class:`~cosim.harness.case.RunSetup`, from
+    :func:`~cosim.harness.case.run_setup`) on the grid ``t0 + k h`` up to ``t_end``.
 
-    ``fmus`` maps model identifiers to FMU files (``cosim.fmu.hosting.fmu_paths``); ``mode`` picks
-    the coupling: in SDOF mode ``motion`` is the road (actuator) displacement under the rig, in
-    rig mode the strut extension ``x`` itself. ``commands`` gives recorded valve signals; a
-    ``controller`` overrides the valves it commands. ``parameters`` go to the FMU that has each
-    (``strut.NAME``/``rig.NAME`` where both do), one mapping or several layered in order;
-    ``preset`` only names the charge for the record.
+    ``fmus`` maps model identifiers to FMU files (``cosim.fmu.hosting.fmu_paths``); the setup's
+    ``mode`` picks the coupling: in SDOF mode its motion is the road (actuator) displacement under
+    the rig, in rig mode the strut extension ``x`` itself. Its ``commands`` give recorded valve
+    signals; its ``controller`` overrides the valves it commands; its ``parameters`` go to the FMU
+    that has each (``strut.NAME``/``rig.NAME`` where both do), in layers; ``preset`` only names
+    the charge for the record.
+
+    A quick run may give the setup's fields instead: ``simulate(fmus, motion, t_end, h, t0,
+    mode=..., commands=..., controller=..., parameters=..., preset=..., description=...)``.
     """
     import pandas as pd  # noqa: PLC0415 - heavy: the results frame only
 
-    times = _grid(t0, t_end, h)
-    coupling = coupling_for(mode, fmus)
-    _check_controller(controller, coupling.measured)
-    schedules, controller = _commands_setup(commands, controller, t0)
-    at_point, inside = _events(schedules, t0, h, len(times) - 1)
-    d_grid, v_grid = motion.on_grid(times)
+    setup = _as_setup(setup, t_end, h, t0, fields)
+    times = _grid(setup.t0, setup.t_end, setup.h)
+    coupling = coupling_for(setup.mode, fmus)
+    _check_controller(setup.controller, coupling.measured)
+    schedules, controller = _commands_setup(setup.commands, setup.controller, setup.t0)
+    at_point, inside = _events(schedules, setup.t0, setup.h, len(times) - 1)
+    d_grid, v_grid = setup.motion.on_grid(times)
     if controller is not None:
-        controller.reset(t0, h)
-    info = RunInfo(mode=coupling.mode.value, t0=t0, t_end=float(times[-1]), h=h, steps=len(times) - 1,
-                   description=description, split_steps=sum(len(e) for e in inside.values()),
-                   motion=motion.describe(), preset=preset, harness=harness_versions(),
-                   commands={name: {"initial": c.initial, "switches": len(c.times)} for name, c in schedules.items()},
-                   controller=controller.describe() if controller is not None else None)
+        controller.reset(setup.t0, setup.h)
+    info = _run_info(setup, coupling, times, schedules, inside, controller)
     started = wallclock.perf_counter()
-    with interrupt.deferred(), Progress(len(times) - 1, progress, description or coupling.mode.value,
+    with interrupt.deferred(), Progress(len(times) - 1, progress, setup.description or coupling.mode.value,
                                         every=_PROGRESS_EVERY) as bar, coupling:
-        loop = _Loop(coupling, motion, times, d_grid, v_grid, schedules, controller)
-        failure = _start(coupling, loop, parameters, info)
+        loop = _Loop(coupling, setup.motion, times, d_grid, v_grid, schedules, controller)
+        failure = _start(coupling, loop, setup.parameters, info)
         if failure is None:
             failure = _run_loop(loop, at_point, inside, bar)
     wall = wallclock.perf_counter() - started
     frame = loop.frame(pd)
-    simulated = float(frame["time"].iloc[-1] - t0) if len(frame) else 0.0
+    simulated = float(frame["time"].iloc[-1] - setup.t0) if len(frame) else 0.0
     info.wall_time_s, info.speed_sim_s_per_s = wall, simulated / wall if wall > 0 else math.nan
     for message in info.warnings:
         warnings.warn(EquilibriumWarning(message), stacklevel=2)
     return RunResult(frame, info, failure)
 
 
-def _start(coupling: Coupling, loop: _Loop, parameters: dict | list[dict] | None, info: RunInfo) -> Failure | None:
+def _as_setup(setup: RunSetup | Motion, t_end: float | None, h: float | None, t0: float | None,
+              fields: dict) -> RunSetup:
+    """The setup of a call to :func:`simulate`: the one given, or one made of a quick run's fields."""
+    if isinstance(setup, RunSetup):
+        if t_end is not None or h is not None or t0 is not None or fields:
+            raise TypeError("simulate(fmus, setup): the setup holds t_end, h, t0 and the rest; give them to "
+                            "run_setup or RunSetup.but instead")
+        return setup
+    return RunSetup(motion=setup, t_end=t_end, h=DEFAULT_H if h is None else h, t0=0.0 if t0 is None else t0,
+                    **fields)
+
+
+def _run_info(setup: RunSetup, coupling: Coupling, times: np.ndarray, schedules: dict[str, CommandSchedule],
+              inside: dict, controller: Controller | None) -> RunInfo:
+    return RunInfo(mode=coupling.mode.value, t0=setup.t0, t_end=float(times[-1]), h=setup.h, steps=len(times) - 1,
+                   description=setup.description, split_steps=sum(len(e) for e in inside.values()),
+                   motion=setup.motion.describe(), preset=setup.preset, harness=harness_versions(),
+                   commands={name: {"initial": c.initial, "switches": len(c.times)} for name, c in schedules.items()},
+                   controller=controller.describe() if controller is not None else None)
+
+
+def _start(coupling: Coupling, loop: _Loop, parameters: tuple[dict, ...], info: RunInfo) -> Failure | None:
     """Route the parameters, initialise the FMUs, record what they hold; the failure if one refused."""
     routed = coupling.route(parameters or {})
     # The valves start in the state first commanded, not switching through their delay at t0.

@@ -17,7 +17,7 @@ from cosim.fmu.build import DEFAULT_OUT
 from cosim.fmu.hosting import ensure_built
 from cosim.harness.controllers import make_controller
 from cosim.harness.coupling import COUPLINGS, STRUT_SIGNALS
-from cosim.harness.case import drive_from_trace, trace_setup
+from cosim.harness.case import RunSetup, run_setup
 from cosim.harness.master import RunResult, simulate
 from cosim.harness.traces import load_trace, stem_of
 from cosim.inputs.motion import Mode
@@ -62,53 +62,36 @@ def run_case(trace: Path | None = None, protocol: str | None = None, mode: Mode 
     if fmt not in ("csv", "parquet"):
         raise ValueError(f"format = {fmt!r} must be 'csv' or 'parquet'")
     out = writable_folder(out)
-    measured = None
-    step_time = None
-    if trace is not None:
-        loaded = load_trace(trace)
-        setup = trace_setup(loaded, mode)
-        mode, charge, layers = setup.mode, setup.preset, setup.parameters
-        drive = drive_from_trace(loaded, mode)
-        motion, commands, t0 = drive.motion, dict(drive.commands), drive.t0
-        t_stop = drive.t_end
-        measured = loaded.frame
-        description = f"trace {Path(trace).name} ({loaded.provenance})"
-    else:
-        case = named_protocol(protocol)
-        chosen = case.mode if mode is None else Mode.parse(mode)
-        # A road drives an SDOF protocol: the quarter car can take it instead of the rig.
-        if chosen is not case.mode and not (case.mode is Mode.SDOF and chosen is Mode.QUARTER_CAR):
-            raise ValueError(f"protocol {protocol!r} runs in {case.mode} mode, not {mode}")
-        mode, motion, commands, t0, t_stop = chosen, case.motion, dict(case.commands), 0.0, case.t_end
-        description, step_time, charge = case.description, case.step_time, case.preset
-        layers = [{f"strut.{k}": v for k, v in case.parameters.items()}]
-    name = name or default_name(trace, protocol)
-    if t_end is not None:
-        t_stop = min(t_stop, t0 + t_end) if trace is not None else t0 + t_end
-
+    source = load_trace(trace) if trace is not None else named_protocol(protocol)
+    setup = run_setup(source, mode=mode, h=h, duration=t_end, layers=_layers(parameters), flavour=flavour)
     # A fixed setting replaces the trace's signal for its valve and a law takes its valve over
     # (the master does both); a valve given neither keeps the trace's signal (or stays off).
-    controller = make_controller(spring, damper)
-    paths = ensure_built(fmu_dir, flavour)
+    setup = setup.but(controller=make_controller(spring, damper))
+    paths = ensure_built(fmu_dir, setup.flavour)
     interrupt.check()
-    result = simulate(paths, motion, t_stop, h, t0=t0, mode=mode, commands=commands, controller=controller,
-                      parameters=[*layers, *_layers(parameters)], preset=charge, progress=progress,
-                      description=description)
-    if trace is not None:
-        result.info.input_trace = {"file": str(trace), "sha256": loaded.sha256, "provenance": loaded.provenance}
-    outcome = RunOutcome(result)
+    result = simulate(paths, setup, progress=progress)
+    if setup.trace is not None:
+        result.info.input_trace = {"file": str(trace), "sha256": setup.trace.sha256,
+                                   "provenance": setup.trace.provenance}
+    return _keep(RunOutcome(result), setup, out, name or default_name(trace, protocol), fmt, plot)
+
+
+def _keep(outcome: RunOutcome, setup: RunSetup, out: Path, name: str, fmt: str, plot: bool) -> RunOutcome:
+    """The run's summary, its comparison with the trace's measurements, its files."""
+    result = outcome.result
+    measured = setup.trace.frame if setup.trace is not None else None
     if result.interrupted and len(result.frame) <= 1:
         return outcome  # stopped before the first step: nothing ran, nothing to keep
     if len(result.frame) > 2:
-        outcome.summary = summarise(result, step_time)
+        outcome.summary = summarise(result, setup.step_time)
         if measured is not None:
-            outcome.comparisons = compare_with(measured, result.frame, mode)
+            outcome.comparisons = compare_with(measured, result.frame, setup.mode)
     # The numbers go into the sidecar too, for scripts that check a run without parsing stdout.
     result.info.summary = outcome.summary
     result.info.comparison = {column: asdict(c) for column, c in outcome.comparisons.items()}
     outcome.files.append(result.write(out / f"{name}.{fmt}"))
     if plot and len(result.frame) > 2 and not result.interrupted:
-        outcome.files.extend(_figures(result, measured, out / name, mode, description))
+        outcome.files.extend(_figures(result, measured, out / name, setup.mode, setup.description))
     return outcome
 
 

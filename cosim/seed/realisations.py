@@ -18,6 +18,7 @@ import numpy as np
 
 from cosim.common.executors import ExecutorSpec, Lost, run_tasks
 from cosim.fmu import pool as instance_pool
+from cosim.harness.case import run_setup
 from cosim.harness.controllers import make_controller
 from cosim.harness.master import simulate
 from cosim.inputs.protocols import belgian
@@ -99,10 +100,8 @@ def run_one(case: RoadCase) -> RoadResult:
     result = RoadResult(case)
     try:
         road = _road(case.speed_kmh, case.seed, case.roughness_unit)
-        run = simulate(case.fmus, road.motion, road.t_end, case.h, mode=case.mode or road.mode,
-                       controller=make_controller(case.spring, case.damper),
-                       parameters=[{f"strut.{k}": v for k, v in road.parameters.items()}, dict(case.parameters)],
-                       preset=road.preset, description=road.description)
+        run = simulate(case.fmus, run_setup(road, mode=case.mode, h=case.h, layers=case.parameters,
+                                            controller=make_controller(case.spring, case.damper)))
         frame = run.frame
         if not run.ok:
             result.error = f"stopped at t = {run.failure.time:.6g} s: {run.failure.message}"

@@ -34,7 +34,7 @@ from cosim.common.files import atomic_path, sha256_of
 from cosim.fmu import pool as instance_pool
 from cosim.fmu.build import DEFAULT_OUT
 from cosim.fmu.hosting import ensure_built
-from cosim.harness.case import drive_from_trace, trace_setup
+from cosim.harness.case import run_setup
 from cosim.harness.master import simulate
 from cosim.harness.parameters import split_qualified
 from cosim.harness.runner import comparable
@@ -113,12 +113,9 @@ def run_channels(task: RunTask) -> dict:
     (NaN past the point where a run failed). Never raises for a failed run."""
     instance_pool.enable()
     trace = load_trace(task.trace)
-    setup = trace_setup(trace)
-    h = float(trace.sidecar.get("rig", {}).get("h", 1e-3))
-    drive = drive_from_trace(trace, setup.mode)
+    setup = run_setup(trace, layers=task.layers)
     try:
-        run = simulate(task.fmus, drive.motion, drive.t_end, h, t0=drive.t0, mode=setup.mode,
-                       commands=drive.commands, parameters=[*setup.parameters, *task.layers], preset=setup.preset)
+        run = simulate(task.fmus, setup)
     except Exception as exc:  # noqa: BLE001 - a parameter value the FMU refuses is a bad point, not a crash
         return {"ok": False, "message": f"{type(exc).__name__}: {exc}", "values": {}}
     t = trace.frame["time"].to_numpy()
@@ -244,7 +241,7 @@ def _weight(trace, name: str, measured: np.ndarray) -> float:
 def _start_values(traces: list[Path], fits: list[Fit], layers: list[dict]) -> dict[str, float]:
     """The start of each fitted parameter: the last layer that sets it (the first trace's sidecar,
     then ``--params``), else the FMU's default."""
-    setup = trace_setup(load_trace(traces[0]))
+    setup = run_setup(load_trace(traces[0]))
     start = {}
     for fit in fits:
         plain = fit.name.split(".", 1)[-1]
@@ -271,7 +268,7 @@ def check_inputs(traces: list[Path], fits: list[Fit], signals: list[str]) -> Non
             trace = load_trace(path)
         except (OSError, TraceError) as exc:
             raise ValueError(f"calibrate: trace {path} cannot be read: {exc}") from None
-        setup = trace_setup(trace)
+        setup = run_setup(trace)  # refuses a trace that cannot drive a run (its mode, step and columns)
         for name in signals:
             if name not in comparable(setup.mode):
                 raise ValueError(f"calibrate: --signals {name!r}: not simulated in {setup.mode} mode "
@@ -413,14 +410,9 @@ def _write(result: Calibration, traces, out: Path, fmus, fmu_dir, flavour, layer
     if plot:
         for path in traces:
             trace = load_trace(path)
-            setup = trace_setup(trace)
-            h = float(trace.sidecar.get("rig", {}).get("h", 1e-3))
-            drive = drive_from_trace(trace, setup.mode)
-            frames = {}
-            for label, extra in (("before", layers), ("after", [*layers, fitted])):
-                frames[label] = simulate(fmus, drive.motion, drive.t_end, h, t0=drive.t0, mode=setup.mode,
-                                         commands=drive.commands, parameters=[*setup.parameters, *extra],
-                                         preset=setup.preset).frame
+            setup = run_setup(trace, flavour=flavour)
+            frames = {label: simulate(fmus, setup.layered(*extra)).frame
+                      for label, extra in (("before", layers), ("after", [*layers, fitted]))}
             files.append(plots.time_history(frames, out / f"{stem_of(path)}_overlay.png", tuple(result.signals),
                                             measured=trace.frame, title=f"calibration: {stem_of(path)}"))
     return files

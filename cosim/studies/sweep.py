@@ -31,7 +31,7 @@ from cosim.fmu import pool as instance_pool
 from cosim.fmu.build import DEFAULT_OUT
 from cosim.fmu.hosting import ensure_built
 from cosim.harness.controllers import make_controller
-from cosim.harness.case import drive_from_trace, trace_setup
+from cosim.harness.case import RunSetup, run_setup
 from cosim.harness.master import harness_versions, simulate
 from cosim.harness.runner import summarise
 from cosim.harness.traces import load_trace
@@ -101,60 +101,48 @@ def _fmu_values(values: dict) -> dict:
             if k not in ("speed_kmh", "seed", "damper_contrast") and not k.startswith(("spring.", "damper."))}
 
 
+def case_setup(study: Study, case: Case) -> RunSetup:
+    """The master's inputs of a study case: the study's protocol (a Belgian road at the case's speed
+    and road seed) or the case's trace, the study's parameters and the case's varied values above
+    it, the controller of its configuration with the case's law arguments."""
+    values = case.values
+    if study.protocol is not None:
+        if study.protocol in BUILDERS:
+            source = belgian(float(values.get("speed_kmh", study.speed_kmh)), case.road_seed, study.length)
+        else:
+            source = named_protocol(study.protocol)
+    else:
+        source = load_trace(case.source)
+    overrides = dict(study.parameters)
+    overrides.update(_fmu_values(values))
+    if "damper_contrast" in values:
+        overrides["strut.damper_table"] = str(_contrast_table(float(values["damper_contrast"])))
+    return run_setup(source, h=study.h, duration=study.t_end, layers=overrides, controller=_controller(case),
+                     description=f"{study.name} case {case.index}")
+
+
+def _controller(case: Case):
+    """The configuration's laws; a varied law argument goes to the configurations whose law takes
+    it (not to a passive valve)."""
+    c, values = case.configuration, case.values
+    laws = {valve: {**getattr(c, f"{valve}_settings"),
+                    **{k.split(".", 1)[1]: v for k, v in values.items() if k.startswith(f"{valve}.")
+                       and k.split(".", 1)[1] in law_arguments(getattr(c, valve), valve)}}
+            for valve in ("spring", "damper")}
+    return make_controller(c.spring, c.damper, laws["spring"] or None, laws["damper"] or None)
+
+
 def case_row(task: CaseTask) -> dict:
     """Run one case; never raises for the case's own failure (the row's status says so)."""
     instance_pool.enable()  # a worker reuses its FMU instances from case to case
-    study, case = task.study, task.case
+    case = task.case
     c = case.configuration
     row = {"case": case.index, "key": case.key, "configuration": c.label, "spring": c.spring, "damper": c.damper,
            "source": case.source, "realisation": case.realisation, "road_seed": case.road_seed, **case.values}
     started = wallclock.perf_counter()
     try:
-        values = case.values
-        step_time = None
-        layers: list[dict] = []
-        if study.protocol is not None:
-            if study.protocol in BUILDERS:
-                proto = belgian(float(values.get("speed_kmh", study.speed_kmh)), case.road_seed, study.length)
-            else:
-                proto = named_protocol(study.protocol)
-            mode, motion, commands, t0 = proto.mode, proto.motion, dict(proto.commands), 0.0
-            t_stop = proto.t_end if study.t_end is None else study.t_end
-            step_time, preset = proto.step_time, proto.preset
-            layers.append({f"strut.{k}": v for k, v in proto.parameters.items()})
-        else:
-            trace = load_trace(case.source)
-            setup = trace_setup(trace)
-            mode, preset, layers = setup.mode, setup.preset, list(setup.parameters)
-            drive = drive_from_trace(trace, mode)
-            motion, commands, t0 = drive.motion, dict(drive.commands), drive.t0
-            t_stop = drive.t_end if study.t_end is None else min(drive.t_end, t0 + study.t_end)
-        overrides = dict(study.parameters)
-        overrides.update(_fmu_values(values))
-        if "damper_contrast" in values:
-            overrides["strut.damper_table"] = str(_contrast_table(float(values["damper_contrast"])))
-        # A varied law argument goes to the configurations whose law takes it (not to a passive valve).
-        laws = {valve: {**getattr(c, f"{valve}_settings"),
-                        **{k.split(".", 1)[1]: v for k, v in values.items() if k.startswith(f"{valve}.")
-                           and k.split(".", 1)[1] in law_arguments(getattr(c, valve), valve)}}
-                for valve in ("spring", "damper")}
-        controller = make_controller(c.spring, c.damper, laws["spring"] or None, laws["damper"] or None)
-        result = simulate(task.fmus, motion, t_stop, study.h, t0=t0, mode=mode, commands=commands,
-                          controller=controller, parameters=[*layers, overrides], preset=preset,
-                          description=f"{study.name} case {case.index}")
-        frame = result.frame
-        if len(frame) > 2:
-            row.update(summarise(result, step_time))
-            row["ride_height_m"], row["ride_height_raise_m"] = metrics.ride_height(
-                frame["time"].to_numpy(), frame["x"].to_numpy(), RIDE_HEIGHT_WINDOW)
-        if result.interrupted:
-            row["status"], row["message"] = "interrupted", result.failure.message
-        elif not result.ok:
-            f = result.failure
-            row["status"], row["message"] = "failed", f"{f.instance} failed in {f.call} at t = {f.time:.6g} s: " \
-                                                      f"{f.message}"
-        else:
-            row["status"], row["message"] = "ok", ""
+        setup = case_setup(task.study, case).but(flavour=task.flavour)
+        row.update(_outcome(simulate(task.fmus, setup), setup))
     except Exception as exc:  # noqa: BLE001 - a case that cannot run is a row that says why; the others go on
         row["status"], row["message"] = "failed", f"{type(exc).__name__}: {exc}"
     row["wall_s"] = wallclock.perf_counter() - started
@@ -162,6 +150,25 @@ def case_row(task: CaseTask) -> dict:
     for model, path in sorted(task.fmus.items()):
         row[f"sha256_{model}"] = _checksum(Path(path))
     row["version"] = harness_versions()["hydropneumatic-strut-fmu"]
+    return row
+
+
+def _outcome(result, setup: RunSetup) -> dict:
+    """A case's metrics and status."""
+    row = {}
+    frame = result.frame
+    if len(frame) > 2:
+        row.update(summarise(result, setup.step_time))
+        row["ride_height_m"], row["ride_height_raise_m"] = metrics.ride_height(
+            frame["time"].to_numpy(), frame["x"].to_numpy(), RIDE_HEIGHT_WINDOW)
+    if result.interrupted:
+        row["status"], row["message"] = "interrupted", result.failure.message
+    elif not result.ok:
+        f = result.failure
+        row["status"], row["message"] = "failed", f"{f.instance} failed in {f.call} at t = {f.time:.6g} s: " \
+                                                  f"{f.message}"
+    else:
+        row["status"], row["message"] = "ok", ""
     return row
 
 

@@ -30,7 +30,7 @@ import numpy as np
 
 from cosim import __version__
 from cosim.harness.controllers import DAMPER_LAWS, PASSIVE, SPRING_LAWS, make_controller
-from cosim.harness.case import drive_from_trace, trace_setup
+from cosim.harness.case import run_setup
 from cosim.harness.master import simulate
 from cosim.harness.traces import Trace, write_trace
 from cosim.inputs.motion import CommandSchedule, Mode
@@ -171,9 +171,9 @@ def input_frame(spec: ProgrammeCase, fmus: dict[str, Path], progress: bool = Fal
     closed_loop = None
     if laws:
         controller = make_controller(None if spec.spring == "trace" else spec.spring, spec.damper)
-        closed_loop = simulate(fmus, proto.motion, proto.t_end, spec.h, mode=proto.mode, commands=proto.commands,
-                               controller=controller, parameters=proto.parameters, preset=proto.preset,
-                               progress=progress, description=f"{spec.name}: closed loop for the valve signals")
+        closed_loop = simulate(fmus, run_setup(proto, h=spec.h, controller=controller,
+                                               description=f"{spec.name}: closed loop for the valve signals"),
+                               progress=progress)
         if not closed_loop.ok:
             raise RuntimeError(f"{spec.name}: the closed-loop run failed at t = {closed_loop.failure.time:.6g} s: "
                                f"{closed_loop.failure.message}")
@@ -191,13 +191,9 @@ def input_frame(spec: ProgrammeCase, fmus: dict[str, Path], progress: bool = Fal
 
 def replay(frame, sidecar: dict, fmus: dict[str, Path], h: float, progress: bool = False, description: str = ""):
     """Run a trace's inputs through the FMUs by the same path as ``strut-cosim validate``
-    (:func:`cosim.harness.case.trace_setup`, :func:`cosim.harness.case.drive_from_trace`),
-    so the reference is what a replay gives."""
-    trace = Trace(None, frame, sidecar, "")
-    setup = trace_setup(trace)
-    drive = drive_from_trace(trace, setup.mode)
-    return simulate(fmus, drive.motion, drive.t_end, h, t0=drive.t0, mode=setup.mode, commands=drive.commands,
-                    parameters=setup.parameters, preset=setup.preset, progress=progress, description=description)
+    (:func:`cosim.harness.case.run_setup`), so the reference is what a replay gives."""
+    setup = run_setup(Trace(None, frame, sidecar, ""), h=h, description=description)
+    return simulate(fmus, setup, progress=progress)
 
 
 def write_case(spec: ProgrammeCase, folder: Path, fmus: dict[str, Path], progress: bool = False) -> Path:

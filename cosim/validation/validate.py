@@ -43,12 +43,11 @@ import numpy as np
 
 from cosim.analysis import metrics, plots
 from cosim.common import interrupt
-from cosim.common.checks import number
 from cosim.common.executors import ExecutorSpec, Lost, run_tasks
 from cosim.common.files import atomic_path
 from cosim.fmu import pool as instance_pool
 from cosim.fmu.hosting import ensure_built
-from cosim.harness.case import drive_from_trace, trace_setup
+from cosim.harness.case import RunSetup, run_setup
 from cosim.harness.master import simulate
 from cosim.harness.runner import comparable
 from cosim.harness.traces import TraceError, load_trace, read_sidecar, sidecar_path, stem_of, trace_suffix
@@ -267,33 +266,9 @@ def validate_case(path: Path, fmu_dir: Path, out: Path | None = None, progress: 
     result = CaseResult(name, str(path))
     started = wallclock.perf_counter()
     try:
-        trace = load_trace(path)
-        setup = trace_setup(trace)
-        mode = setup.mode
-        h = _number(f"{path}: rig", "h", trace.sidecar.get("rig", {}).get("h", 1e-3))
-        if h <= 0.0:
-            raise ValueError(f"{path}: rig.h = {number(h)} s must be > 0")
-        driven = ("z_road", "v_road") if mode is Mode.SDOF or not trace.has("x") else ("x", "v")
-        inputs = (*driven, "spring_cmd", "damper_cmd")
-        measured_channels = [c for c in trace.columns[1:] if c not in inputs]
-        compared = [c for c in measured_channels if c in comparable(mode)]
-        result.skipped = [f"{c}: not simulated in {mode} mode" for c in measured_channels if c not in compared]
-        side = sidecar_path(path)  # the tolerances live there: errors name that file
-        case_window, criteria = parse_tolerances(trace.sidecar.get("tolerances"), str(side), compared)
-        result.skipped += [f"{c}: no criteria for it" for c in compared if c not in criteria]
-        missing = [c for c in criteria if c not in compared]
-        if missing:
-            raise ValueError(f"{side}: tolerances name {missing}, which {path.name} does not carry as measurements "
-                             f"(measured channels: {compared})")
-        if not criteria:
-            raise ValueError(f"{path}: nothing to compare: the trace has no measured channel with criteria "
-                             f"(columns {trace.columns})")
-        paths = ensure_built(fmu_dir, flavour)
-        drive = drive_from_trace(trace, mode)
-        run = simulate(paths, drive.motion, drive.t_end, h, t0=drive.t0, mode=mode, commands=drive.commands,
-                       parameters=[*setup.parameters, *(parameters or [])], preset=setup.preset,
-                       progress=progress,
-                       description=f"validate {name}")
+        setup = run_setup(load_trace(path), layers=parameters, description=f"validate {name}", flavour=flavour)
+        case_window, criteria = _criteria(setup, path, result)
+        run = simulate(ensure_built(fmu_dir, flavour), setup, progress=progress)
     except Exception as exc:  # noqa: BLE001 - a bad case is reported, and the other cases still run
         result.error = f"{type(exc).__name__}: {exc}"
         result.wall_s = wallclock.perf_counter() - started
@@ -302,9 +277,41 @@ def validate_case(path: Path, fmu_dir: Path, out: Path | None = None, progress: 
     result.simulated_s = float(sim["time"].iloc[-1] - sim["time"].iloc[0]) if len(sim) else 0.0
     if not run.ok:
         f = run.failure
-        result.checks.append(Check(name, "run", "completed to [s]", f.time, f"{drive.t_end:g}", False,
+        result.checks.append(Check(name, "run", "completed to [s]", f.time, f"{setup.t_end:g}", False,
                                    f"{f.instance} failed in {f.call}: {f.message}"))
-    measured = trace.frame
+    result.checks.extend(_compare(name, setup.trace.frame, sim, criteria, case_window))
+    result.wall_s = wallclock.perf_counter() - started
+    if out is not None and (keep or not result.passed):
+        result.files = [str(p) for p in _write_diagnostics(run, setup.trace.frame, list(criteria), Path(out), name,
+                                                           setup.mode)]
+    return result
+
+
+def _criteria(setup: RunSetup, path: Path, result: CaseResult) -> tuple[dict, dict[str, dict]]:
+    """The case's window and criteria by signal, from its sidecar's tolerances over the channels
+    both the trace measures and the run simulates; the others go to ``result.skipped``."""
+    trace, mode = setup.trace, setup.mode
+    driven = ("z_road", "v_road") if mode is Mode.SDOF or not trace.has("x") else ("x", "v")
+    inputs = (*driven, "spring_cmd", "damper_cmd")
+    measured_channels = [c for c in trace.columns[1:] if c not in inputs]
+    compared = [c for c in measured_channels if c in comparable(mode)]
+    result.skipped = [f"{c}: not simulated in {mode} mode" for c in measured_channels if c not in compared]
+    side = sidecar_path(path)  # the tolerances live there: errors name that file
+    case_window, criteria = parse_tolerances(trace.sidecar.get("tolerances"), str(side), compared)
+    result.skipped += [f"{c}: no criteria for it" for c in compared if c not in criteria]
+    missing = [c for c in criteria if c not in compared]
+    if missing:
+        raise ValueError(f"{side}: tolerances name {missing}, which {path.name} does not carry as measurements "
+                         f"(measured channels: {compared})")
+    if not criteria:
+        raise ValueError(f"{path}: nothing to compare: the trace has no measured channel with criteria "
+                         f"(columns {trace.columns})")
+    return case_window, criteria
+
+
+def _compare(name: str, measured, sim, criteria: dict[str, dict], case_window: dict) -> list[Check]:
+    """Every criterion of every signal on the trace's samples inside its window and the run."""
+    checks = []
     t = measured["time"].to_numpy()
     for signal, spec in criteria.items():
         start, end = spec.get("window", case_window.get("window", (-math.inf, math.inf)))
@@ -312,16 +319,12 @@ def validate_case(path: Path, fmu_dir: Path, out: Path | None = None, progress: 
         if len(sim):
             inside &= t <= sim["time"].iloc[-1] + 1e-12
         if inside.sum() < 2:
-            result.checks.append(Check(name, signal, "samples compared", float(inside.sum()), ">= 2", False,
-                                       "no overlap of the window with the simulated time"))
+            checks.append(Check(name, signal, "samples compared", float(inside.sum()), ">= 2", False,
+                                "no overlap of the window with the simulated time"))
             continue
         simulated = np.interp(t[inside], sim["time"].to_numpy(), sim[signal].to_numpy())
-        result.checks.extend(check_signal(name, signal, t[inside], measured[signal].to_numpy()[inside], simulated,
-                                          spec))
-    result.wall_s = wallclock.perf_counter() - started
-    if out is not None and (keep or not result.passed):
-        result.files = [str(p) for p in _write_diagnostics(run, measured, list(criteria), Path(out), name, mode)]
-    return result
+        checks.extend(check_signal(name, signal, t[inside], measured[signal].to_numpy()[inside], simulated, spec))
+    return checks
 
 
 def _write_diagnostics(run, measured, signals: list[str], out: Path, name: str, mode: Mode) -> list[Path]:
