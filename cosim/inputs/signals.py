@@ -95,7 +95,11 @@ def actuator_step(amplitude: float = 0.03, t0: float = 0.1, f_n: float = 6.0, ze
             rise_time = 0.5 / f_n
         positive("actuator_step", "rise_time", rise_time)
         return _cosine_ramp(amplitude, t0, rise_time)
+    return _servo_response(amplitude, t0, f_n, zeta)
 
+
+def _servo_response(amplitude: float, t0: float, f_n: float, zeta: float) -> TimedSignal:
+    """The second-order answer to a step at t0, settled (within 2 %) at its ``duration``."""
     w = 2.0 * math.pi * f_n
     wd = w * math.sqrt(1.0 - zeta * zeta)
     s = zeta * w
@@ -266,22 +270,7 @@ def workspace_test(speed: float, stroke: float = 0.1, segments: int = 4, rest: f
     """
     import pandas as pd  # noqa: PLC0415 - heavy; most signals need only numpy
 
-    function = "workspace_test"
-    positive(function, "speed", speed)
-    positive(function, "stroke", stroke)
-    require(function, "segments", segments, isinstance(segments, numbers.Integral) and not isinstance(segments, bool)
-             and segments >= 1, "an integer >= 1")
-    segments = int(segments)
-    require(function, "rest", rest, math.isfinite(rest) and rest >= 0.0, "finite and >= 0")
-    positive(function, "dt", dt)
-    t_ramp = stroke / (segments * speed)
-    n_ramp, n_rest = round(t_ramp / dt), round(rest / dt)
-    if n_ramp < 1 or abs(n_ramp * dt - t_ramp) > 1e-9 * t_ramp:
-        raise ValueError(f"{function}: dt = {number(dt)} s must divide the ramp time stroke / (segments speed) "
-                         f"= {number(t_ramp)} s")
-    if abs(n_rest * dt - rest) > 1e-9 * max(rest, dt):
-        raise ValueError(f"{function}: dt = {number(dt)} s must divide rest = {number(rest)} s")
-
+    segments, n_ramp, n_rest = _workspace_samples(speed, stroke, segments, rest, dt)
     directions = [-1] * segments + [1] * (2 * segments) + [-1] * segments
     fraction = np.arange(n_ramp) / n_ramp
     x_parts, v_parts, cmd_parts = [], [], []
@@ -298,6 +287,26 @@ def workspace_test(speed: float, stroke: float = 0.1, segments: int = 4, rest: f
                           "damper_cmd": np.zeros(n, dtype=np.int64)})
     frame.attrs["duration"] = (n - 1) * dt
     return frame
+
+
+def _workspace_samples(speed: float, stroke: float, segments: int, rest: float, dt: float) -> tuple[int, int, int]:
+    """The workspace test's arguments checked: segments, and the samples of a ramp and of a rest."""
+    function = "workspace_test"
+    positive(function, "speed", speed)
+    positive(function, "stroke", stroke)
+    require(function, "segments", segments, isinstance(segments, numbers.Integral) and not isinstance(segments, bool)
+             and segments >= 1, "an integer >= 1")
+    segments = int(segments)
+    require(function, "rest", rest, math.isfinite(rest) and rest >= 0.0, "finite and >= 0")
+    positive(function, "dt", dt)
+    t_ramp = stroke / (segments * speed)
+    n_ramp, n_rest = round(t_ramp / dt), round(rest / dt)
+    if n_ramp < 1 or abs(n_ramp * dt - t_ramp) > 1e-9 * t_ramp:
+        raise ValueError(f"{function}: dt = {number(dt)} s must divide the ramp time stroke / (segments speed) "
+                         f"= {number(t_ramp)} s")
+    if abs(n_rest * dt - rest) > 1e-9 * max(rest, dt):
+        raise ValueError(f"{function}: dt = {number(dt)} s must divide rest = {number(rest)} s")
+    return segments, n_ramp, n_rest
 
 
 def to_frame(signal: Signal, duration: float | None = None, dt: float = 1.0e-3, column: str = "z_road",
@@ -411,6 +420,26 @@ def random_road(speed_kmh: float = 25.0, length: float = 100.0, C: float | None 
     down to 0.5 m, 14 Hz at 25 km/h) stands in for the rig actuator's bandwidth. The profile is
     one in space: at another speed the same seed gives the same road, traversed faster.
     """
+    C, roughness_unit = _road_roughness(C, road_class, w, roughness_unit)
+    _check_road(speed_kmh, length, C, n_max, dt, w, roughness_unit, lowpass_n, lowpass_order)
+    speed = speed_kmh / 3.6
+    duration = length / speed
+    k = _road_lines(length, n_max, n_min)
+    n = k / length
+    amplitude = np.sqrt(2.0 * road_psd(n, C, w, roughness_unit, lowpass_n, lowpass_order) / length)
+    phase = np.random.default_rng(seed).uniform(0.0, 2.0 * np.pi, len(k))
+    t = np.arange(int(math.floor(duration / dt)) + 1) * dt
+    omega = 2.0 * np.pi * n * speed  # rad/s of each line at this speed
+    arg = np.outer(t, omega) + phase
+    z = np.cos(arg) @ amplitude
+    v = -np.sin(arg) @ (amplitude * omega)
+    a = -np.cos(arg) @ (amplitude * omega**2)
+    return SampledSignal(dt, z - z[0], v, a)
+
+
+def _road_roughness(C: float | None, road_class: str | None, w: float,
+                    roughness_unit: str | None) -> tuple[float, str]:
+    """C and the unit it is read in: given, of an ISO class (per cycle/m), or the seed's."""
     if C is not None and road_class is not None:
         raise ValueError(f"random_road: give C = {number(C)} or road_class = {road_class!r}, not both")
     if road_class is not None:
@@ -418,7 +447,11 @@ def random_road(speed_kmh: float = 25.0, length: float = 100.0, C: float | None 
     elif C is None:
         C = 2.0e-5
         roughness_unit = roughness_unit or ROUGHNESS_UNIT
-    roughness_unit = roughness_unit or "cycles/m"
+    return C, roughness_unit or "cycles/m"
+
+
+def _check_road(speed_kmh: float, length: float, C: float, n_max: float, dt: float, w: float, roughness_unit: str,
+                lowpass_n: float | None, lowpass_order: int) -> None:
     for name, value in (("speed_kmh", speed_kmh), ("length", length), ("C", C), ("n_max", n_max), ("dt", dt)):
         positive("random_road", name, value)
     finite("random_road", "w", w)
@@ -429,8 +462,10 @@ def random_road(speed_kmh: float = 25.0, length: float = 100.0, C: float | None 
         require("random_road", "lowpass_order", lowpass_order,
                 isinstance(lowpass_order, int) and not isinstance(lowpass_order, bool) and lowpass_order >= 1,
                 "a whole number >= 1")
-    speed = speed_kmh / 3.6
-    duration = length / speed
+
+
+def _road_lines(length: float, n_max: float, n_min: float | None) -> np.ndarray:
+    """The line numbers k of n_k = k / length from n_min (default: the lowest line) up to n_max."""
     k_max = int(math.floor(n_max * length))
     if k_max < 1:
         raise ValueError(f"random_road: n_max = {number(n_max)} cycles/m is below the track's lowest line "
@@ -444,17 +479,7 @@ def random_road(speed_kmh: float = 25.0, length: float = 100.0, C: float | None 
         if k_min > k_max:
             raise ValueError(f"random_road: n_min = {number(n_min)} cycles/m leaves no line up to "
                              f"n_max = {number(n_max)}")
-    k = np.arange(k_min, k_max + 1)
-    n = k / length
-    amplitude = np.sqrt(2.0 * road_psd(n, C, w, roughness_unit, lowpass_n, lowpass_order) / length)
-    phase = np.random.default_rng(seed).uniform(0.0, 2.0 * np.pi, len(k))
-    t = np.arange(int(math.floor(duration / dt)) + 1) * dt
-    omega = 2.0 * np.pi * n * speed  # rad/s of each line at this speed
-    arg = np.outer(t, omega) + phase
-    z = np.cos(arg) @ amplitude
-    v = -np.sin(arg) @ (amplitude * omega)
-    a = -np.cos(arg) @ (amplitude * omega**2)
-    return SampledSignal(dt, z - z[0], v, a)
+    return np.arange(k_min, k_max + 1)
 
 
 def road_psd(n, C: float, w: float = 2.0, roughness_unit: str = "cycles/m", lowpass_n: float | None = None,

@@ -283,8 +283,6 @@ def calibrate(traces: list[Path], fits: list[Fit], signals: list[str], out: Path
               plot: bool = True) -> Calibration:
     """Fit ``fits`` to ``traces`` on ``signals``; write ``calibration.json``, the parameters file
     ``calibrated_parameters.json`` (for ``--params``), overlays and validation tables to ``out``."""
-    from scipy.optimize import least_squares  # noqa: PLC0415 - scipy loads only for a fit
-
     traces = [Path(p).resolve() for p in traces]
     check_inputs(traces, fits, signals)
     layers = list(parameters or [])
@@ -298,24 +296,8 @@ def calibrate(traces: list[Path], fits: list[Fit], signals: list[str], out: Path
                        max_runs)
     result = Calibration(list(fits), list(signals), start,
                          weights={str(p): w for p, w in problem.weights.items()})
-    u0 = np.ones(len(fits))
-    lower = np.array([f.low for f in fits]) / problem.scale
-    upper = np.array([f.high for f in fits]) / problem.scale
     with instance_pool.pooling():
-        try:
-            f0 = problem.fun(u0)
-            result.cost_before = 0.5 * float(f0 @ f0)
-            fit = least_squares(problem.fun, u0, jac=problem.jac, bounds=(lower, upper), method="trf",
-                                x_scale=1.0, xtol=1e-10, ftol=1e-10, gtol=1e-10)
-            u, message, success = fit.x, fit.message, bool(fit.success)
-        except _Budget as exc:
-            cached = min(problem.cache.items(), key=lambda kv: float(kv[1] @ kv[1]))
-            u, message, success = np.array(cached[0]), str(exc), False
-        problem.max_runs = math.inf  # the Jacobian at the end point is owed even when the budget ran out
-        try:
-            J = problem.jac(u) if not interrupt.requested() else None
-        except _Budget:  # a lost run, or Ctrl-C while it ran
-            J = None
+        u, J, message, success = _least_squares(problem, fits, result)
     r = problem.fun(u) if tuple(np.round(u, 15)) in problem.cache else None
     result.runs, result.message, result.success = problem.runs, message, success
     if r is not None:
@@ -330,6 +312,32 @@ def calibrate(traces: list[Path], fits: list[Fit], signals: list[str], out: Path
             result.identifiable[f.name], result.reason[f.name] = False, "the fit did not finish"
     result.files = _write(result, traces, Path(out), fmus, fmu_dir, flavour, layers, plot)
     return result
+
+
+def _least_squares(problem: _Problem, fits: list[Fit], result: Calibration):
+    """The optimiser from the start values (``u = 1``; ``result.cost_before`` there): its end point
+    (the best point run when the budget ran out), the Jacobian there (None when a run was lost or
+    Ctrl-C), its message and whether it converged."""
+    from scipy.optimize import least_squares  # noqa: PLC0415 - scipy loads only for a fit
+
+    u0 = np.ones(len(fits))
+    lower = np.array([f.low for f in fits]) / problem.scale
+    upper = np.array([f.high for f in fits]) / problem.scale
+    try:
+        f0 = problem.fun(u0)
+        result.cost_before = 0.5 * float(f0 @ f0)
+        fit = least_squares(problem.fun, u0, jac=problem.jac, bounds=(lower, upper), method="trf",
+                            x_scale=1.0, xtol=1e-10, ftol=1e-10, gtol=1e-10)
+        u, message, success = fit.x, fit.message, bool(fit.success)
+    except _Budget as exc:
+        cached = min(problem.cache.items(), key=lambda kv: float(kv[1] @ kv[1]))
+        u, message, success = np.array(cached[0]), str(exc), False
+    problem.max_runs = math.inf  # the Jacobian at the end point is owed even when the budget ran out
+    try:
+        J = problem.jac(u) if not interrupt.requested() else None
+    except _Budget:  # a lost run, or Ctrl-C while it ran
+        J = None
+    return u, J, message, success
 
 
 def _uncertainty(result: Calibration, J: np.ndarray, r: np.ndarray, scale: np.ndarray, theta: dict) -> None:

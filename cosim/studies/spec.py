@@ -169,19 +169,37 @@ class Study:
 def load_study(path: Path | str) -> Study:
     """Read and check a spec; :class:`SpecError` names the file and the key of the first problem."""
     path = Path(path)
-    try:
-        raw = tomllib.loads(path.read_text(encoding="utf-8"))
-    except OSError as exc:
-        raise SpecError(f"{path}: cannot read the spec ({exc.strerror or exc})") from None
-    except tomllib.TOMLDecodeError as exc:
-        raise SpecError(f"{path}: not valid TOML ({exc})") from None
+    raw = _read_spec(path)
     where = str(path)
     _known(where, "", raw, TOP_KEYS)
     study = _table(where, "study", raw.get("study", {}))
     _known(where, "study", study, STUDY_KEYS)
     run = _table(where, "run", raw.get("run", {}))
     _known(where, "run", run, RUN_KEYS)
+    seed, design, samples, realisations, metrics = _study_settings(where, study)
+    protocol, trace_paths = _run_source(where, path, run)
+    t_end, h, speed, length, parameters = _run_settings(where, run)
+    configurations, baseline = _checked_configurations(where, raw, study)
+    quantities = tuple(_quantity(where, name, spec, design, configurations, protocol)
+                       for name, spec in _table(where, "vary", raw.get("vary", {})).items())
+    if design != "grid" and not quantities:
+        raise SpecError(f"{where}: study.design = {design!r} needs at least one [vary.NAME] range")
+    return Study(path, study.get("name", path.stem), study.get("description", ""), seed, design, samples,
+                 realisations, tuple(metrics), baseline, protocol, trace_paths, t_end, h, speed, length,
+                 dict(parameters), configurations, quantities)
 
+
+def _read_spec(path: Path) -> dict:
+    try:
+        return tomllib.loads(path.read_text(encoding="utf-8"))
+    except OSError as exc:
+        raise SpecError(f"{path}: cannot read the spec ({exc.strerror or exc})") from None
+    except tomllib.TOMLDecodeError as exc:
+        raise SpecError(f"{path}: not valid TOML ({exc})") from None
+
+
+def _study_settings(where: str, study: dict) -> tuple[int, str, int, int, list]:
+    """The ``[study]`` table's seed, design, samples, realisations and metrics, checked."""
     seed = study.get("seed", 0)
     if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
         raise SpecError(f"{where}: study.seed = {seed!r} must be an integer >= 0")
@@ -193,25 +211,33 @@ def load_study(path: Path | str) -> Study:
     metrics = study.get("metrics", list(DEFAULT_METRICS))
     if not isinstance(metrics, list) or not metrics or not all(isinstance(m, str) for m in metrics):
         raise SpecError(f"{where}: study.metrics = {metrics!r} must be a list of metric names")
+    return seed, design, samples, realisations, metrics
 
+
+def _run_source(where: str, path: Path, run: dict) -> tuple[str | None, tuple[Path, ...]]:
+    """What the ``[run]`` table drives the cases with: a protocol's name, or readable traces."""
     protocol, traces = run.get("protocol"), run.get("traces")
     if (protocol is None) == (traces is None):
         raise SpecError(f"{where}: run: give either 'protocol' or 'traces', not both or neither")
-    trace_paths: tuple[Path, ...] = ()
     if protocol is not None:
         if protocol not in PROTOCOLS and protocol not in BUILDERS:
             raise SpecError(f"{where}: run.protocol = {protocol!r} is not one of {[*PROTOCOLS, *BUILDERS]}")
-    else:
-        if isinstance(traces, str):
-            traces = [traces]
-        if not isinstance(traces, list) or not traces:
-            raise SpecError(f"{where}: run.traces = {traces!r} must name at least one trace file")
-        trace_paths = tuple((path.parent / t).resolve() for t in traces)
-        for text, trace in zip(traces, trace_paths):
-            try:
-                load_trace(trace)
-            except (OSError, TraceError) as exc:
-                raise SpecError(f"{where}: run.traces: {text!r} cannot be read: {exc}") from None
+        return protocol, ()
+    if isinstance(traces, str):
+        traces = [traces]
+    if not isinstance(traces, list) or not traces:
+        raise SpecError(f"{where}: run.traces = {traces!r} must name at least one trace file")
+    trace_paths = tuple((path.parent / t).resolve() for t in traces)
+    for text, trace in zip(traces, trace_paths):
+        try:
+            load_trace(trace)
+        except (OSError, TraceError) as exc:
+            raise SpecError(f"{where}: run.traces: {text!r} cannot be read: {exc}") from None
+    return None, trace_paths
+
+
+def _run_settings(where: str, run: dict) -> tuple[float | None, float, float, float, dict]:
+    """The ``[run]`` table's t_end, h, speed_kmh, length and parameters, checked."""
     t_end = run.get("t_end")
     if t_end is not None:
         t_end = _positive(where, "run.t_end", t_end)
@@ -222,7 +248,11 @@ def load_study(path: Path | str) -> Study:
     for name, value in parameters.items():
         _parameter_name(where, f"run.parameters.{name}", name)
         _plain(where, f"run.parameters.{name}", value)
+    return t_end, h, speed, length, parameters
 
+
+def _checked_configurations(where: str, raw: dict, study: dict) -> tuple[tuple, str | None]:
+    """The configurations, each label once, and the baseline among them."""
     configurations = tuple(_configurations(where, raw.get("configurations")))
     labels = [c.label for c in configurations]
     if len(set(labels)) != len(labels):
@@ -230,14 +260,7 @@ def load_study(path: Path | str) -> Study:
     baseline = study.get("baseline")
     if baseline is not None and baseline not in labels:
         raise SpecError(f"{where}: study.baseline = {baseline!r} is not a configuration's label ({labels})")
-
-    quantities = tuple(_quantity(where, name, spec, design, configurations, protocol)
-                       for name, spec in _table(where, "vary", raw.get("vary", {})).items())
-    if design != "grid" and not quantities:
-        raise SpecError(f"{where}: study.design = {design!r} needs at least one [vary.NAME] range")
-    return Study(path, study.get("name", path.stem), study.get("description", ""), seed, design, samples,
-                 realisations, tuple(metrics), baseline, protocol, trace_paths, t_end, h, speed, length,
-                 dict(parameters), configurations, quantities)
+    return configurations, baseline
 
 
 def _known(where: str, at: str, table: dict, keys) -> None:
