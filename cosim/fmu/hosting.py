@@ -222,6 +222,12 @@ def _as_fmi(kind: str, name: str, value):
     return bool(value) if kind == "Boolean" else value
 
 
+def _check_recorded(strut: FmuInstance, record: tuple[str, ...]) -> None:
+    real_outputs = {v.name for v in strut.variables.values() if v.type == "Real" and v.causality == "output"}
+    if not set(record) <= real_outputs:
+        raise ValueError(f"run_sdof records Real strut outputs only, not {sorted(set(record) - real_outputs)}")
+
+
 def run_sdof(paths: dict[str, Path], road: Signal, t_end: float, h: float = 1e-3,
              spring_cmd: Callable[[float], int] | int = 0, damper_cmd: Callable[[float], int] | int = 0,
              strut_parameters: dict | None = None, record: tuple[str, ...] = ("F",)) -> dict[str, np.ndarray]:
@@ -237,9 +243,7 @@ def run_sdof(paths: dict[str, Path], road: Signal, t_end: float, h: float = 1e-3
     out = {name: np.empty(n + 1) for name in names}
     out["time"] = h * np.arange(n + 1)
     with FmuInstance(paths[STRUT]) as strut, FmuInstance(paths[RIG]) as rig:
-        real_outputs = {v.name for v in strut.variables.values() if v.type == "Real" and v.causality == "output"}
-        if not set(record) <= real_outputs:
-            raise ValueError(f"run_sdof records Real strut outputs only, not {sorted(set(record) - real_outputs)}")
+        _check_recorded(strut, record)
         strut.initialize(0.0, **(strut_parameters or {}))
         rig.initialize(0.0)
         sf, rf = strut.fmu, rig.fmu
