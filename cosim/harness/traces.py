@@ -8,6 +8,10 @@ converted on loading. A file that breaks the contract is refused with a :class:`
 naming the file, the column and the first bad row (as a line number of the CSV: the header is
 line 1), so a user can open the file at the right place.
 
+CSV as lab software writes it is read too: a UTF-8 byte-order mark (Excel's "CSV UTF-8"), and
+semicolons between the values with decimal commas (a spreadsheet in a locale that writes
+``0,001``), told from the header line and the first rows.
+
 Sidecar keys (all optional)::
 
     {"format": "strut-trace 1",
@@ -79,6 +83,40 @@ _UNITS: dict[str, tuple[str, float, float]] = {
     "m3": ("m3", 1.0, 0.0), "l": ("m3", 1e-3, 0.0), "cm3": ("m3", 1e-6, 0.0),
     "m3/s": ("m3/s", 1.0, 0.0), "l/s": ("m3/s", 1e-3, 0.0), "l/min": ("m3/s", 1e-3 / 60.0, 0.0),
 }
+
+
+def seconds(value: float) -> str:
+    """A time as a person writes it: ``0.001 s``, not ``0.0010000000000000009 s``. Fifteen
+    significant digits are what a double holds of any decimal: a time written with up to fifteen
+    comes back as written, and the noise of the arithmetic that made it is left out."""
+    return f"{float(value):.15g} s"
+
+
+@dataclass(frozen=True)
+class Dialect:
+    """How a CSV trace is written: the separator between values and the decimal mark."""
+
+    sep: str = ","
+    decimal: str = "."
+
+    @property
+    def name(self) -> str:
+        return "comma-separated" if self.sep == "," else "semicolon-separated, decimal " + (
+            "commas" if self.decimal == "," else "points")
+
+
+_SNIFF_LINES = 20  # data lines looked at to tell a decimal comma from a decimal point
+
+
+def csv_dialect(path: Path) -> Dialect:
+    """Semicolons (a header with ``;`` and no ``,``) and, then, decimal commas if the first rows
+    hold a comma; otherwise commas and decimal points."""
+    with _open_text(path) as f:
+        header = f.readline()
+        if ";" not in header or "," in header:
+            return Dialect()
+        rows = [line for _, line in zip(range(_SNIFF_LINES), f)]
+    return Dialect(";", "," if any("," in row for row in rows) else ".")
 
 
 class TraceError(ValueError):
@@ -194,7 +232,8 @@ def load_trace(path: Path | str, required: tuple[str, ...] = ("time",)) -> Trace
         raise TraceError(path, "no such file")
     side = sidecar_path(path)
     sidecar = read_sidecar(side) if side else {}
-    frame = _read_table(path, pd)
+    dialect = csv_dialect(path) if trace_suffix(path) != ".parquet" else Dialect()
+    frame = _read_table(path, pd, dialect)
     columns = list(frame.columns)
     _check_columns(path, columns, required, len(frame))
     units = sidecar.get("units", {})
@@ -207,26 +246,28 @@ def load_trace(path: Path | str, required: tuple[str, ...] = ("time",)) -> Trace
         values = frame.iloc[:, index]
         numeric = values.to_numpy(dtype=float) if pd.api.types.is_numeric_dtype(values) else None
         if numeric is None or not np.isfinite(numeric).all():
-            _raise_first_bad_cell(path, frame, index, name)
+            _raise_first_bad_cell(path, frame, index, name, dialect)
         data[name] = _to_si(path if side is None else side, name, numeric, units.get(name))
     _check_time_and_valves(path, data)
     return Trace(path, pd.DataFrame(data, columns=columns), sidecar, sha256_of(path))
 
 
-def _read_table(path: Path, pd):
+def _read_table(path: Path, pd, dialect: Dialect):
     """The file as a DataFrame with its header as written (pandas renames a repeated one)."""
     parquet = trace_suffix(path) == ".parquet"
     try:
         if parquet:
             frame = pd.read_parquet(path)
-        else:  # .csv or .csv.gz (pandas infers the compression from the name)
-            frame = pd.read_csv(path, skipinitialspace=True)  # fast numeric parse; text only to explain a bad cell
+        else:  # .csv or .csv.gz (pandas infers the compression from the name); a byte-order mark is skipped
+            # A fast numeric parse; the text is read again only to explain a bad cell.
+            frame = pd.read_csv(path, skipinitialspace=True, sep=dialect.sep, decimal=dialect.decimal,
+                                encoding=_ENCODING)
     except Exception as exc:  # noqa: BLE001 - pandas raises many types (ParserError, EmptyDataError, ArrowInvalid)
-        raise TraceError(path, f"unreadable table: {exc}") from exc
+        raise TraceError(path, f"unreadable table ({dialect.name}): {exc}") from exc
     columns = [str(c).strip() for c in frame.columns]
     if not parquet:
         with _open_text(path) as f:
-            header = [c.strip() for c in next(csv.reader(f), [])]
+            header = [c.strip() for c in next(csv.reader(f, delimiter=dialect.sep), [])]
         if len(header) == len(columns):
             columns = header
     frame.columns = columns
@@ -257,7 +298,7 @@ def _check_time_and_valves(path: Path, data: dict) -> None:
     bad = np.flatnonzero(np.diff(time) <= 0.0)
     if len(bad):
         i = int(bad[0]) + 1
-        raise TraceError(path, f"time must increase: {number(time[i])} s follows {number(time[i - 1])} s",
+        raise TraceError(path, f"time must increase: {seconds(time[i])} follows {seconds(time[i - 1])}",
                          column="time", line=i + 2)
     for name in COMMAND_COLUMNS:
         if name in data:
@@ -268,26 +309,36 @@ def _check_time_and_valves(path: Path, data: dict) -> None:
             data[name] = data[name].astype(int)
 
 
+_ENCODING = "utf-8-sig"  # UTF-8, without the byte-order mark Excel writes first in "CSV UTF-8"
+
+
 def _open_text(path: Path):
     if trace_suffix(path) == ".csv.gz":
-        return gzip.open(path, "rt", encoding="utf-8", errors="replace")
-    return open(path, encoding="utf-8", errors="replace")
+        return gzip.open(path, "rt", encoding=_ENCODING, errors="replace")
+    return open(path, encoding=_ENCODING, errors="replace")
 
 
-def _raise_first_bad_cell(path: Path, frame, index: int, name: str) -> None:
+def _raise_first_bad_cell(path: Path, frame, index: int, name: str, dialect: Dialect) -> None:
     """Name the first cell of a column that is empty, not a number, or not finite."""
     import pandas as pd  # noqa: PLC0415 - heavy; the module stays light for the CLI
 
     if trace_suffix(path) == ".parquet":
         text = frame.iloc[:, index].astype(str)
     else:  # read the column again as written, to quote the cell
-        text = pd.read_csv(path, usecols=[index], dtype=str, keep_default_na=False, skipinitialspace=True).iloc[:, 0]
+        text = pd.read_csv(path, usecols=[index], dtype=str, keep_default_na=False, skipinitialspace=True,
+                           sep=dialect.sep, encoding=_ENCODING).iloc[:, 0]
     text = text.astype(str).str.strip()
-    numeric = pd.to_numeric(text, errors="coerce").to_numpy(dtype=float)
+    as_read = text
+    if dialect.decimal == ",":  # a decimal point among decimal commas is what pandas refused
+        as_read = text.where(~text.str.contains(".", regex=False), "").str.replace(",", ".", regex=False)
+    numeric = pd.to_numeric(as_read, errors="coerce").to_numpy(dtype=float)
     bad = np.flatnonzero(~np.isfinite(numeric))
     row = int(bad[0]) if len(bad) else 0
     cell = text.iloc[row]
     what = "an empty cell" if cell == "" else f"{cell!r}, not a finite number"
+    if dialect.decimal == "," and "." in cell:
+        what = (f"{cell!r}: a decimal point in a file of semicolons and decimal commas; write "
+                f"{cell.replace('.', ',')!r}, or separate the values by commas with decimal points throughout")
     raise TraceError(path, what, column=name, line=row + 2)
 
 

@@ -7,7 +7,7 @@ import pandas as pd
 import pytest
 
 from cosim.common.files import sha256_of
-from cosim.harness.traces import KNOWN_COLUMNS, TraceError, load_trace, write_trace
+from cosim.harness.traces import KNOWN_COLUMNS, TraceError, load_trace, seconds, write_trace
 
 
 def _write(tmp_path, text, sidecar=None, name="run.csv", sidecar_suffix=".json"):
@@ -148,3 +148,50 @@ def test_gzip_csv_bad_cell_is_named_with_its_line(tmp_path):
     with pytest.raises(TraceError, match=r"line 3.*|.*'oops'") as info:
         load_trace(path)
     assert info.value.column == "x" and info.value.line == 3
+
+
+# -- CSV as lab software writes it ---------------------------------------------------------------------
+def test_a_utf8_byte_order_mark_is_read_as_excel_writes_it(tmp_path):
+    """Excel's "CSV UTF-8" starts the file with a byte-order mark, and ends lines with CRLF."""
+    path = tmp_path / "excel.csv"
+    path.write_bytes(b"\xef\xbb\xbftime,z_road,damper_cmd\r\n0,0,0\r\n0.001,1.5,1\r\n")
+    trace = load_trace(path, required=("time", "z_road"))
+    assert trace.columns == ["time", "z_road", "damper_cmd"]
+    assert trace.frame["z_road"].tolist() == [0.0, 1.5]
+
+
+def test_semicolons_with_decimal_commas_are_read_as_a_spreadsheet_writes_them(tmp_path):
+    path = tmp_path / "locale.csv"
+    path.write_bytes(b"\xef\xbb\xbftime;z_road;damper_cmd\r\n0;0;0\r\n0,001;1,5;1\r\n0,002;-2,25e-3;1\r\n")
+    trace = load_trace(path)
+    assert trace.columns == ["time", "z_road", "damper_cmd"]
+    assert trace.frame["time"].tolist() == [0.0, 0.001, 0.002]
+    assert trace.frame["z_road"].tolist() == [0.0, 1.5, -2.25e-3]
+    assert trace.frame["damper_cmd"].tolist() == [0, 1, 1]
+
+
+def test_semicolons_with_decimal_points_are_read_too(tmp_path):
+    trace = load_trace(_write(tmp_path, "time;x\n0;0\n0.5;-0.01\n"))
+    assert trace.frame["x"].tolist() == [0.0, -0.01]
+
+
+@pytest.mark.parametrize("text, line, words", [
+    ("time;z_road\n0;0\n0,5;1,5\n1;1.5\n", 4, "'1.5': a decimal point in a file of semicolons and decimal commas; "
+                                               "write '1,5'"),
+    ("time;z_road\n0;0\n0,5;\n1;1\n", 3, "an empty cell"),
+    ("time;z_road\n0;0\n0,5;abc\n", 3, "'abc', not a finite number"),
+])
+def test_a_bad_cell_among_decimal_commas_is_named_with_the_fix(tmp_path, text, line, words):
+    with pytest.raises(TraceError) as info:
+        load_trace(_write(tmp_path, text))
+    assert (info.value.column, info.value.line) == ("z_road", line)
+    assert words in str(info.value)
+
+
+def test_times_in_messages_read_as_written_not_as_the_arithmetic_left_them(tmp_path):
+    """0.9 ms in SI is 0.0009000000000000001 s: the message says 0.0009 s."""
+    path = _write(tmp_path, "time,z_road\n0,0\n0.9,1\n0.9,2\n", {"units": {"time": "ms"}})
+    with pytest.raises(TraceError, match=r"time must increase: 0\.0009 s follows 0\.0009 s$"):
+        load_trace(path)
+    assert seconds(0.0010000000000000009) == "0.001 s" and seconds(1.25e-7) == "1.25e-07 s"
+    assert float(seconds(0.1 + 0.2)[:-2]) == 0.3  # what a person wrote comes back as written
