@@ -263,7 +263,8 @@ def _read_table(path: Path, pd, dialect: Dialect):
             frame = pd.read_csv(path, skipinitialspace=True, sep=dialect.sep, decimal=dialect.decimal,
                                 encoding=_ENCODING)
     except Exception as exc:  # noqa: BLE001 - pandas raises many types (ParserError, EmptyDataError, ArrowInvalid)
-        raise TraceError(path, f"unreadable table ({dialect.name}): {exc}") from exc
+        read_as = "" if parquet else f" (read as {dialect.name})"
+        raise TraceError(path, f"unreadable table{read_as}: {exc}") from exc
     columns = [str(c).strip() for c in frame.columns]
     if not parquet:
         with _open_text(path) as f:

@@ -195,3 +195,14 @@ def test_times_in_messages_read_as_written_not_as_the_arithmetic_left_them(tmp_p
         load_trace(path)
     assert seconds(0.0010000000000000009) == "0.001 s" and seconds(1.25e-7) == "1.25e-07 s"
     assert float(seconds(0.1 + 0.2)[:-2]) == 0.3  # what a person wrote comes back as written
+
+
+def test_an_unreadable_table_says_how_it_was_read(tmp_path):
+    path = tmp_path / "broken.csv"
+    path.write_text('time;x\n0;0\n0,5;"1\n')  # an unterminated quote
+    with pytest.raises(TraceError, match=r"unreadable table \(read as semicolon-separated, decimal commas\)"):
+        load_trace(path)
+    parquet = tmp_path / "broken.parquet"
+    parquet.write_bytes(b"not parquet")
+    with pytest.raises(TraceError, match=r"unreadable table: "):
+        load_trace(parquet)
