@@ -37,7 +37,7 @@ from cosim.fmu.hosting import FmuError, FmuInstance
 from cosim.harness.case import DEFAULT_H, RunSetup
 from cosim.harness.controllers import MEASURED, Command, Controller, Estimator, Measurement, Passive
 from cosim.harness.coupling import STRUT_STATES, VALVES, Coupling, coupling_for
-from cosim.harness.traces import write_trace
+from cosim.harness.traces import seconds, write_trace
 from cosim.inputs.motion import CommandSchedule, Mode, Motion
 
 _EVENT_TOLERANCE = 1e-9  # of h: an event this close to a grid point happens at the grid point
@@ -163,12 +163,12 @@ def _grid(t0: float, t_end: float, h: float) -> np.ndarray:
         if not math.isfinite(value):
             raise ValueError(f"{name} = {value!r} s must be finite")
     if not h > 0.0:
-        raise ValueError(f"communication step h = {h!r} s must be > 0")
+        raise ValueError(f"communication step h = {seconds(h)} must be > 0")
     if not t_end > t0:
-        raise ValueError(f"t_end = {t_end!r} s must be after t0 = {t0!r} s")
+        raise ValueError(f"t_end = {seconds(t_end)} must be after t0 = {seconds(t0)}")
     n = int(math.floor((t_end - t0) / h + _EVENT_TOLERANCE))
     if n < 1:
-        raise ValueError(f"the run from {t0} s to {t_end} s is shorter than one step h = {h} s")
+        raise ValueError(f"the run from {seconds(t0)} to {seconds(t_end)} is shorter than one step h = {seconds(h)}")
     return t0 + h * np.arange(n + 1)
 
 
