@@ -34,10 +34,11 @@ from cosim.common import interrupt
 from cosim.common.files import sha256_of
 from cosim.common.progress import Progress
 from cosim.fmu.hosting import FmuError, FmuInstance
+from cosim.harness.case import DEFAULT_H, RunSetup
 from cosim.harness.controllers import MEASURED, Command, Controller, Estimator, Measurement, Passive
 from cosim.harness.coupling import STRUT_STATES, VALVES, Coupling, coupling_for
-from cosim.harness.traces import Trace, write_trace
-from cosim.inputs.motion import CommandSchedule, Mode, Motion, SampledMotion
+from cosim.harness.traces import seconds, write_trace
+from cosim.inputs.motion import CommandSchedule, Mode, Motion
 
 _EVENT_TOLERANCE = 1e-9  # of h: an event this close to a grid point happens at the grid point
 _PROGRESS_EVERY = 250  # steps between progress-bar updates (cheap enough for the inner loop)
@@ -162,12 +163,12 @@ def _grid(t0: float, t_end: float, h: float) -> np.ndarray:
         if not math.isfinite(value):
             raise ValueError(f"{name} = {value!r} s must be finite")
     if not h > 0.0:
-        raise ValueError(f"communication step h = {h!r} s must be > 0")
+        raise ValueError(f"communication step h = {seconds(h)} must be > 0")
     if not t_end > t0:
-        raise ValueError(f"t_end = {t_end!r} s must be after t0 = {t0!r} s")
+        raise ValueError(f"t_end = {seconds(t_end)} must be after t0 = {seconds(t0)}")
     n = int(math.floor((t_end - t0) / h + _EVENT_TOLERANCE))
     if n < 1:
-        raise ValueError(f"the run from {t0} s to {t_end} s is shorter than one step h = {h} s")
+        raise ValueError(f"the run from {seconds(t0)} to {seconds(t_end)} is shorter than one step h = {seconds(h)}")
     return t0 + h * np.arange(n + 1)
 
 
@@ -311,51 +312,71 @@ class _Loop:
         return values[np.searchsorted(rows, np.arange(n), side="right")]
 
 
-def simulate(fmus: dict[str, Path], motion: Motion, t_end: float, h: float = 1e-3, t0: float = 0.0, *,
-             mode: Mode | str, commands: dict[str, CommandSchedule] | None = None,
-             controller: Controller | None = None, parameters: dict | list[dict] | None = None,
-             preset: str | None = None, progress: bool = False, description: str = "") -> RunResult:
-    """One co-simulation on the grid ``t0 + k h`` up to ``t_end``.
+def simulate(fmus: dict[str, Path], setup: RunSetup | Motion, t_end: float | None = None, h: float | None = None,
+             t0: float | None = None, *, progress: bool = False, **fields) -> RunResult:
+    """One co-simulation of ``setup`` (:class:`~cosim.harness.case.RunSetup`, from
+    :func:`~cosim.harness.case.run_setup`) on the grid ``t0 + k h`` up to ``t_end``.
 
-    ``fmus`` maps model identifiers to FMU files (``cosim.fmu.hosting.fmu_paths``); ``mode`` picks
-    the coupling: in SDOF mode ``motion`` is the road (actuator) displacement under the rig, in
-    rig mode the strut extension ``x`` itself. ``commands`` gives recorded valve signals; a
-    ``controller`` overrides the valves it commands. ``parameters`` go to the FMU that has each
-    (``strut.NAME``/``rig.NAME`` where both do), one mapping or several layered in order;
-    ``preset`` only names the charge for the record.
+    ``fmus`` maps model identifiers to FMU files (``cosim.fmu.hosting.fmu_paths``); the setup's
+    ``mode`` picks the coupling: in SDOF mode its motion is the road (actuator) displacement under
+    the rig, in rig mode the strut extension ``x`` itself. Its ``commands`` give recorded valve
+    signals; its ``controller`` overrides the valves it commands; its ``parameters`` go to the FMU
+    that has each (``strut.NAME``/``rig.NAME`` where both do), in layers; ``preset`` only names
+    the charge for the record.
+
+    A quick run may give the setup's fields instead: ``simulate(fmus, motion, t_end, h, t0,
+    mode=..., commands=..., controller=..., parameters=..., preset=..., description=...)``.
     """
     import pandas as pd  # noqa: PLC0415 - heavy: the results frame only
 
-    times = _grid(t0, t_end, h)
-    coupling = coupling_for(mode, fmus)
-    _check_controller(controller, coupling.measured)
-    schedules, controller = _commands_setup(commands, controller, t0)
-    at_point, inside = _events(schedules, t0, h, len(times) - 1)
-    d_grid, v_grid = motion.on_grid(times)
+    setup = _as_setup(setup, t_end, h, t0, fields)
+    times = _grid(setup.t0, setup.t_end, setup.h)
+    coupling = coupling_for(setup.mode, fmus)
+    _check_controller(setup.controller, coupling.measured)
+    schedules, controller = _commands_setup(setup.commands, setup.controller, setup.t0)
+    at_point, inside = _events(schedules, setup.t0, setup.h, len(times) - 1)
+    d_grid, v_grid = setup.motion.on_grid(times)
     if controller is not None:
-        controller.reset(t0, h)
-    info = RunInfo(mode=coupling.mode.value, t0=t0, t_end=float(times[-1]), h=h, steps=len(times) - 1,
-                   description=description, split_steps=sum(len(e) for e in inside.values()),
-                   motion=motion.describe(), preset=preset, harness=harness_versions(),
-                   commands={name: {"initial": c.initial, "switches": len(c.times)} for name, c in schedules.items()},
-                   controller=controller.describe() if controller is not None else None)
+        controller.reset(setup.t0, setup.h)
+    info = _run_info(setup, coupling, times, schedules, inside, controller)
     started = wallclock.perf_counter()
-    with interrupt.deferred(), Progress(len(times) - 1, progress, description or coupling.mode.value,
+    with interrupt.deferred(), Progress(len(times) - 1, progress, setup.description or coupling.mode.value,
                                         every=_PROGRESS_EVERY) as bar, coupling:
-        loop = _Loop(coupling, motion, times, d_grid, v_grid, schedules, controller)
-        failure = _start(coupling, loop, parameters, info)
+        loop = _Loop(coupling, setup.motion, times, d_grid, v_grid, schedules, controller)
+        failure = _start(coupling, loop, setup.parameters, info)
         if failure is None:
             failure = _run_loop(loop, at_point, inside, bar)
     wall = wallclock.perf_counter() - started
     frame = loop.frame(pd)
-    simulated = float(frame["time"].iloc[-1] - t0) if len(frame) else 0.0
+    simulated = float(frame["time"].iloc[-1] - setup.t0) if len(frame) else 0.0
     info.wall_time_s, info.speed_sim_s_per_s = wall, simulated / wall if wall > 0 else math.nan
     for message in info.warnings:
         warnings.warn(EquilibriumWarning(message), stacklevel=2)
     return RunResult(frame, info, failure)
 
 
-def _start(coupling: Coupling, loop: _Loop, parameters: dict | list[dict] | None, info: RunInfo) -> Failure | None:
+def _as_setup(setup: RunSetup | Motion, t_end: float | None, h: float | None, t0: float | None,
+              fields: dict) -> RunSetup:
+    """The setup of a call to :func:`simulate`: the one given, or one made of a quick run's fields."""
+    if isinstance(setup, RunSetup):
+        if t_end is not None or h is not None or t0 is not None or fields:
+            raise TypeError("simulate(fmus, setup): the setup holds t_end, h, t0 and the rest; give them to "
+                            "run_setup or RunSetup.but instead")
+        return setup
+    return RunSetup(motion=setup, t_end=t_end, h=DEFAULT_H if h is None else h, t0=0.0 if t0 is None else t0,
+                    **fields)
+
+
+def _run_info(setup: RunSetup, coupling: Coupling, times: np.ndarray, schedules: dict[str, CommandSchedule],
+              inside: dict, controller: Controller | None) -> RunInfo:
+    return RunInfo(mode=coupling.mode.value, t0=setup.t0, t_end=float(times[-1]), h=setup.h, steps=len(times) - 1,
+                   description=setup.description, split_steps=sum(len(e) for e in inside.values()),
+                   motion=setup.motion.describe(), preset=setup.preset, harness=harness_versions(),
+                   commands={name: {"initial": c.initial, "switches": len(c.times)} for name, c in schedules.items()},
+                   controller=controller.describe() if controller is not None else None)
+
+
+def _start(coupling: Coupling, loop: _Loop, parameters: tuple[dict, ...], info: RunInfo) -> Failure | None:
     """Route the parameters, initialise the FMUs, record what they hold; the failure if one refused."""
     routed = coupling.route(parameters or {})
     # The valves start in the state first commanded, not switching through their delay at t0.
@@ -393,40 +414,3 @@ def _run_loop(loop: _Loop, at_point: dict, inside: dict, bar: Progress) -> Failu
     except FmuError as exc:
         return Failure.from_fmu_error(times[k], exc)
     return None
-
-
-# -- convenience: from trace files ------------------------------------------------------------------
-@dataclass
-class TraceDrive:
-    """What a trace file drives: the motion, the valve schedules, and its time span."""
-
-    motion: Motion
-    commands: dict[str, CommandSchedule] = field(default_factory=dict)
-    t0: float = 0.0
-    t_end: float = 0.0
-
-
-def drive_from_trace(trace: Trace, mode: Mode | str) -> TraceDrive:
-    """Motion and commands of a trace for ``mode`` SDOF (``z_road``) or rig (``x``).
-
-    In rig mode a trace with only ``z_road`` (the actuator's LVDT) drives ``x = -z_road``: the
-    actuator pushes the strut's lower end up against the fixed frame, compressing it.
-    """
-    frame = trace.frame
-    time = frame["time"].to_numpy()
-    source = str(trace.path) if trace.path else "trace"
-    mode = Mode.parse(mode)
-    if mode.road_driven:
-        if "z_road" not in frame:
-            raise ValueError(f"{source}: an SDOF run needs a 'z_road' column (actuator displacement)")
-        motion = SampledMotion(time, frame["z_road"], frame["v_road"] if "v_road" in frame else None, source)
-    else:
-        if "x" in frame:
-            motion = SampledMotion(time, frame["x"], frame["v"] if "v" in frame else None, source)
-        elif "z_road" in frame:
-            motion = SampledMotion(time, -frame["z_road"].to_numpy(),
-                                   -frame["v_road"].to_numpy() if "v_road" in frame else None, source)
-        else:
-            raise ValueError(f"{source}: a rig run needs an 'x' (strut) or 'z_road' (actuator) column")
-    commands = {name: CommandSchedule.from_samples(time, frame[name]) for name in VALVES if name in frame}
-    return TraceDrive(motion, commands, float(time[0]), float(time[-1]))
