@@ -1,7 +1,32 @@
 """Shared fixtures: the FMUs of both flavours, built once per test session into a temporary
-folder laid out as ``build/fmu/`` is (``<folder>/python/``, ``<folder>/native/``)."""
+folder laid out as ``build/fmu/`` is (``<folder>/python/``, ``<folder>/native/``); and, under
+``STRUT_REQUIRE_TEST_DEPS=1`` (CI), a skip for a missing dependency turned into a failure
+(tests/dependencies.py)."""
 
 import pytest
+from dependencies import SWITCH, is_missing_dependency, required
+
+
+def _fail_if_missing(report) -> None:
+    """A skip for a missing dependency, made a failure that says why (the switch is on)."""
+    if not (report.skipped and required() and isinstance(report.longrepr, tuple)):
+        return
+    reason = report.longrepr[2].removeprefix("Skipped: ")
+    if is_missing_dependency(reason):
+        report.outcome = "failed"
+        report.longrepr = f"{reason}\n({SWITCH}=1: a missing [test] dependency fails the run, it is not a skip)"
+
+
+@pytest.hookimpl(hookwrapper=True)
+def pytest_runtest_makereport(item, call):
+    outcome = yield
+    _fail_if_missing(outcome.get_result())
+
+
+@pytest.hookimpl(hookwrapper=True)
+def pytest_make_collect_report(collector):
+    outcome = yield
+    _fail_if_missing(outcome.get_result())
 
 
 @pytest.fixture(scope="session")
@@ -26,7 +51,7 @@ def native_fmus(fmu_root):
     from cosim.fmu.native_build import build_native_all, c_compiler
 
     if c_compiler() is None:
-        pytest.skip("no C compiler (cc or $CC): the native FMUs cannot be built")
+        pytest.skip("no C compiler (cc or $CC): the native FMUs cannot be built")  # fails under the switch
     build_native_all(fmu_root / "native")
     return fmu_paths(fmu_root, "native")
 
@@ -41,3 +66,9 @@ def fmu_dir(built_fmus, fmu_root):
 def either_fmus(request):
     """The FMUs of each flavour in turn, for a behaviour both must show alike."""
     return request.getfixturevalue("built_fmus" if request.param == "python" else "native_fmus")
+
+
+@pytest.fixture
+def either_flavour(request, either_fmus):
+    """The flavour ``either_fmus`` holds this time, "python" or "native", for where the two differ by design."""
+    return request.node.callspec.params["either_fmus"]

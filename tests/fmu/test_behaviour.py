@@ -1,5 +1,5 @@
-"""The Python flavour's FMUs. Behaviour in fmpy: the FMUs equal the physics library; parameters,
-start time, valve starts, the input hold, the README example."""
+"""The FMUs (the Python flavour; both flavours where a test takes `either_fmus`). Behaviour in fmpy:
+the FMUs equal the physics library; parameters, start time, valve starts, the input hold, the README example."""
 
 import math
 from pathlib import Path
@@ -43,21 +43,22 @@ def test_parameters_of_every_type_reach_the_model(built_fmus):
         assert rig.get("a_body") == 0.0 and rig.get("z_body") == 0.0
 
 
-def test_rig_static_force_follows_m_g_unless_set_to_another_value(built_fmus):
+def test_rig_static_force_follows_m_g_unless_set_to_another_value(either_fmus):
     for parameters, expected in (({"m": 2000.0}, 2000.0 * 9.81),
                                  ({"m": 2000.0, "F_static": 3186.0 * 9.81}, 2000.0 * 9.81),  # its start value
                                  ({"m": 2000.0, "F_static": 25000.0}, 25000.0)):
-        with FmuInstance(built_fmus[RIG]) as rig:
+        with FmuInstance(either_fmus[RIG]) as rig:
             rig.initialize(0.0, **parameters)
             rig.set(F_strut=expected)
             rig.do_step(0.0, 1e-3)
             assert rig.get("a_body") == pytest.approx(0.0, abs=1e-12), parameters
 
 
-def test_a_damper_table_file_reaches_the_strut(built_fmus, tmp_path):
+def test_a_damper_table_file_reaches_the_strut(either_fmus, tmp_path):
+    # A bare file name found in the FMU's resources/: the native flavour only (tests/native/test_native_fmu.py).
     table = tmp_path / "damper.csv"
     table.write_text("v,D_on,D_off\n-1.0,-8000,-3000\n0.0,0,0\n1.0,6000,2000\n")
-    with FmuInstance(built_fmus[STRUT]) as fmu:
+    with FmuInstance(either_fmus[STRUT]) as fmu:
         fmu.initialize(0.0, damper_table=str(table), damper_cmd_start=1)
         fmu.set(v=0.5)
         assert fmu.get("F_damper") == pytest.approx(-3000.0)  # hard table at 0.5 m/s, opposing v
@@ -85,10 +86,10 @@ def test_valve_commands_start_where_the_parameters_put_the_valves(built_fmus):
         assert (fmu.get("spring_state"), fmu.get("damper_state")) == (1, 1)
 
 
-def test_outputs_after_a_step_follow_the_input_hold_until_new_inputs_arrive(built_fmus):
+def test_outputs_after_a_step_follow_the_input_hold_until_new_inputs_arrive(either_fmus):
     """A Jacobi master reads outputs before it sets the next inputs: they must belong to x + v h."""
     h, x0, v0 = 1e-3, 0.01, 0.2
-    with FmuInstance(built_fmus[STRUT]) as fmu:
+    with FmuInstance(either_fmus[STRUT]) as fmu:
         fmu.initialize(0.0, x=x0)
         fmu.set(v=v0)
         fmu.do_step(0.0, h)
@@ -99,16 +100,14 @@ def test_outputs_after_a_step_follow_the_input_hold_until_new_inputs_arrive(buil
         assert fmu.get("F") != F_held
 
 
-@pytest.mark.parametrize("flavour", ["native", "python"])
-def test_the_readme_example_runs_in_fmpy_simulate_fmu(flavour, request):
+def test_the_readme_example_runs_in_fmpy_simulate_fmu(either_fmus):
     import re
 
     readme = (Path(__file__).resolve().parents[2] / "README.md").read_text()
     example = next(block for block in re.findall(r"```python\n(.*?)```", readme, re.S) if "simulate_fmu" in block)
     namespace = {}
     assert "build/fmu/native/HydroPneumaticStrut.fmu" in example
-    fmus = request.getfixturevalue("native_fmus" if flavour == "native" else "built_fmus")
-    exec(example.replace("build/fmu/native/HydroPneumaticStrut.fmu", str(fmus[STRUT])), namespace)
+    exec(example.replace("build/fmu/native/HydroPneumaticStrut.fmu", str(either_fmus[STRUT])), namespace)
     result = namespace["result"]
     assert len(result) == 2001 and np.all(np.isfinite(result["F"]))
     assert result["spring_state"][0] == 0 and result["spring_state"][-1] == 1  # commanded stiff at 1 s

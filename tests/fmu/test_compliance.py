@@ -1,10 +1,11 @@
-"""The Python flavour's FMUs. Compliance: fmpy validate, fmutool -check, units, dependencies, the
+"""The FMUs of both flavours. Compliance: fmpy validate, fmutool -check, units, dependencies, the
 interface's names, append-only value references."""
 
 import json
 from pathlib import Path
 
 import pytest
+from dependencies import skip_missing
 from strut_fmi.table import QUARTER_CAR_VARIABLES, RIG_VARIABLES, STRUT_VARIABLES
 
 from cosim.fmu.hosting import QUARTER_CAR, RIG, STRUT
@@ -12,13 +13,19 @@ from cosim.fmu.hosting import QUARTER_CAR, RIG, STRUT
 SNAPSHOTS = Path(__file__).resolve().parents[1] / "snapshots"
 
 
-@pytest.mark.parametrize("name", [STRUT, RIG])
-def test_model_description_passes_fmpy_validate_and_declares_units(built_fmus, name):
+@pytest.mark.parametrize("name", [STRUT, RIG, QUARTER_CAR])
+def test_model_description_passes_fmpy_validate_and_fmutool_and_declares_units(either_fmus, either_flavour, name):
     from fmpy import read_model_description
     from fmpy.validation import validate_fmu
 
-    path = built_fmus[name]
+    from cosim.fmu.compliance import fmutool_check
+
+    path = either_fmus[name]
     assert validate_fmu(str(path)) == []
+    errors = fmutool_check(path)
+    if errors is None:
+        skip_missing("fmutool (fmu-manipulation-toolbox)")
+    assert errors == []
     md = read_model_description(str(path), validate=True)
     units = {u.name: u for u in md.unitDefinitions}
     initial_unknowns = {u.variable.name for u in md.initialUnknowns}
@@ -30,7 +37,10 @@ def test_model_description_passes_fmpy_validate_and_declares_units(built_fmus, n
             assert v.variability != "continuous", v.name
         if v.causality == "output":
             assert v.initial == "calculated" and v.name in initial_unknowns
-    assert md.coSimulation.canGetAndSetFMUstate and md.coSimulation.canSerializeFMUstate
+    cs = md.coSimulation
+    assert cs.canHandleVariableCommunicationStepSize and cs.canGetAndSetFMUstate and cs.canSerializeFMUstate
+    assert not cs.canBeInstantiatedOnlyOncePerProcess
+    assert cs.needsExecutionTool == (either_flavour == "python")  # a Python; the native flavour needs nothing
     assert md.defaultExperiment.stepSize == "0.001"
     # The base units are SI decompositions, spot-checked by hand.
     newton = units["N"].baseUnit
@@ -40,14 +50,14 @@ def test_model_description_passes_fmpy_validate_and_declares_units(built_fmus, n
         assert (flow_loss.kg, flow_loss.m, flow_loss.s) == (1, -4, -1)
 
 
-def test_the_build_checks_catch_a_broken_model_description(built_fmus, tmp_path):
+def test_the_build_checks_catch_a_broken_model_description(either_fmus, tmp_path):
     """Both checkers the build relies on must be able to fail: break one attribute and see."""
     import zipfile
 
     from cosim.fmu.compliance import fmutool_check, replace_in_zip, validate
 
     broken = tmp_path / "HydroPneumaticStrut.fmu"
-    broken.write_bytes(built_fmus[STRUT].read_bytes())
+    broken.write_bytes(either_fmus[STRUT].read_bytes())
     with zipfile.ZipFile(broken) as zf:
         xml = zf.read("modelDescription.xml").decode()
     start = xml.index('name="spring_cmd"')
@@ -56,18 +66,17 @@ def test_the_build_checks_catch_a_broken_model_description(built_fmus, tmp_path)
     assert any("spring_cmd" in problem for problem in validate(broken))
     errors = fmutool_check(broken)
     if errors is None:
-        pytest.skip("fmutool (fmu-manipulation-toolbox) is not installed")
+        skip_missing("fmutool (fmu-manipulation-toolbox)")
     assert any("spring_cmd" in error for error in errors)
-    assert fmutool_check(built_fmus[STRUT]) == []
 
 
-def test_output_dependencies_say_which_outputs_feed_through(built_fmus):
+def test_output_dependencies_say_which_outputs_feed_through(either_fmus):
     from fmpy import read_model_description
 
-    strut = read_model_description(str(built_fmus[STRUT]))
+    strut = read_model_description(str(either_fmus[STRUT]))
     deps = {u.variable.name: sorted(d.name for d in u.dependencies) for u in strut.outputs}
     assert deps["F"] == ["v", "x"] and deps["F_damper"] == ["v"] and deps["p2"] == []
-    rig = read_model_description(str(built_fmus[RIG]))
+    rig = read_model_description(str(either_fmus[RIG]))
     deps = {u.variable.name: sorted(d.name for d in u.dependencies) for u in rig.outputs}
     # No rig output that the strut reads depends on the strut force: no algebraic loop.
     assert deps["x"] == ["z_road"] and deps["v"] == ["v_road"] and deps["a_body"] == ["F_strut"]
@@ -115,10 +124,10 @@ INTERFACE = {
 
 
 @pytest.mark.parametrize("name", [STRUT, RIG, QUARTER_CAR])
-def test_variables_keep_the_interface_contract(built_fmus, name):
+def test_variables_keep_the_interface_contract(either_fmus, name):
     from fmpy import read_model_description
 
-    variables = {v.name: v for v in read_model_description(str(built_fmus[name])).modelVariables}
+    variables = {v.name: v for v in read_model_description(str(either_fmus[name])).modelVariables}
     for var_name, (causality, kind, unit) in INTERFACE[name].items():
         v = variables[var_name]
         assert (v.causality, v.type, v.unit) == (causality, kind, unit), var_name
@@ -133,13 +142,13 @@ def test_variables_keep_the_interface_contract(built_fmus, name):
 
 @pytest.mark.parametrize("name, table", [(STRUT, STRUT_VARIABLES), (RIG, RIG_VARIABLES),
                                          (QUARTER_CAR, QUARTER_CAR_VARIABLES)])
-def test_value_references_are_append_only(built_fmus, name, table):
+def test_value_references_are_append_only(either_fmus, name, table):
     """Users wire value references into their tools: existing ones never move or change."""
     from fmpy import read_model_description
 
     snapshot = json.loads((SNAPSHOTS / f"{name}_variables.json").read_text())
     built = [[v.valueReference, v.name, v.type, v.causality]
-             for v in read_model_description(str(built_fmus[name])).modelVariables]
+             for v in read_model_description(str(either_fmus[name])).modelVariables]
     assert built[: len(snapshot)] == snapshot, (
         "a variable moved or changed: append new ones at the end of the table "
         "(and of the parameter dataclass), then run tests/snapshots/update.py")

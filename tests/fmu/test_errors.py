@@ -13,7 +13,7 @@ from hosting import EMIT, FUZZ_SCRIPT, host_result
 
 from cosim.fmu.hosting import RIG, STRUT, FmuError, FmuInstance
 
-DISCARD = 2  # fmi2Discard
+DISCARD, ERROR = 2, 3  # fmi2Discard, fmi2Error
 
 
 def test_a_nan_input_is_refused_by_name_and_loses_nothing(either_fmus):
@@ -34,19 +34,28 @@ def test_a_nan_input_is_refused_by_name_and_loses_nothing(either_fmus):
         np.testing.assert_array_equal(np.vstack([before, after]), expected)
 
 
-def test_driving_the_strut_past_its_stroke_is_refused_by_name(built_fmus):
-    with FmuInstance(built_fmus[STRUT]) as fmu:
+def test_a_non_finite_rig_input_is_refused_by_the_step(either_fmus):
+    with FmuInstance(either_fmus[RIG]) as rig:
+        rig.initialize(0.0)
+        rig.set(z_road=float("inf"))
+        with pytest.raises(FmuError, match=r"input z_road = inf m is not finite") as failure:
+            rig.do_step(0.0, 1e-3)
+        assert failure.value.status == DISCARD and math.isfinite(rig.get("x"))
+
+
+def test_driving_the_strut_past_its_stroke_is_refused_by_name(either_fmus):
+    with FmuInstance(either_fmus[STRUT]) as fmu:
         fmu.initialize(0.0)
         sine_drive(fmu, 20)
         fmu.set(x=-0.2, v=0.0)
         with pytest.raises(FmuError, match=r"x = -0.2 m .*past the stroke") as failure:
             fmu.do_step(0.02, 1e-3)
         assert failure.value.status == DISCARD
-        assert all(math.isfinite(fmu.get(name)) for name in ("F", "p1", "p2", "T1", "V1"))
+        assert all(math.isfinite(fmu.get(name)) for name in ("F", "p1", "p2", "T1", "V1", "Q1"))
 
 
-def test_bottoming_is_refused_with_the_accumulator_named(built_fmus):
-    with FmuInstance(built_fmus[STRUT]) as fmu:
+def test_bottoming_is_refused_with_the_accumulator_named(either_fmus):
+    with FmuInstance(either_fmus[STRUT]) as fmu:
         fmu.initialize(0.0, spring_cmd_start=1, V_floor_fraction=0.6)
         F_static = fmu.get("F")
         fmu.set(x=-0.05)
@@ -59,19 +68,45 @@ def test_bottoming_is_refused_with_the_accumulator_named(built_fmus):
 @pytest.mark.parametrize("fmu_name, parameters, message", [
     (STRUT, {"p_static": -1.0}, r"p_static = -1.0 Pa outside its range"),
     (STRUT, {"gas_model": "helium"}, r"gas_model = 'helium' must be one of"),
-    (STRUT, {"damper_table": "/no/such/table.csv"}, r"/no/such/table.csv"),
+    (STRUT, {"damper_table": "/no/such/%s%n.csv"}, r"/no/such/%s%n.csv"),
     (STRUT, {"x_min": 0.2}, r"x_min = 0.2 m outside its range"),
     (RIG, {"m": 0.0}, r"m = 0.0 must be finite and > 0"),
+    (RIG, {"z_body_start": float("nan")}, r"z_body_start = nan is not finite"),
 ])
-def test_an_invalid_parameter_is_reported_at_initialisation_and_refuses_steps(built_fmus, fmu_name, parameters,
-                                                                               message):
-    with FmuInstance(built_fmus[fmu_name]) as fmu:
-        with pytest.raises(FmuError, match=message):
+def test_an_invalid_parameter_is_reported_at_initialisation_and_refuses_steps(either_fmus, either_flavour, fmu_name,
+                                                                               parameters, message):
+    """The native flavour fails exitInitializationMode with fmi2Error and refuses steps with it; the
+    Python one (pythonfmu cannot return fmi2Error there) logs the error and discards every step."""
+    refusal = ERROR if either_flavour == "native" else DISCARD
+    with FmuInstance(either_fmus[fmu_name]) as fmu:
+        with pytest.raises(FmuError, match=message) as failure:
             fmu.initialize(0.0, **parameters)
-        with pytest.raises(FmuError, match="refused: initialisation failed") as failure:
+        assert failure.value.call == "exitInitializationMode"
+        with pytest.raises(FmuError, match="refused: initialisation failed") as refused:
             fmu.do_step(0.0, 1e-3)
-        assert failure.value.status == DISCARD
+        assert refused.value.status == refusal
         assert any(message.split(" ")[0] in m for m in fmu.messages)
+
+
+def test_the_native_flavour_refuses_the_coolprop_gas_model_by_name(native_fmus):
+    with FmuInstance(native_fmus[STRUT]) as fmu:
+        with pytest.raises(FmuError, match=r"gas_model coolprop needs the Python flavour") as failure:
+            fmu.initialize(0.0, gas_model="coolprop")
+        assert failure.value.status == ERROR
+
+
+def test_the_actuator_force_limit_discards_the_step_naming_force_and_limit(either_fmus):
+    with FmuInstance(either_fmus[RIG]) as rig:
+        rig.initialize(0.0)
+        rig.set(F_strut=1.5e5)
+        rig.do_step(0.0, 1e-3)
+        z = rig.get("z_body")
+        rig.set(F_strut=1.7e5)
+        with pytest.raises(FmuError) as refused:
+            rig.do_step(1e-3, 1e-3)
+        assert refused.value.status == DISCARD
+        assert "|F_strut| = 170000.0 N exceeds the actuator's limit F_actuator_max = 160000.0 N" in rig.messages[-1]
+        assert rig.get("z_body") == z
 
 
 def test_a_percent_sign_in_a_message_cannot_upset_a_formatting_logger(built_fmus, tmp_path):

@@ -9,22 +9,29 @@ import textwrap
 from pathlib import Path
 
 import numpy as np
+import pytest
 from drivers import sine_drive
 from hosting import EMIT, host_result
 
-from cosim.fmu.hosting import RIG, STRUT, FmuInstance
+from cosim.fmu.hosting import RIG, STRUT, FmuError, FmuInstance
 
 ROOT = Path(__file__).resolve().parents[2]
 
 
-def test_reset_gives_a_fresh_instance(built_fmus):
-    with FmuInstance(built_fmus[STRUT]) as fresh:
+def test_reset_gives_a_fresh_instance(either_fmus):
+    with FmuInstance(either_fmus[STRUT]) as fresh:
         fresh.initialize(0.0)
         expected = sine_drive(fresh, 100)
-    with FmuInstance(built_fmus[STRUT]) as fmu:
+    with FmuInstance(either_fmus[STRUT]) as fmu:
         fmu.initialize(0.0, p_static=7e6, spring_cmd_start=1)
         sine_drive(fmu, 100)
         fmu.reset()
+        fmu.initialize(0.0)
+        np.testing.assert_array_equal(sine_drive(fmu, 100), expected)
+        fmu.reset()
+        with pytest.raises(FmuError):
+            fmu.initialize(0.0, p_static=-1.0)
+        fmu.reset()  # out of the error state
         fmu.initialize(0.0)
         np.testing.assert_array_equal(sine_drive(fmu, 100), expected)
 

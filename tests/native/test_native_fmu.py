@@ -1,7 +1,8 @@
-"""The native (C) FMUs: compliance, one table with the Python flavour, the same results as the
-Python flavour on the same inputs, errors, FMU state and the life cycle."""
+"""The native (C) FMUs where they are their own: one table with the Python flavour, the shipped
+sources and binaries, the same results as the Python flavour on the same inputs, errors the Python
+flavour words alike or has not, FMU state, the log. A behaviour both flavours show alike is tested
+once over both, in tests/fmu/ (the `either_fmus` fixture)."""
 
-import json
 import math
 import shutil
 import subprocess
@@ -11,72 +12,19 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from drivers import sine_drive
 
 from cosim.fmu.hosting import QUARTER_CAR, RIG, STRUT, FmuError, FmuInstance, run_sdof
 from cosim.inputs.signals import actuator_step
 
-TESTS = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(TESTS))
-
 pytestmark = pytest.mark.skipif(shutil.which("cc") is None,
                                 reason="no C compiler 'cc': the native FMUs cannot be built")
 
-SNAPSHOTS = TESTS / "snapshots"
 DISCARD, ERROR = 2, 3
 RECORD = ("F", "F_gas", "F_damper", "p1", "p2", "T1", "T2", "V1", "V2", "Q1", "Q2", "p_junction")
 
 
-def sine_drive(fmu: FmuInstance, n: int, h: float = 1e-3, amplitude: float = 0.02, f: float = 1.5, k0: int = 0,
-               spring=lambda k: 0, damper=lambda k: 0, names=("F", "p1", "T1")):
-    """As tests/test_fmu.py: x = A sin(2 pi f t) over steps k0 .. k0 + n - 1; outputs at each step's end."""
-    w = 2.0 * math.pi * f
-    rows = []
-    for k in range(k0, k0 + n):
-        t = k * h
-        fmu.set(x=amplitude * math.sin(w * t), v=amplitude * w * math.cos(w * t),
-                spring_cmd=spring(k), damper_cmd=damper(k))
-        fmu.do_step(t, h)
-        t_end = (k + 1) * h
-        fmu.set(x=amplitude * math.sin(w * t_end), v=amplitude * w * math.cos(w * t_end))
-        rows.append([fmu.get(name) for name in names] + [fmu.get("spring_state")])
-    return np.array(rows)
-
-
 # -- compliance ------------------------------------------------------------------------------------
-@pytest.mark.parametrize("name", [STRUT, RIG, QUARTER_CAR])
-def test_native_fmus_pass_fmpy_validate_and_fmutool_check(native_fmus, name):
-    from fmpy import read_model_description
-    from fmpy.validation import validate_fmu
-
-    from cosim.fmu.compliance import fmutool_check
-
-    assert validate_fmu(str(native_fmus[name])) == []
-    errors = fmutool_check(native_fmus[name])
-    if errors is None:
-        pytest.skip("fmutool (fmu-manipulation-toolbox) is not installed")
-    assert errors == []
-    cs = read_model_description(str(native_fmus[name])).coSimulation
-    assert cs.canHandleVariableCommunicationStepSize and cs.canGetAndSetFMUstate and cs.canSerializeFMUstate
-    assert not cs.canBeInstantiatedOnlyOncePerProcess and not cs.needsExecutionTool
-
-
-def test_a_broken_native_description_fails_both_checks(native_fmus, tmp_path):
-    from cosim.fmu.compliance import fmutool_check, replace_in_zip, validate
-
-    broken = tmp_path / f"{STRUT}.fmu"
-    broken.write_bytes(native_fmus[STRUT].read_bytes())
-    with zipfile.ZipFile(broken) as zf:
-        xml = zf.read("modelDescription.xml").decode()
-    start = xml.index('name="damper_cmd"')
-    xml = xml[:start] + xml[start:].replace('variability="discrete"', 'variability="continuous"', 1)
-    replace_in_zip(broken, "modelDescription.xml", xml.encode())
-    assert any("damper_cmd" in problem for problem in validate(broken))
-    errors = fmutool_check(broken)
-    if errors is None:
-        pytest.skip("fmutool (fmu-manipulation-toolbox) is not installed")
-    assert any("damper_cmd" in error for error in errors)
-
-
 def _description(path: Path):
     from fmpy import read_model_description
 
@@ -103,15 +51,6 @@ def test_both_flavours_declare_the_same_variables(native_fmus, built_fmus, name)
                              md.defaultExperiment.stepSize)
     assert experiment(native) == experiment(python)
     assert (native.description, native.version, native.author) == (python.description, python.version, python.author)
-
-
-@pytest.mark.parametrize("flavour", ["native", "python"])
-@pytest.mark.parametrize("name", [STRUT, RIG, QUARTER_CAR])
-def test_value_references_of_both_flavours_keep_the_snapshot(native_fmus, built_fmus, flavour, name):
-    paths = native_fmus if flavour == "native" else built_fmus
-    snapshot = json.loads((SNAPSHOTS / f"{name}_variables.json").read_text())
-    built = [[v.valueReference, v.name, v.type, v.causality] for v in _description(paths[name]).modelVariables]
-    assert built[: len(snapshot)] == snapshot
 
 
 @pytest.mark.parametrize("name", [STRUT, RIG, QUARTER_CAR])
@@ -261,19 +200,6 @@ def test_the_quarter_car_agrees_with_the_python_flavour_through_lift_off(native_
     np.testing.assert_array_equal(runs[0], runs[1])
 
 
-def test_outputs_after_a_step_follow_the_input_hold_until_new_inputs_arrive(native_fmus):
-    h, x0, v0 = 1e-3, 0.01, 0.2
-    with FmuInstance(native_fmus[STRUT]) as fmu:
-        fmu.initialize(0.0, x=x0)
-        fmu.set(v=v0)
-        fmu.do_step(0.0, h)
-        F_held = fmu.get("F")
-        fmu.set(x=x0 + v0 * h)
-        assert fmu.get("F") == F_held
-        fmu.set(x=x0)
-        assert fmu.get("F") != F_held
-
-
 def test_before_initialisation_the_outputs_follow_the_parameters(native_fmus, built_fmus):
     values = []
     for paths in (native_fmus, built_fmus):
@@ -287,6 +213,7 @@ def test_before_initialisation_the_outputs_follow_the_parameters(native_fmus, bu
 def test_a_damper_table_in_the_fmu_resources_is_found_by_its_name(native_fmus, tmp_path):
     from fmpy import extract
 
+    # A table by its path: both flavours, tests/fmu/test_behaviour.py.
     unzipped = Path(extract(str(native_fmus[STRUT]), unzipdir=str(tmp_path / "unzipped")))
     (unzipped / "resources" / "my_damper.csv").write_text("v,D_on,D_off\n-1.0,-8000,-3000\n0.0,0,0\n1.0,6000,2000\n")
     with FmuInstance(native_fmus[STRUT], unzip_dir=unzipped) as fmu:
@@ -294,63 +221,9 @@ def test_a_damper_table_in_the_fmu_resources_is_found_by_its_name(native_fmus, t
         fmu.set(v=0.5)
         assert fmu.get("F_damper") == pytest.approx(-3000.0)
         assert fmu.get("damper_table") == "my_damper.csv"
-    path_table = tmp_path / "by_path.csv"
-    path_table.write_text("v,D_on,D_off\n-1.0,-800,-300\n0.0,0,0\n1.0,600,200\n")
-    with FmuInstance(native_fmus[STRUT]) as fmu:
-        fmu.initialize(0.0, damper_table=str(path_table), damper_cmd_start=1)
-        fmu.set(v=0.5)
-        assert fmu.get("F_damper") == pytest.approx(-300.0)
 
 
 # -- errors --------------------------------------------------------------------------------------------
-def test_a_non_finite_rig_input_is_refused_by_the_step(native_fmus):
-    # The strut's NaN input: tests/fmu/test_errors.py, on both flavours.
-    with FmuInstance(native_fmus[RIG]) as rig:
-        rig.initialize(0.0)
-        rig.set(z_road=float("inf"))
-        with pytest.raises(FmuError, match=r"input z_road = inf m is not finite") as failure:
-            rig.do_step(0.0, 1e-3)
-        assert failure.value.status == DISCARD and math.isfinite(rig.get("x"))
-
-
-def test_the_stroke_limit_and_bottoming_discard_the_step_with_finite_outputs(native_fmus):
-    with FmuInstance(native_fmus[STRUT]) as fmu:
-        fmu.initialize(0.0)
-        sine_drive(fmu, 20)
-        fmu.set(x=-0.2, v=0.0)
-        with pytest.raises(FmuError, match=r"x = -0.2 m .*past the stroke") as failure:
-            fmu.do_step(0.02, 1e-3)
-        assert failure.value.status == DISCARD
-        assert all(math.isfinite(fmu.get(name)) for name in ("F", "p1", "p2", "T1", "V1", "Q1"))
-    with FmuInstance(native_fmus[STRUT]) as fmu:
-        fmu.initialize(0.0, spring_cmd_start=1, V_floor_fraction=0.6)
-        F_static = fmu.get("F")
-        fmu.set(x=-0.05)
-        with pytest.raises(FmuError, match="accumulator 1") as failure:
-            fmu.do_step(0.0, 1e-3)
-        assert failure.value.status == DISCARD
-        assert fmu.get("F") == F_static
-
-
-@pytest.mark.parametrize("fmu_name, parameters, message", [
-    (STRUT, {"p_static": -1.0}, r"p_static = -1.0 Pa outside its range"),
-    (STRUT, {"gas_model": "helium"}, r"gas_model = 'helium' must be one of"),
-    (STRUT, {"gas_model": "coolprop"}, r"gas_model coolprop needs the Python flavour"),
-    (STRUT, {"damper_table": "/no/such/%s%n.csv"}, r"/no/such/%s%n.csv"),
-    (STRUT, {"x_min": 0.2}, r"x_min = 0.2 m outside its range"),
-    (RIG, {"m": 0.0}, r"m = 0.0 must be finite and > 0"),
-    (RIG, {"z_body_start": float("nan")}, r"z_body_start = nan is not finite"),
-])
-def test_an_invalid_parameter_is_an_error_at_exit_initialisation(native_fmus, fmu_name, parameters, message):
-    with FmuInstance(native_fmus[fmu_name]) as fmu:
-        with pytest.raises(FmuError, match=message) as failure:
-            fmu.initialize(0.0, **parameters)
-        assert failure.value.status == ERROR and failure.value.call == "exitInitializationMode"
-        with pytest.raises(FmuError, match="refused: initialisation failed") as refused:
-            fmu.do_step(0.0, 1e-3)
-        assert refused.value.status == ERROR
-
-
 @pytest.mark.parametrize("name, parameters, inputs", [
     (STRUT, {}, {"x": -0.2, "v": 0.0}), (STRUT, {}, {"x": float("nan")}), (STRUT, {}, {"spring_cmd": 2}),
     (STRUT, {"spring_cmd_start": 1, "V_floor_fraction": 0.6}, {"x": -0.05}),
@@ -376,21 +249,6 @@ def test_both_flavours_word_their_errors_alike(native_fmus, built_fmus, name, pa
     assert messages[0] == messages[1]
 
 
-@pytest.mark.parametrize("flavour", ["native", "python"])
-def test_the_actuator_force_limit_discards_the_step_naming_force_and_limit(native_fmus, built_fmus, flavour):
-    with FmuInstance((native_fmus if flavour == "native" else built_fmus)[RIG]) as rig:
-        rig.initialize(0.0)
-        rig.set(F_strut=1.5e5)
-        rig.do_step(0.0, 1e-3)
-        z = rig.get("z_body")
-        rig.set(F_strut=1.7e5)
-        with pytest.raises(FmuError) as refused:
-            rig.do_step(1e-3, 1e-3)
-        assert refused.value.status == DISCARD
-        assert "|F_strut| = 170000.0 N exceeds the actuator's limit F_actuator_max = 160000.0 N" in rig.messages[-1]
-        assert rig.get("z_body") == z
-
-
 def test_calls_in_the_wrong_state_or_on_the_wrong_variable_are_errors(native_fmus):
     with FmuInstance(native_fmus[STRUT]) as fmu:
         with pytest.raises(FmuError, match="not allowed in instantiated") as failure:
@@ -408,61 +266,7 @@ def test_calls_in_the_wrong_state_or_on_the_wrong_variable_are_errors(native_fmu
         assert math.isfinite(fmu.get("F"))
 
 
-# -- FMU state and life cycle --------------------------------------------------------------------------
-def test_state_round_trip_repeats_a_stretch_bit_for_bit_also_in_another_instance(native_fmus):
-    spring = lambda k: 1 if k >= 200 else 0  # noqa: E731 - lands ~85 ms later: pending at k = 210
-    with FmuInstance(native_fmus[STRUT]) as fmu, FmuInstance(native_fmus[STRUT], "other") as other:
-        fmu.initialize(0.0)
-        sine_drive(fmu, 210, spring=spring)
-        assert fmu.get("spring_state") == 0
-        state = fmu.get_state()
-        first = sine_drive(fmu, 150, k0=210, spring=lambda k: 1)
-        assert first[-1, -1] == 1
-        fmu.set_state(state)
-        np.testing.assert_array_equal(sine_drive(fmu, 150, k0=210, spring=lambda k: 1), first)
-        data = fmu.serialize_state(state)
-        other.initialize(0.0, p_static=8e6)  # other parameters: the state brings its own
-        other.set_state(other.deserialize_state(data))
-        np.testing.assert_array_equal(sine_drive(other, 150, k0=210, spring=lambda k: 1), first)
-        fmu.free_state(state)
-
-
-def test_a_damaged_or_foreign_state_is_refused_and_the_instance_keeps_its_own(native_fmus):
-    with FmuInstance(native_fmus[STRUT]) as reference:
-        reference.initialize(0.0)
-        expected = sine_drive(reference, 60)
-    with FmuInstance(native_fmus[STRUT]) as fmu, FmuInstance(native_fmus[RIG]) as rig:
-        fmu.initialize(0.0)
-        rig.initialize(0.0)
-        before = sine_drive(fmu, 30)
-        good = fmu.serialize_state(fmu.get_state())
-        for data, match in ((b"not a state at all, not at all", "no native FMU state"),
-                            (rig.serialize_state(rig.get_state()), "belongs to the FMU with GUID"),
-                            (good[:-9] + bytes([good[-9] ^ 1]) + good[-8:], "checksum")):
-            with pytest.raises(FmuError, match=match):
-                fmu.deserialize_state(data)
-        after = sine_drive(fmu, 30, k0=30)
-        np.testing.assert_array_equal(np.vstack([before, after]), expected)
-
-
-def test_reset_gives_a_fresh_instance(native_fmus):
-    with FmuInstance(native_fmus[STRUT]) as fresh:
-        fresh.initialize(0.0)
-        expected = sine_drive(fresh, 100)
-    with FmuInstance(native_fmus[STRUT]) as fmu:
-        fmu.initialize(0.0, p_static=7e6, spring_cmd_start=1)
-        sine_drive(fmu, 100)
-        fmu.reset()
-        fmu.initialize(0.0)
-        np.testing.assert_array_equal(sine_drive(fmu, 100), expected)
-        fmu.reset()
-        with pytest.raises(FmuError):
-            fmu.initialize(0.0, p_static=-1.0)
-        fmu.reset()  # out of the error state
-        fmu.initialize(0.0)
-        np.testing.assert_array_equal(sine_drive(fmu, 100), expected)
-
-
+# -- the status functions, the binaries, the log, a forged state -------------------------------------
 def test_the_status_functions_answer(native_fmus):
     import ctypes
 
@@ -491,7 +295,7 @@ def test_the_export_check_catches_an_extra_symbol(tmp_path):
 
 def test_cross_compiled_binaries_export_only_fmi2(tmp_path):
     """win64 (PE) and darwin64 (x86_64 + arm64 Mach-O) through ziglang, checked by the build."""
-    pytest.importorskip("ziglang", reason="cross-compiling needs the ziglang package")
+    pytest.importorskip("ziglang")  # cross-compiling needs it (the [test] extra); CI fails without
     from cosim.fmu.native_build import FMI2_FUNCTIONS, NATIVE_FMUS, build_native_one
 
     built = build_native_one(NATIVE_FMUS[1], tmp_path, ("linux64", "win64", "darwin64"))
