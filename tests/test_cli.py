@@ -10,6 +10,8 @@ import pytest
 from cosim.cli import main
 from cosim.inputs.signals import actuator_step
 
+ROOT = next(p for p in Path(__file__).resolve().parents if (p / "pyproject.toml").is_file())  # the clone
+
 
 def test_demo_reports_each_stage_and_keeps_going_past_a_broken_one(tmp_path, monkeypatch, fmu_dir, capsys):
     from cosim.seed import report, reproduce
@@ -71,7 +73,7 @@ def test_build_subcommand_and_build_script_write_both_fmus(tmp_path, capsys):
     assert main(["build", "--out", str(tmp_path / "cli")]) == 0
     assert "fmpy validate, fmutool -check: no problems" in capsys.readouterr().out
     script = subprocess.run([sys.executable, "build_fmu.py", "--out", str(tmp_path / "script")],
-                            capture_output=True, text=True, cwd=Path(__file__).parents[1])
+                            capture_output=True, text=True, cwd=ROOT)
     assert script.returncode == 0, script.stderr
     for folder in ("cli", "script"):
         for name in ("HydroPneumaticStrut", "SprungMassRig", "QuarterCar"):
@@ -278,7 +280,7 @@ def test_validate_skips_a_runs_own_results_unless_asked(fmu_dir, tmp_path, capsy
 
     folder = tmp_path / "traces"
     folder.mkdir()
-    case = Path(__file__).resolve().parents[1] / "reference_data" / "cases" / "step-30_spring-off_damper-off"
+    case = ROOT / "reference_data" / "cases" / "step-30_spring-off_damper-off"
     for suffix in (".csv.gz", ".json"):
         shutil.copy(case.with_name(case.name + suffix), folder)
     assert main(["run", "--protocol", "step-30", "--t-end", "0.5", "--out", str(folder), "--fmu-dir", str(fmu_dir),
