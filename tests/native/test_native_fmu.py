@@ -374,3 +374,18 @@ def test_a_forged_state_with_a_good_checksum_is_still_refused_whole(native_fmus)
             fmu.set_state(forged)
         after = sine_drive(fmu, 30, k0=30)
         np.testing.assert_array_equal(np.vstack([before, after]), expected)
+
+
+def test_a_c_warning_fails_the_build(tmp_path):
+    """The build compiles with -Wall -Wextra -Werror (native_build.CFLAGS): a warning stops it, in CI too."""
+    from cosim.fmu.model_description import BuildError
+    from cosim.fmu.native_build import PLATFORMS, compile_binary
+
+    sources = tmp_path / "sources"
+    sources.mkdir()
+    (sources / "warns.c").write_text("int warns(int unused_argument) { return 1; }\n")
+    with pytest.raises(BuildError, match=r"-Werror=unused-parameter"):
+        compile_binary(sources, tmp_path, PLATFORMS["linux64"], tmp_path / "warns.so", "Warns")
+    (sources / "warns.c").write_text("int warns(int argument) { return argument; }\n")
+    compile_binary(sources, tmp_path, PLATFORMS["linux64"], tmp_path / "warns.so", "Warns")
+    assert (tmp_path / "warns.so").is_file()
