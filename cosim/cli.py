@@ -146,7 +146,8 @@ def _validate(args: argparse.Namespace) -> int:
 
     executor = _executor(args)
     params = _params_file(args)
-    folder, out = Path(args.folder), writable_folder(args.out)
+    folder = Path(args.folder) if args.folder else validate.packaged_reference_data()
+    out = writable_folder(args.out)
     results, found = validate.validate_folder(folder, Path(args.fmu_dir), out, jobs=args.jobs,
                                               progress=not args.quiet and sys.stderr.isatty(), keep=args.keep,
                                               include_simulated=args.include_simulated, flavour=_flavour(args),
@@ -309,8 +310,8 @@ def _add_validate(sub) -> None:
                            description="Run every trace with a sidecar under FOLDER through the FMUs, compare the "
                            "measured (or reference) channels in tolerance tubes and by statistics, print a table, "
                            "write junit.xml and validation.md. See docs/validation.md.")
-    check.add_argument("folder", nargs="?", default="reference_data", help="folder or single trace (default: "
-                       "reference_data/)")
+    check.add_argument("folder", nargs="?", help="folder or single trace (default: the reference cases shipped "
+                       "with the package, the clone's reference_data/)")
     check.add_argument("--out", default=str(Path("out") / "validate"), help="report folder (default: out/validate/)")
     _add_executor_options(check)
     _add_params_file(check)

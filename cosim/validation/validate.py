@@ -33,6 +33,7 @@ a criterion fails, the run stops early, or its trace cannot be read.
 
 from __future__ import annotations
 
+import importlib.util
 import math
 import time as wallclock
 import xml.etree.ElementTree as ET
@@ -222,6 +223,16 @@ def check_signal(case: str, name: str, t: np.ndarray, measured: np.ndarray, simu
             checks.append(Check(case, name, "correlation", c.correlation, f">= {criteria['correlation_min']:g}", ok,
                                 "" if math.isfinite(c.correlation) else "a constant signal has no correlation"))
     return checks
+
+
+def packaged_reference_data() -> Path:
+    """The reference cases that travel with the package: the clone's ``reference_data/``, installed as
+    the data package ``strut_reference_data`` (pyproject.toml); in a source tree run without an
+    install, the clone's folder itself."""
+    spec = importlib.util.find_spec("strut_reference_data")
+    if spec is not None and spec.submodule_search_locations:
+        return Path(next(iter(spec.submodule_search_locations)))
+    return Path(__file__).resolve().parents[2] / "reference_data"
 
 
 @dataclass
