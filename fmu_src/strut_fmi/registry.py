@@ -56,7 +56,14 @@ QUARTER_CAR = FmuSpec(
     "Quarter car for the strut of Giliomee (2005): body, wheel and a tyre that can lift off",
     "quarter_car_slave.py", "quarter_car_fmu.c", "quarter_car_fmu.h", "QuarterCarValues")
 
-FMUS: tuple[FmuSpec, ...] = (STRUT, RIG, QUARTER_CAR)
+VEHICLE = FmuSpec(
+    "Vehicle4x4", tables.VEHICLE_VARIABLES,
+    "Four-corner vehicle for the strut of Giliomee (2005): body in heave, roll, pitch, lateral and yaw, four wheels "
+    "on tyres that lift off and saturate laterally",
+    "vehicle4x4_slave.py", "vehicle_fmu.c", "vehicle_fmu.h", "VehicleValues",
+    DefaultExperiment(stop_time=10.0))
+
+FMUS: tuple[FmuSpec, ...] = (STRUT, RIG, QUARTER_CAR, VEHICLE)
 
 
 def spec(model_identifier: str) -> FmuSpec:

@@ -17,6 +17,7 @@ from dataclasses import MISSING, dataclass, fields
 from strut_physics.parameters import StrutParameters
 from strut_physics.quarter_car import QuarterCarParameters
 from strut_physics.rig import RigParameters
+from strut_physics.vehicle import CORNERS, VehicleParameters
 
 TYPES = ("Real", "Integer", "Boolean", "String")
 
@@ -161,8 +162,49 @@ QUARTER_CAR_VARIABLES: tuple[Variable, ...] = (
     *_parameter_rows(QuarterCarParameters, overrides={"F_static": _QC_DEFAULTS.static_force}),
 )
 
+
+_VEHICLE_DEFAULTS = VehicleParameters()
+_CORNER_WORDS = {"fl": "front left", "fr": "front right", "rl": "rear left", "rr": "rear right"}
+_VEHICLE_STRUT_FORCES = tuple(f"F_strut_{c}" for c in CORNERS)
+_VEHICLE_ROADS = tuple(f"{kind}_{c}" for kind in ("z_road", "v_road") for c in CORNERS)
+# the body's accelerations see the strut forces, and the lateral tyre forces (steer, tyre loads) through roll
+_VEHICLE_ALL_INPUTS = (*_VEHICLE_STRUT_FORCES, *_VEHICLE_ROADS, "steer")
+
+
+def _per_corner(name: str, causality: str, unit: str, description: str, start=None, depends_on=None) -> list:
+    return [_real(f"{name}_{c}", causality, unit, f"{description}, {_CORNER_WORDS[c]}", start,
+                  depends_on(c) if depends_on else ()) for c in CORNERS]
+
+
+VEHICLE_VARIABLES: tuple[Variable, ...] = (
+    *_per_corner("F_strut", "input", "N", "strut force between body and wheel, + pushes them apart",
+                 _VEHICLE_DEFAULTS.static_force),
+    *_per_corner("z_road", "input", "m", "road height under the wheel", 0.0),
+    *_per_corner("v_road", "input", "m/s", "rate of the road height under the wheel", 0.0),
+    _real("steer", "input", "rad", "front road-wheel steer angle, + = left", 0.0),
+    *_per_corner("x", "output", "m", "strut extension from its static length, + = rebound"),
+    *_per_corner("v", "output", "m/s", "strut extension rate"),
+    *_per_corner("a_body", "output", "m/s2", "vertical body acceleration at the strut mount",
+                 depends_on=lambda c: _VEHICLE_ALL_INPUTS),
+    _real("a_seat", "output", "m/s2", "vertical body acceleration at the driver seat (seat_x, seat_y)",
+          depends_on=_VEHICLE_ALL_INPUTS),
+    _real("z_cg", "output", "m", "heave of the centre of gravity from rest, + up"),
+    _real("phi", "output", "rad", "roll angle from rest, + = right side down"),
+    _real("theta", "output", "rad", "pitch angle from rest, + = nose down"),
+    _real("phi_rate", "output", "rad/s", "roll rate"),
+    _real("theta_rate", "output", "rad/s", "pitch rate"),
+    _real("yaw_rate", "output", "rad/s", "yaw rate, + = turning left"),
+    _real("a_y", "output", "m/s2", "lateral acceleration at the centre of gravity, + = left",
+          depends_on=(*_VEHICLE_ROADS, "steer")),
+    *_per_corner("F_tyre", "output", "N", "vertical tyre force, + up; never tensile (0 when the wheel lifts off)",
+                 depends_on=lambda c: (f"z_road_{c}", f"v_road_{c}")),
+    _real("ltr", "output", "1", "lateral load transfer ratio, (left - right) / total tyre load, -1..1",
+          depends_on=_VEHICLE_ROADS),
+    *_parameter_rows(VehicleParameters, overrides={"F_static": _VEHICLE_DEFAULTS.static_force}),
+)
+
 FMU_TABLES = (("HydroPneumaticStrut", STRUT_VARIABLES), ("SprungMassRig", RIG_VARIABLES),
-              ("QuarterCar", QUARTER_CAR_VARIABLES))
+              ("QuarterCar", QUARTER_CAR_VARIABLES), ("Vehicle4x4", VEHICLE_VARIABLES))
 
 
 def variables_markdown() -> str:
