@@ -22,6 +22,7 @@
 
 #include "rig.h"
 #include "strut.h"
+#include "vehicle.h"
 
 #define LINE_LEN 8192
 #define SLOTS 8
@@ -34,6 +35,8 @@ static Strut *strut = NULL;
 static RigParameters rig_params;
 static SprungMass rig;
 static void *slots[SLOTS];
+
+static int vehicle_command(const char *cmd, const char *args);  /* veh_* commands, at the end */
 
 static void print_err(model_status status, const char *msg)
 {
@@ -206,6 +209,9 @@ int main(void)
         int consumed = 0;
         cmd[0] = '\0';
         if (sscanf(line, "%63s %n", cmd, &consumed) < 1) {
+            continue;
+        }
+        if (vehicle_command(cmd, line + consumed)) {
             continue;
         }
         if (strcmp(cmd, "preset") == 0) {
@@ -387,4 +393,152 @@ int main(void)
         }
     }
     return 0;
+}
+
+/* ---- the vehicle (strut_physics/vehicle.py) -----------------------------------------------------
+ *   veh_param NAME VALUE    veh_create EXTRAPOLATE    veh_state ("vstate t <16 states>")
+ *   veh_step t h F_fl F_fr F_rl F_rr z_road(4) v_road(4) steer    veh_out F(4) z_road(4) v_road(4) steer
+ *   veh_loop N h k c   then N rows "z_road(4) v_road(4) steer": the vehicle on linear stand-in struts
+ *                      F_c = F_static - k x_c - c v_c: the outputs ("veh <25 numbers>"), then a step; "end" */
+static VehicleParameters vehicle_params;
+static Vehicle vehicle;
+static int vehicle_params_ready = 0, vehicle_ready = 0;
+
+static int vehicle_set_param(const char *name, double value)
+{
+    static const struct { const char *name; size_t offset; } FIELDS[] = {
+        {"m_body", offsetof(VehicleParameters, m_body)}, {"m_wheel", offsetof(VehicleParameters, m_wheel)},
+        {"wheelbase", offsetof(VehicleParameters, wheelbase)}, {"track", offsetof(VehicleParameters, track)},
+        {"h_cg", offsetof(VehicleParameters, h_cg)}, {"r_roll", offsetof(VehicleParameters, r_roll)},
+        {"r_pitch", offsetof(VehicleParameters, r_pitch)}, {"r_yaw", offsetof(VehicleParameters, r_yaw)},
+        {"k_tyre", offsetof(VehicleParameters, k_tyre)}, {"c_tyre", offsetof(VehicleParameters, c_tyre)},
+        {"C_alpha", offsetof(VehicleParameters, C_alpha)}, {"mu", offsetof(VehicleParameters, mu)},
+        {"n_load", offsetof(VehicleParameters, n_load)}, {"speed", offsetof(VehicleParameters, speed)},
+        {"seat_x", offsetof(VehicleParameters, seat_x)}, {"seat_y", offsetof(VehicleParameters, seat_y)},
+        {"g", offsetof(VehicleParameters, g)}, {"F_static", offsetof(VehicleParameters, F_static)},
+        {"max_step", offsetof(VehicleParameters, max_step)},
+    };
+    size_t i;
+    for (i = 0; i < sizeof FIELDS / sizeof FIELDS[0]; i++) {
+        if (strcmp(FIELDS[i].name, name) == 0) {
+            *(double *)((char *)&vehicle_params + FIELDS[i].offset) = value;
+            vehicle_params.F_static_set |= strcmp(name, "F_static") == 0;
+            return 1;
+        }
+    }
+    printf("err driver unknown vehicle parameter %s\n", name);
+    return 0;
+}
+
+static void vehicle_print_outputs(const VehicleOutputs *o)
+{
+    const double *v = &o->x_fl;  /* VehicleOutputs is 25 doubles in table order */
+    int i;
+    printf("veh");
+    for (i = 0; i < (int)(sizeof *o / sizeof(double)); i++) {
+        printf(" %.17g", v[i]);
+    }
+    printf("\n");
+}
+
+static int vehicle_read_inputs(const char *args, int with_forces, VehicleInputs *in)
+{
+    double *targets[13];
+    int i, k = 0, used = 0;
+    for (i = 0; i < 4; i++) {
+        targets[k++] = with_forces ? &in->F_strut[i] : NULL;
+    }
+    for (i = 0; i < 4; i++) {
+        targets[k++] = &in->z_road[i];
+    }
+    for (i = 0; i < 4; i++) {
+        targets[k++] = &in->v_road[i];
+    }
+    targets[k++] = &in->steer;
+    for (i = 0; i < k; i++) {
+        if (targets[i] == NULL) {
+            continue;
+        }
+        if (sscanf(args, "%lf%n", targets[i], &used) < 1) {
+            return 0;
+        }
+        args += used;
+    }
+    return 1;
+}
+
+static void vehicle_loop(long n, double h, double k, double c)
+{
+    char line[LINE_LEN], msg[MODEL_MSG_LEN];
+    VehicleInputs in;
+    VehicleOutputs o;
+    long i;
+    int j, failed = 0;
+    for (j = 0; j < 4; j++) {
+        in.F_strut[j] = vehicle.F_body;
+    }
+    for (i = 0; i < n && read_line(line); i++) {
+        const double *x = &o.x_fl, *v = &o.v_fl;
+        if (failed || !vehicle_read_inputs(line, 0, &in)) {
+            continue;
+        }
+        vehicle_outputs(&vehicle, &in, &o);
+        vehicle_print_outputs(&o);
+        for (j = 0; j < 4; j++) {
+            in.F_strut[j] = vehicle.F_body - k * x[j] - c * v[j];
+        }
+        {
+            model_status status = vehicle_step(&vehicle, (double)i * h, h, &in, msg);
+            if (status != MODEL_OK) {
+                print_err(status, msg);
+                failed = 1;
+            }
+        }
+    }
+    printf("end\n");
+}
+
+static int vehicle_command(const char *cmd, const char *args)
+{
+    char msg[MODEL_MSG_LEN], name[128];
+    VehicleInputs in;
+    double t, h, value, k, c;
+    long n;
+    int consumed = 0;
+    if (strncmp(cmd, "veh_", 4) != 0) {
+        return 0;
+    }
+    if (!vehicle_params_ready) {
+        vehicle_parameters_default(&vehicle_params);
+        vehicle_params_ready = 1;
+    }
+    if (strcmp(cmd, "veh_param") == 0 && sscanf(args, "%127s %lf", name, &value) == 2) {
+        vehicle_set_param(name, value);
+    } else if (strcmp(cmd, "veh_create") == 0) {
+        model_status status = vehicle_init(&vehicle, &vehicle_params, atoi(args), msg);
+        vehicle_ready = status == MODEL_OK;
+        status == MODEL_OK ? (void)printf("ok\n") : print_err(status, msg);
+    } else if (!vehicle_ready) {
+        printf("err driver no vehicle\n");
+    } else if (strcmp(cmd, "veh_state") == 0) {
+        int i;
+        printf("vstate %.17g", vehicle.t);
+        for (i = 0; i < VEHICLE_STATES; i++) {
+            printf(" %.17g", vehicle.state[i]);
+        }
+        printf("\n");
+    } else if (strcmp(cmd, "veh_step") == 0 && sscanf(args, "%lf %lf %n", &t, &h, &consumed) == 2 &&
+               vehicle_read_inputs(args + consumed, 1, &in)) {
+        model_status status = vehicle_step(&vehicle, t, h, &in, msg);
+        status == MODEL_OK ? (void)printf("ok\n") : print_err(status, msg);
+    } else if (strcmp(cmd, "veh_out") == 0 && vehicle_read_inputs(args, 1, &in)) {
+        VehicleOutputs o;
+        vehicle_outputs(&vehicle, &in, &o);
+        vehicle_print_outputs(&o);
+    } else if (strcmp(cmd, "veh_loop") == 0 && sscanf(args, "%ld %lf %lf %lf", &n, &h, &k, &c) == 4) {
+        vehicle_loop(n, h, k, c);
+    } else {
+        printf("err driver bad vehicle command %s %s\n", cmd, args);
+    }
+    return 1;
 }

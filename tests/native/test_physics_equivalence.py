@@ -29,6 +29,8 @@ import pytest
 
 from strut_physics import (RigParameters, SprungMass, Strut, StrutModelError, StrutParameters,
                            characterisation_rig)
+from strut_physics.vehicle import CORNERS, Vehicle4x4, VehicleParameters
+from strut_fmi.table import VEHICLE_VARIABLES
 
 ROOT = Path(__file__).resolve().parents[2]
 PHYSICS = ROOT / "fmu_src" / "strut_native" / "physics"
@@ -784,3 +786,180 @@ def test_cost_per_step(driver):
     print(f"native cost per 1 ms SDOF step (BWR): {ns / 1e3:.3g} us")
     report("timing", {"us_per_step": ns / 1e3})
     assert ns < 31e3
+
+
+
+# ---- the vehicle (strut_physics/vehicle.py against physics/vehicle.c): bit for bit ------------
+
+VEHICLE_OUTPUTS = tuple(v.name for v in VEHICLE_VARIABLES if v.causality == "output")  # the C struct's order
+
+
+def run_vehicle_c(exe: Path, lines: list[str]) -> list[tuple]:
+    result = subprocess.run([str(exe)], input="\n".join(lines) + "\n", capture_output=True, text=True, timeout=120)
+    assert result.returncode == 0, result.stderr
+    records = []
+    for line in result.stdout.splitlines():
+        tag, _, rest = line.partition(" ")
+        if tag == "err":
+            kind, _, message = rest.partition(" ")
+            records.append(("err", kind, message))
+        elif tag in ("veh", "vstate"):
+            records.append((tag, tuple(float(token) for token in rest.split())))
+        else:
+            records.append((line,))
+    return records
+
+
+def _vehicle_inputs(tokens: list[str], with_forces: bool):
+    numbers = [float(token) for token in tokens]
+    F = numbers[:4] if with_forces else None
+    rest = numbers[4:] if with_forces else numbers
+    return F, rest[0:4], rest[4:8], rest[8]
+
+
+class VehicleRunner:
+    """The driver's veh_* commands on strut_physics.vehicle."""
+
+    def __init__(self):
+        self.values: dict = {}
+        self.car: Vehicle4x4 | None = None
+        self.records: list[tuple] = []
+
+    def run(self, lines: list[str]) -> list[tuple]:
+        rows = iter(lines)
+        for line in rows:
+            cmd, _, rest = line.partition(" ")
+            try:
+                self._command(cmd, rest.split(), rows)
+            except StrutModelError as exc:
+                self.records.append(("err", type(exc).__name__, str(exc)))
+        return self.records
+
+    def _row(self, F, z, v, steer) -> tuple:
+        out = self.car.outputs(F, z, v, steer)
+        return ("veh", tuple(out[name] for name in VEHICLE_OUTPUTS))
+
+    def _command(self, cmd: str, args: list[str], rows) -> None:
+        if cmd == "veh_param":
+            self.values[args[0]] = float(args[1])
+        elif cmd == "veh_create":
+            self.car = None
+            self.car = Vehicle4x4(VehicleParameters(**self.values), extrapolate_force=bool(int(args[0])))
+            self.records.append(("ok",))
+        elif self.car is None:
+            self.records.append(("err", "driver", "no vehicle"))
+        elif cmd == "veh_state":
+            self.records.append(("vstate", (self.car.t, *self.car.state)))
+        elif cmd == "veh_step":
+            self.car.step(float(args[0]), float(args[1]), *_vehicle_inputs(args[2:], True))
+            self.records.append(("ok",))
+        elif cmd == "veh_out":
+            self.records.append(self._row(*_vehicle_inputs(args, True)))
+        elif cmd == "veh_loop":
+            self._loop([next(rows) for _ in range(int(args[0]))], *(float(a) for a in args[1:4]))
+
+    def _loop(self, rows: list[str], h: float, k: float, c: float) -> None:
+        F_body = self.car.const.F_body
+        F = [F_body] * 4
+        failed = False
+        for i, row in enumerate(rows):
+            if failed:
+                continue
+            _, z, v, steer = _vehicle_inputs(row.split(), False)
+            record = self._row(F, z, v, steer)
+            self.records.append(record)
+            out = dict(zip(VEHICLE_OUTPUTS, record[1]))
+            F = [F_body - k * out[f"x_{n}"] - c * out[f"v_{n}"] for n in CORNERS]
+            try:
+                self.car.step(i * h, h, F, z, v, steer)
+            except StrutModelError as exc:
+                self.records.append(("err", type(exc).__name__, str(exc)))
+                failed = True
+        self.records.append(("end",))
+
+
+def check_vehicle(exe: Path, name: str, lines: list[str]) -> list[tuple]:
+    """The same records from C and Python, every number equal to the last bit."""
+    c, py = run_vehicle_c(exe, lines), VehicleRunner().run(lines)
+    assert len(c) == len(py), f"{name}: {len(c)} C records vs {len(py)} Python records"
+    for i, (a, b) in enumerate(zip(c, py)):
+        assert a == b, f"{name}: record {i} differs: C {a!r} vs Python {b!r}"
+    print(f"{name}: {sum(r[0] == 'veh' for r in py)} output rows equal to the last bit")
+    return py
+
+
+def vehicle_setup(params: dict | None = None, extrapolate: int = 1) -> list[str]:
+    return [f"veh_param {name} {float(value)!r}" for name, value in (params or {}).items()] + [
+        f"veh_create {extrapolate}"]
+
+
+def vehicle_loop(t_end: float, h: float, k: float, c: float, road, steer) -> list[str]:
+    """veh_loop rows: road(t) gives the four heights and rates, steer(t) the angle."""
+    n = round(t_end / h)
+    lines = [f"veh_loop {n} {h!r} {k!r} {c!r}"]
+    for i in range(n):
+        z, v = road(i * h)
+        lines.append(" ".join(repr(float(x)) for x in (*z, *v, steer(i * h))))
+    return lines
+
+
+def two_tracks(amplitude: float, speed: float, wheelbase: float = 3.6):
+    """Sums of sines on a left and a right track; each rear wheel on its front wheel's track, delayed."""
+    waves = ((0.7, 0.0, 0.3), (2.3, 1.1, 0.5), (5.1, 2.0, 0.2), (11.0, 0.4, 0.1))  # Hz, phase, weight
+
+    def track(t: float, shift: float):
+        z = sum(w * math.sin(2 * math.pi * f * t + ph + shift) for f, ph, w in waves)
+        v = sum(w * 2 * math.pi * f * math.cos(2 * math.pi * f * t + ph + shift) for f, ph, w in waves)
+        return amplitude * z, amplitude * v
+
+    def road(t: float):
+        delay = wheelbase / speed
+        (zl, vl), (zr, vr) = track(t, 0.0), track(t, 1.7)
+        (zrl, vrl), (zrr, vrr) = track(t - delay, 0.0), track(t - delay, 1.7)
+        return (zl, zr, zrl, zrr), (vl, vr, vrl, vrr)
+
+    return road
+
+
+def _flat(t: float):
+    return (0.0, 0.0, 0.0, 0.0), (0.0, 0.0, 0.0, 0.0)
+
+
+def test_vehicle_at_rest_and_on_a_rough_road(driver):
+    k, c = 1.74e5, 2.0e4  # about the strut's soft-spring stiffness, a ride damper
+    lines = vehicle_setup() + vehicle_loop(0.2, 1e-3, k, c, _flat, lambda t: 0.0) + ["veh_state"]
+    lines += vehicle_setup({"speed": 12.0}) + vehicle_loop(2.0, 1e-3, k, c, two_tracks(0.03, 12.0),
+                                                           lambda t: 0.02 * math.sin(t))
+    lines += ["veh_state"]
+    py = check_vehicle(driver, "vehicle rough road", lines)
+    assert [r[1] for r in py if r[0] == "vstate"][0] == (0.2,) + (0.0,) * 16  # rest is exactly rest
+
+
+def test_vehicle_lane_change_with_saturation_and_lift_off(driver):
+    """A stiff-spring slalom hard enough to saturate the tyres and lift the inner wheels."""
+    lines = vehicle_setup({"mu": 1.2, "speed": 20.0, "max_step": 1e-3}) + vehicle_loop(
+        3.0, 5e-3, 4.7e5, 4.0e4, _flat, lambda t: 0.12 * math.sin(2 * math.pi * 0.4 * t))
+    py = check_vehicle(driver, "vehicle lane change", lines)
+    tyres = [VEHICLE_OUTPUTS.index(f"F_tyre_{n}") for n in CORNERS]
+    assert any(r[1][j] == 0.0 for r in py if r[0] == "veh" for j in tyres)  # a wheel lifted off
+    assert min(r[1][VEHICLE_OUTPUTS.index("ltr")] for r in py if r[0] == "veh") < -0.99
+
+
+def test_vehicle_other_parameters_held_force_and_errors(driver):
+    """Non-default parameters, no extrapolation, single steps; refused parameters and inputs
+    give the same errors, and the state after a refused step is the state before it."""
+    F = "31000.0 32000.0 30500.0 31500.5"
+    roads = "0.01 -0.005 0.0 0.002 0.1 0.0 -0.2 0.05"
+    lines = vehicle_setup({"speed": 0.0}) + vehicle_setup({"speed": 20.0, "n_load": 1.5})
+    lines += vehicle_setup({"n_load": 0.7, "F_static": 30000.0, "seat_x": -0.4, "track": 2.2, "c_tyre": 0.0,
+                            "max_step": 4e-4}, extrapolate=0)
+    for i in range(50):
+        lines += [f"veh_step {i * 1e-3!r} 0.001 {F} {roads} 0.05", "veh_state"]
+    lines += [f"veh_step 0.05 0.001 {F} 0.0 nan 0.0 0.0 0.0 0.0 0.0 0.0 0.0", "veh_state",
+              f"veh_step 0.05 0.001 nan {F[8:]} {roads} 0.0", f"veh_step 0.05 0.001 {F} {roads} inf",
+              f"veh_step 0.05 0.0 {F} {roads} 0.0", f"veh_out {F} {roads} 0.3", "veh_state"]
+    py = check_vehicle(driver, "vehicle parameters and errors", lines)
+    errors = [r for r in py if r[0] == "err"]
+    assert len(errors) == 6 and "z_road_fr = nan m" in errors[2][2]
+    saved = [r[1] for r in py if r[0] == "vstate"]
+    assert saved[-3] == saved[-2] == saved[-1] and saved[-1][0] == 0.05  # refused steps changed nothing
