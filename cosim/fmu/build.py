@@ -45,6 +45,7 @@ FMUS = (
     FmuSpec("HydroPneumaticStrut", "hydropneumatic_strut_slave.py", tables.STRUT_VARIABLES),
     FmuSpec("SprungMassRig", "sprung_mass_rig_slave.py", tables.RIG_VARIABLES),
     FmuSpec("QuarterCar", "quarter_car_slave.py", tables.QUARTER_CAR_VARIABLES),
+    FmuSpec("Vehicle4x4", "vehicle4x4_slave.py", tables.VEHICLE_VARIABLES),
 )
 
 

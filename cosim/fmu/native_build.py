@@ -78,6 +78,8 @@ NATIVE_FMUS = (
                "rig_fmu.c", "rig_fmu.h", "RigValues"),
     NativeSpec("QuarterCar", "quarter_car_slave.py", tables.QUARTER_CAR_VARIABLES,
                "quarter_car_fmu.c", "quarter_car_fmu.h", "QuarterCarValues"),
+    NativeSpec("Vehicle4x4", "vehicle4x4_slave.py", tables.VEHICLE_VARIABLES,
+               "vehicle_fmu.c", "vehicle_fmu.h", "VehicleValues"),
 )
 
 
