@@ -3,9 +3,13 @@ and its errors."""
 
 from __future__ import annotations
 
+import json
 import math
+from pathlib import Path
 
 import pytest
+from fmpy import read_model_description
+from fmpy.validation import validate_fmu
 
 from cosim.fmu.hosting import STRUT, FmuError, FmuInstance
 from cosim.seed.reproduce import linearised_frequency
@@ -113,3 +117,35 @@ def test_bad_parameters_and_inputs_are_refused_by_name(flavour, built_fmus, nati
         with pytest.raises(FmuError, match=r"z_road_rl = nan m"):
             car.do_step(H, H)
         assert (car.get("z_cg"), car.get("x_fl")) == before  # nothing computed is lost
+
+
+# ---- the model description ---------------------------------------------------------------------
+
+def _description(path):
+    return read_model_description(str(path))
+
+
+@pytest.mark.parametrize("flavour", ["python", "native"])
+def test_the_fmu_validates_and_keeps_its_value_references(flavour, built_fmus, native_fmus):
+    path = (built_fmus if flavour == "python" else native_fmus)[VEHICLE]
+    assert validate_fmu(str(path)) == []
+    snapshot = json.loads((Path(__file__).resolve().parents[1] / "snapshots" / f"{VEHICLE}_variables.json").read_text())
+    assert [[v.valueReference, v.name, v.type, v.causality] for v in _description(path).modelVariables] == snapshot
+
+
+def test_both_flavours_declare_the_same_variables_with_the_interface_units(built_fmus, native_fmus):
+    def declared(md):
+        return ([(v.name, v.valueReference, v.type, v.unit, v.start, v.min, v.max, v.causality, v.variability,
+                  v.initial, v.description) for v in md.modelVariables],
+                [(u.variable.name, sorted(d.name for d in u.dependencies)) for u in md.outputs],
+                (md.defaultExperiment.stopTime, md.defaultExperiment.stepSize, md.description))
+
+    native, python = _description(native_fmus[VEHICLE]), _description(built_fmus[VEHICLE])
+    assert declared(native) == declared(python)
+    units = {v.name: (v.causality, v.unit) for v in native.modelVariables}
+    for c in CORNERS:
+        assert units[f"F_strut_{c}"] == ("input", "N") and units[f"z_road_{c}"] == ("input", "m")
+        assert units[f"x_{c}"] == ("output", "m") and units[f"a_body_{c}"] == ("output", "m/s2")
+        assert units[f"F_tyre_{c}"] == ("output", "N")
+    assert units["steer"] == ("input", "rad") and units["phi_rate"] == ("output", "rad/s")
+    assert units["speed"] == ("parameter", "m/s") and units["ltr"][0] == "output"
