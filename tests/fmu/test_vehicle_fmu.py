@@ -149,3 +149,18 @@ def test_both_flavours_declare_the_same_variables_with_the_interface_units(built
         assert units[f"F_tyre_{c}"] == ("output", "N")
     assert units["steer"] == ("input", "rad") and units["phi_rate"] == ("output", "rad/s")
     assert units["speed"] == ("parameter", "m/s") and units["ltr"][0] == "output"
+
+
+@pytest.mark.parametrize("flavour", ["python", "native"])
+def test_a_serialised_state_repeats_the_step_exactly(flavour, built_fmus, native_fmus):
+    with FmuInstance((built_fmus if flavour == "python" else native_fmus)[VEHICLE]) as car:
+        car.initialize(0.0)
+        car.set(F_strut_fl=32000.0, steer=0.02)
+        car.do_step(0.0, H)
+        blob = car.serialize_state(car.get_state())
+        car.do_step(H, H)
+        first = (car.get("phi"), car.get("x_fl"), car.get("a_y"), car.get("yaw_rate"))
+        car.set_state(car.deserialize_state(blob))
+        car.do_step(H, H)
+        assert (car.get("phi"), car.get("x_fl"), car.get("a_y"), car.get("yaw_rate")) == first
+        assert first[0] != 0.0 and first[2] != 0.0
