@@ -33,6 +33,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+from strut_physics import controller as decisions
+
 MEASURED = frozenset({"a_body", "x", "p1", "p2"})
 
 
@@ -66,10 +68,10 @@ class Estimator:
                 raise ValueError(f"Estimator: {name} = {value!r} must be finite and > 0")
         self.h = h
         self.f_body, self.f_strut = f_body, f_strut
-        # Exact discretisation of the two first-order filters over one step.
-        self._decay_body = math.exp(-2.0 * math.pi * f_body * h)
-        self._gain_body = (1.0 - self._decay_body) / (2.0 * math.pi * f_body)
-        self._decay_strut = math.exp(-2.0 * math.pi * f_strut * h)
+        # Exact discretisation of the two first-order filters over one step (strut_physics.controller,
+        # which the StrutController FMU runs too).
+        self._decay_body, self._gain_body = decisions.leaky_integrator_coefficients(f_body, h)
+        self._decay_strut = decisions.low_pass_decay(f_strut, h)
         self.reset()
 
     def reset(self) -> None:
@@ -80,13 +82,11 @@ class Estimator:
 
     def update(self, a_body: float, x: float) -> tuple[float, float]:
         if math.isfinite(a_body):
-            # Trapezoidal in a: the integral over the last step is centred, so no half-step lag.
-            a_mean = a_body if self._a_prev is None else 0.5 * (a_body + self._a_prev)
-            self.v_body = self._decay_body * self.v_body + self._gain_body * a_mean
+            self.v_body = decisions.leaky_integrate(self.v_body, a_body, self._a_prev, self._decay_body,
+                                                    self._gain_body)
             self._a_prev = a_body
         if self._x_prev is not None:
-            raw = (x - self._x_prev) / self.h
-            self.v_rel = self._decay_strut * self.v_rel + (1.0 - self._decay_strut) * raw
+            self.v_rel = decisions.filtered_derivative(self.v_rel, x, self._x_prev, self.h, self._decay_strut)
         self._x_prev = x
         return self.v_body, self.v_rel
 
@@ -156,10 +156,8 @@ class SwitchingLaw(Controller):
         raise NotImplementedError
 
     def decide(self, m: Measurement) -> int:
-        s = self.product(m)
-        want = 1 if s > self.dead_band else 0 if s < -self.dead_band else self._state
-        if want != self._state and m.t - self._t_switch >= self.min_dwell - 1e-12:
-            self._state, self._t_switch = want, m.t
+        self._state, self._t_switch = decisions.switch(self._state, self._t_switch, self.product(m), m.t,
+                                                       self.dead_band, self.min_dwell)
         return self._state
 
     def update(self, m: Measurement) -> Command:
@@ -179,7 +177,7 @@ class Karnopp(SwitchingLaw):
     needs = frozenset({"a_body", "x"})
 
     def product(self, m: Measurement) -> float:
-        return m.v_body_est * m.v_rel_est
+        return decisions.damper_product("karnopp", m.a_body, m.x, m.v_rel_est, m.v_body_est)
 
 
 class HoelscherHuang(SwitchingLaw):
@@ -192,7 +190,7 @@ class HoelscherHuang(SwitchingLaw):
     needs = frozenset({"a_body", "x"})
 
     def product(self, m: Measurement) -> float:
-        return m.a_body * m.v_rel_est
+        return decisions.damper_product("hoelscher-huang", m.a_body, m.x, m.v_rel_est, m.v_body_est)
 
 
 class RakhejaSankar(SwitchingLaw):
@@ -206,7 +204,7 @@ class RakhejaSankar(SwitchingLaw):
     needs = frozenset({"x"})
 
     def product(self, m: Measurement) -> float:
-        return -m.x * m.v_rel_est
+        return decisions.damper_product("rakheja-sankar", m.a_body, m.x, m.v_rel_est, m.v_body_est)
 
 
 class SpringSkyhook(SwitchingLaw):
@@ -222,7 +220,7 @@ class SpringSkyhook(SwitchingLaw):
     needs = frozenset({"a_body", "x"})
 
     def product(self, m: Measurement) -> float:
-        return m.x * m.v_body_est
+        return decisions.spring_product("karnopp", m.a_body, m.x, m.v_body_est)
 
 
 class SpringAcceleration(SwitchingLaw):
@@ -235,7 +233,7 @@ class SpringAcceleration(SwitchingLaw):
     needs = frozenset({"a_body", "x"})
 
     def product(self, m: Measurement) -> float:
-        return m.x * m.a_body
+        return decisions.spring_product("acceleration", m.a_body, m.x, m.v_body_est)
 
 
 class Combined(Controller):

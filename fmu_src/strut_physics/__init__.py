@@ -14,8 +14,10 @@ wrap this package. One module per component:
 - :mod:`.rig`          the single-degree-of-freedom sprung mass
 - :mod:`.quarter_car`  body, wheel and tyre (lift-off) on the strut
 - :mod:`.sdof`         strut and rig coupled (co-simulation loop, monolithic reference)
+- :mod:`.controller`   the semi-active control unit of four struts (switching laws, ride/handling mode)
 """
 
+from .controller import ControllerParameters, StrutController
 from .damper import DamperTables, default_tables
 from .errors import (ActuatorLimitError, BottomingError, DamperTableError, GasStateError, InvalidInputError,
                      InvalidParameterError, StrokeLimitError, StrutModelError)
@@ -28,7 +30,8 @@ from .strut import STATE_NAMES, Strut, StrutOutputs
 __version__ = "0.1.0"
 
 __all__ = [
-    "ActuatorLimitError", "BWRGas", "BottomingError", "CoolPropGas", "DamperTableError", "DamperTables", "GAS_MODELS",
+    "ActuatorLimitError", "BWRGas", "ControllerParameters", "StrutController",
+    "BottomingError", "CoolPropGas", "DamperTableError", "DamperTables", "GAS_MODELS",
     "GasStateError", "IdealGas", "InvalidInputError", "InvalidParameterError", "QuarterCar", "QuarterCarParameters",
     "RigParameters",
     "STATE_NAMES", "SprungMass", "StrokeLimitError", "Strut", "StrutModelError", "StrutOutputs",
