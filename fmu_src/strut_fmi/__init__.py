@@ -9,7 +9,7 @@ import strut_physics
 
 # Every module is imported here, once: the FMU imports this package under a private name, and
 # a lazy import later would find the host's copy instead (see private_import.py).
-from . import quarter_car_adapter, registry, rig_adapter, runtime, strut_adapter, table, units  # noqa: F401
+from . import controller_adapter, quarter_car_adapter, registry, rig_adapter, runtime, strut_adapter, table, units  # noqa: F401
 
 
 def physics_version() -> str:

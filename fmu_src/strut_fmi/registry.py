@@ -56,7 +56,12 @@ QUARTER_CAR = FmuSpec(
     "Quarter car for the strut of Giliomee (2005): body, wheel and a tyre that can lift off",
     "quarter_car_slave.py", "quarter_car_fmu.c", "quarter_car_fmu.h", "QuarterCarValues")
 
-FMUS: tuple[FmuSpec, ...] = (STRUT, RIG, QUARTER_CAR)
+CONTROLLER = FmuSpec(
+    "StrutController", tables.CONTROLLER_VARIABLES,
+    "Semi-active control unit for four struts: switching laws per corner and the combined ride/handling strategy",
+    "strut_controller_slave.py", "controller_fmu.c", "controller_fmu.h", "ControllerValues")
+
+FMUS: tuple[FmuSpec, ...] = (STRUT, RIG, QUARTER_CAR, CONTROLLER)
 
 
 def spec(model_identifier: str) -> FmuSpec:

@@ -14,6 +14,7 @@ from __future__ import annotations
 import math
 from dataclasses import MISSING, dataclass, fields
 
+from strut_physics.controller import CORNERS, ControllerParameters
 from strut_physics.parameters import StrutParameters
 from strut_physics.quarter_car import QuarterCarParameters
 from strut_physics.rig import RigParameters
@@ -161,8 +162,29 @@ QUARTER_CAR_VARIABLES: tuple[Variable, ...] = (
     *_parameter_rows(QuarterCarParameters, overrides={"F_static": _QC_DEFAULTS.static_force}),
 )
 
+def _controller_corner_inputs(c: str) -> tuple[Variable, ...]:
+    return (_real(f"a_body_{c}", "input", "m/s2", f"vertical body acceleration at the strut mount {c} (accelerometer)",
+                  0.0),
+            _real(f"x_{c}", "input", "m", f"strut extension at {c} from its static length, + = rebound", 0.0),
+            _real(f"v_{c}", "input", "m/s", f"strut extension rate at {c}", 0.0))
+
+
+def _controller_corner_outputs(c: str) -> tuple[Variable, ...]:
+    return (_valve(f"spring_cmd_{c}", "output", f"spring valve command for corner {c}: 0 soft, 1 stiff"),
+            _valve(f"damper_cmd_{c}", "output", f"damper valve command for corner {c}: 0 soft, 1 hard"))
+
+
+CONTROLLER_VARIABLES: tuple[Variable, ...] = (
+    *(row for c in CORNERS for row in _controller_corner_inputs(c)),
+    _real("steer", "input", "rad", "front road-wheel steer angle, + = left", 0.0),
+    _real("a_y", "input", "m/s2", "lateral acceleration of the body", 0.0),
+    *(row for c in CORNERS for row in _controller_corner_outputs(c)),
+    Variable("mode", "Integer", "output", "0 = ride, 1 = handling (law combined)", min=0, max=1),
+    *_parameter_rows(ControllerParameters),
+)
+
 FMU_TABLES = (("HydroPneumaticStrut", STRUT_VARIABLES), ("SprungMassRig", RIG_VARIABLES),
-              ("QuarterCar", QUARTER_CAR_VARIABLES))
+              ("QuarterCar", QUARTER_CAR_VARIABLES), ("StrutController", CONTROLLER_VARIABLES))
 
 
 def variables_markdown() -> str:

@@ -21,6 +21,7 @@ _SYMBOLS = {
     "J": {"kg": 1, "m": 2, "s": -2},
     "W": {"kg": 1, "m": 2, "s": -3},
     "rad": {"rad": 1},
+    "Hz": {"s": -1},
 }
 
 _TOKEN = re.compile(r"^([A-Za-z]+)(-?\d+)?$")
