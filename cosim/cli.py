@@ -75,9 +75,27 @@ def _choices(text: str, known: list[str], option: str) -> list[str]:
     return values
 
 
+def _run_system(args: argparse.Namespace) -> int:
+    from cosim.fmu.ssp import SspError  # noqa: PLC0415 - lxml, fmpy
+    from cosim.harness.system import run_system_case  # noqa: PLC0415
+
+    if not args.protocol:
+        print("strut-cosim run: --system FILE.ssp takes its roads from --protocol NAME", file=sys.stderr)
+        return 1
+    try:
+        written = run_system_case(Path(args.system), args.protocol, writable_folder(args.out), args.t_end)
+    except SspError as exc:
+        print(f"strut-cosim run: {exc}", file=sys.stderr)
+        return 1
+    print(f"wrote {written}")
+    return 0
+
+
 def _run(args: argparse.Namespace) -> int:
     from cosim.harness.runner import format_summary, run_case, run_configurations  # noqa: PLC0415 - pandas, fmpy
 
+    if args.system:
+        return _run_system(args)
     writable_folder(args.out)
     settings = dict(mode=args.mode, h=args.step, t_end=args.t_end, parameters=[*_params_file(args), dict(args.param)],
                     fmt=args.format,
@@ -214,6 +232,16 @@ def _build(args: argparse.Namespace) -> int:
     from cosim.fmu.compliance import fmutool_path  # noqa: PLC0415
 
     checks = "fmpy validate" + (", fmutool -check" if fmutool_path() else "")
+    if args.system:
+        from cosim.fmu.ssp import build_system  # noqa: PLC0415 - lxml
+
+        flavour = "python" if args.flavour == "python" else "native"
+        try:
+            print(f"built {build_system(args.system, Path(args.out).parent, flavour)}  ({checks} on each FMU)")
+        except (build.BuildError, ValueError) as exc:
+            print(f"strut-cosim build: {exc}", file=sys.stderr)
+            return 1
+        return 0
     try:
         built = build.build_flavours(Path(args.out), args.flavour, build.parse_platforms(args.platforms))
     except build.BuildError as exc:
@@ -252,6 +280,8 @@ def _add_build(sub) -> None:
                        help="native (C, no Python at run time), python (pythonfmu; runs CoolProp) or both (default)")
     build.add_argument("--platforms", default="",
                        help="native binaries to cross-compile beside linux64 (ziglang package): win64,darwin64")
+    build.add_argument("--system", help="a system of FMUs as SSP instead: rig, quarter-car or vehicle; writes "
+                       "<out>/../ssp/<System>.ssp (build/ssp/ by default)")
     build.set_defaults(func=_build)
 
 
@@ -288,6 +318,8 @@ def _add_run(sub) -> None:
     run.add_argument("--damper", type=lambda text: _choices(text, damper_known, "--damper"),
                      help=f"damper valve: {', '.join(damper_known)}; a list as for --spring; default: the trace's "
                      "damper_cmd, else off")
+    run.add_argument("--system", metavar="FILE.ssp", help="run a system of FMUs from its .ssp (wiring from the "
+                     "SSD), its roads from --protocol")
     run.add_argument("--step", type=float, default=1e-3, help="communication step [s] (default 0.001)")
     run.add_argument("--t-end", type=float, help="simulated time [s] (default: the whole trace or protocol)")
     run.add_argument("--param", type=parse_parameter, action="append", default=[], metavar="NAME=VALUE",

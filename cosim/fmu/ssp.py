@@ -220,7 +220,10 @@ def schema_problems(ssd: bytes) -> list[str]:
     import xmlschema  # noqa: PLC0415 - the [test] extra; only to validate
 
     schema = xmlschema.XMLSchema(str(SCHEMA_DIR / "SystemStructureDescription.xsd"))
-    return [f"{error.path}: {error.reason}" for error in schema.iter_errors(ssd.decode("utf-8"))]
+    try:
+        return [f"{error.path}: {error.reason}" for error in schema.iter_errors(ssd.decode("utf-8"))]
+    except xmlschema.XMLResourceError as exc:  # not well-formed XML
+        return [str(exc)]
 
 
 def write_ssp(sys_: System, fmus: dict[str, Path], target: Path) -> Path:
@@ -319,8 +322,9 @@ def _read_ssv(folder: Path, source: str, where: str, component: str, variables: 
     for parameter in etree.parse(str(path)).getroot().iterfind("ssv:Parameters/ssv:Parameter", NS):
         name = parameter.get("name")
         typed = next(iter(parameter))
-        values[name] = _check_parameter(source, name, etree.QName(typed).localname, typed.get("value"),
-                                        variables.get(name))
+        archive = where.split("!/")[0]
+        values[name] = _check_parameter(f"{archive}!/{source}", name, etree.QName(typed).localname,
+                                        typed.get("value"), variables.get(name))
     return values
 
 

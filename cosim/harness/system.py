@@ -18,6 +18,7 @@ from pathlib import Path
 
 import numpy as np
 
+from cosim.common.files import atomic_path
 from cosim.fmu.hosting import FmuInstance
 from cosim.fmu.libcosim import LibcosimError
 from cosim.fmu.ports import Port, Stepper
@@ -225,3 +226,19 @@ def run_system_libcosim(path: Path, drive: Drive, t_end: float | None = None) ->
             raise LibcosimError(f"{path}: libcosim step from t = {t:.6g} s failed")
     names = [f"{c}.{v}" for c, vs in outputs.items() for v in vs]
     return SystemRun(h * np.arange(n + 1), dict(zip(names, table.T)), clock.perf_counter() - started)
+
+
+def run_system_case(path: Path, protocol: str, out: Path, t_end: float | None = None, libcosim: bool = False) -> Path:
+    """``strut-cosim run --system FILE.ssp --protocol NAME``: the run's channels as ``<out>/<system>_<protocol>.csv``
+    (written under a temporary name and renamed)."""
+    with tempfile.TemporaryDirectory(prefix="ssp_") as tmp:
+        loaded = read_ssp(path, Path(tmp))
+        drive, duration = protocol_drive(loaded, protocol)
+    t_end = duration if t_end is None else t_end
+    run = (run_system_libcosim if libcosim else run_system)(path, drive, t_end)
+    target = Path(out) / f"{loaded.system.name}_{protocol}{'_libcosim' if libcosim else ''}.csv"
+    names = ["time", *run.channels]
+    with atomic_path(target) as partial:
+        np.savetxt(partial, np.column_stack([run.time, *run.channels.values()]), delimiter=",",
+                   header=",".join(names), comments="", fmt="%.17g")
+    return target
