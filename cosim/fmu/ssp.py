@@ -159,12 +159,14 @@ def _xml_value(kind: str, value) -> str:
     return str(int(value)) if kind == "Integer" else str(value)
 
 
-def _component_element(elements, comp: Component, variables) -> None:
+def _component_element(elements, comp: Component, variables, fed: set) -> None:
+    """A component with a connector per output and per connected input. An input no connection feeds
+    has none: fmpy's simulate_ssp (0.3.32) would wire it to the source of the connector before it."""
     node = etree.SubElement(elements, _q("ssd", "Component"), name=comp.name, type=FMU_TYPE,
                             source=f"resources/{comp.model}.fmu")
     connectors = etree.SubElement(node, _q("ssd", "Connectors"))
     for var in variables:
-        if var.causality in ("input", "output"):
+        if var.causality == "output" or (var.causality == "input" and (comp.name, var.name) in fed):
             connector = etree.SubElement(connectors, _q("ssd", "Connector"), name=var.name, kind=var.causality)
             _type_element(connector, "ssc", var.type, var.unit)
     if comp.parameters:
@@ -181,7 +183,7 @@ def ssd_xml(sys_: System) -> bytes:
     units = set()
     for comp in sys_.components:
         variables = registry.spec(comp.model).variables
-        _component_element(elements, comp, variables)
+        _component_element(elements, comp, variables, {c.end for c in sys_.connections})
         units |= {v.unit for v in variables if v.unit and v.type == "Real" and v.causality != "parameter"}
     connections = etree.SubElement(top, _q("ssd", "Connections"))
     for c in sys_.connections:
