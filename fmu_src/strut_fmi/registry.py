@@ -56,12 +56,19 @@ QUARTER_CAR = FmuSpec(
     "Quarter car for the strut of Giliomee (2005): body, wheel and a tyre that can lift off",
     "quarter_car_slave.py", "quarter_car_fmu.c", "quarter_car_fmu.h", "QuarterCarValues")
 
+VEHICLE = FmuSpec(
+    "Vehicle4x4", tables.VEHICLE_VARIABLES,
+    "Four-corner vehicle for the strut of Giliomee (2005): body in heave, roll, pitch, lateral and yaw, four wheels "
+    "on tyres that lift off and saturate laterally",
+    "vehicle4x4_slave.py", "vehicle_fmu.c", "vehicle_fmu.h", "VehicleValues",
+    DefaultExperiment(stop_time=10.0))
+
 CONTROLLER = FmuSpec(
     "StrutController", tables.CONTROLLER_VARIABLES,
     "Semi-active control unit for four struts: switching laws per corner and the combined ride/handling strategy",
     "strut_controller_slave.py", "controller_fmu.c", "controller_fmu.h", "ControllerValues")
 
-FMUS: tuple[FmuSpec, ...] = (STRUT, RIG, QUARTER_CAR, CONTROLLER)
+FMUS: tuple[FmuSpec, ...] = (STRUT, RIG, QUARTER_CAR, VEHICLE, CONTROLLER)
 
 
 def spec(model_identifier: str) -> FmuSpec:
