@@ -15,6 +15,7 @@ one keeps its start value.
 from __future__ import annotations
 
 import math
+import os
 import tempfile
 import zipfile
 from dataclasses import dataclass, field
@@ -243,6 +244,9 @@ def write_ssp(sys_: System, fmus: dict[str, Path], target: Path) -> Path:
             for comp in sys_.components:
                 if comp.parameters:
                     zf.writestr(f"resources/{comp.name}.ssv", ssv_xml(comp))
+    umask = os.umask(0)
+    os.umask(umask)
+    os.chmod(tmp.name, 0o666 & ~umask)  # a temporary file is private; the system file is not
     Path(tmp.name).replace(target)
     return target
 

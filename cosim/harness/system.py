@@ -38,15 +38,20 @@ class Drive:
     steer: Signal | None = None
     parameters: dict[str, object] = field(default_factory=dict)  # "component.name" -> value, over the .ssv
 
-    def value(self, name: str, t: float) -> float | None:
-        """The drive's value of an input named ``name`` at t; None if the drive has none."""
+    def source(self, name: str) -> tuple[Signal, int] | None:
+        """The signal and the element of it (0 displacement, 1 rate) that drive an input named ``name``."""
         match = _ROAD.match(name)
         if match:
             road = self.roads.get(match.group(2) or "")
-            return None if road is None else road(t)[0 if match.group(1) == "z_road" else 1]
+            return None if road is None else (road, 0 if match.group(1) == "z_road" else 1)
         if name == "steer" and self.steer is not None:
-            return self.steer(t)[0]
+            return self.steer, 0
         return None
+
+    def value(self, name: str, t: float) -> float | None:
+        """The drive's value of an input named ``name`` at t; None if the drive has none."""
+        source = self.source(name)
+        return None if source is None else source[0](t)[source[1]]
 
 
 @dataclass
@@ -116,17 +121,29 @@ class _Member:
 
 
 def _initialise(members: dict, loaded: LoadedSystem, drive: Drive, t0: float) -> list:
-    """Parameters (.ssv, then the drive's), the driven inputs at t0, initialisation; the driven inputs."""
+    """Parameters (.ssv, then the drive's), the driven inputs at t0, initialisation. Returns per
+    component with driven inputs a port over them and their (signal, element) sources."""
     driven = []
     for name, member in members.items():
         values = dict(loaded.system.component(name).parameters)
         values.update({k.split(".", 1)[1]: v for k, v in drive.parameters.items() if k.split(".", 1)[0] == name})
-        for var in loaded.driven_inputs()[name]:
-            if drive.value(var, t0) is not None:
-                driven.append((member, var))
-                values[var] = drive.value(var, t0)
+        inputs = [v for v in loaded.driven_inputs()[name] if drive.source(v) is not None]
+        values.update({v: drive.value(v, t0) for v in inputs})
         member.fmu.initialize(t0, **values)
+        if inputs:
+            driven.append((Port(member.fmu, inputs), [drive.source(v) for v in inputs]))
     return driven
+
+
+def _drive_at(driven: list, t: float) -> None:
+    samples: dict = {}  # each signal evaluated once per step
+    for port, sources in driven:
+        values = []
+        for signal, i in sources:
+            if id(signal) not in samples:
+                samples[id(signal)] = signal(t)
+            values.append(samples[id(signal)][i])
+        port.set(*values)
 
 
 def run_system(path: Path, drive: Drive, t_end: float | None = None, h: float | None = None) -> SystemRun:
@@ -154,8 +171,7 @@ def _loop(loaded: LoadedSystem, members: dict, drive: Drive, n: int, h: float) -
         member.read()
     for k in range(n + 1):
         t = k * h
-        for member, var in driven:
-            member.fmu.set(**{var: drive.value(var, t)})
+        _drive_at(driven, t)
         for member in members.values():
             member.transfer()
         rows.append([v for member in members.values() for kind in ("Real", "Integer")
