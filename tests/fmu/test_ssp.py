@@ -107,3 +107,48 @@ def test_rear_wheels_follow_the_front_tracks_by_wheelbase_over_speed():
     assert roads["rl"](0.1) == (left(0.0)[0], 0.0, 0.0)  # the rear wheel on the road's start until it gets there
     zl, zr = np.array([left(x)[0] for x in t]), np.array([right(x)[0] for x in t])
     assert abs(np.corrcoef(zl, zr)[0, 1]) < 0.5  # two realisations, not one track twice
+
+
+@pytest.fixture(scope="module")
+def vehicle_ssp(tmp_path_factory):
+    if "vehicle" not in SYSTEMS:
+        pytest.skip("this build has no Vehicle4x4 FMU")
+    return build_system("vehicle", tmp_path_factory.mktemp("ssp_vehicle"), "native")
+
+
+def test_the_vehicle_file_holds_six_instances_their_wiring_and_a_parameter_set(vehicle_ssp, tmp_path):
+    loaded = read_ssp(vehicle_ssp, tmp_path)
+    assert sorted(c.name for c in loaded.system.components) == ["controller", "strut_fl", "strut_fr", "strut_rl",
+                                                                "strut_rr", "vehicle"]
+    assert len(loaded.system.connections) == 4 * 8 + 1
+    assert loaded.system.component("controller").parameters == {"law": "combined"}  # from resources/controller.ssv
+    driven = loaded.driven_inputs()
+    assert sorted(driven["vehicle"]) == sorted([f"{q}_{c}" for q in ("z_road", "v_road") for c in
+                                                ("fl", "fr", "rl", "rr")] + ["steer"])
+    assert driven["controller"] == ["steer"] and all(not driven[f"strut_{c}"] for c in ("fl", "fr", "rl", "rr"))
+
+
+def test_the_vehicle_runs_alike_in_the_harness_and_in_libcosim(vehicle_ssp, tmp_path):
+    pytest.importorskip("libcosimpy")
+    from cosim.harness.system import run_system_libcosim
+
+    drive, _ = protocol_drive(read_ssp(vehicle_ssp, tmp_path), "belgian-25")
+    assert drive.parameters == {"vehicle.speed": pytest.approx(25 / 3.6)}
+    ours, theirs = run_system(vehicle_ssp, drive, 1.0), run_system_libcosim(vehicle_ssp, drive, 1.0)
+    assert np.ptp(ours.channels["vehicle.phi"]) > 1e-4  # the two tracks roll the body
+    assert np.count_nonzero(np.diff(ours.channels["controller.damper_cmd_fl"])) > 2  # the law switches
+    for channel, scale in (("vehicle.z_cg", 0.03), ("vehicle.phi", 0.02), ("vehicle.a_seat", 3.0),
+                           ("strut_fl.F", 4e4), ("vehicle.x_rr", 0.03)):
+        np.testing.assert_allclose(ours.channels[channel][1:], theirs.channels[channel][1:], rtol=0,
+                                   atol=1e-9 * scale)
+
+
+def test_fmpy_simulate_ssp_runs_the_rig_file_with_its_own_start(rig_ssp):
+    """fmpy starts every connector at 0.0 (the strut force into the rig too) and cannot drive a component's
+    input: the body, at rest otherwise, drops in the first step and rings (docs/ssp.md)."""
+    from fmpy.ssp.simulation import simulate_ssp
+
+    result = simulate_ssp(str(rig_ssp), stop_time=0.5, step_size=1e-3)
+    z = result["rig.z_body"]
+    assert z[0] == pytest.approx(-9.81 * 1e-3**2 / 2, rel=1e-6)  # one step in free fall: F_strut = 0
+    assert 0 < -z.min() < 1e-3
