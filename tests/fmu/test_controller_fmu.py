@@ -79,3 +79,28 @@ def test_value_references_follow_the_committed_snapshot(controller_fmu):
     assert built[: len(snapshot)] == snapshot
     units = {v.name: v.unit for v in read_model_description(str(controller_fmu)).modelVariables}
     assert (units["a_body_fl"], units["steer"], units["f_body"]) == ("m/s2", "rad", "Hz")
+
+
+def test_a_saved_state_restores_the_decisions(controller_fmu):
+    """The switch times start at -inf and the integrators carry on: a state taken mid-run, serialised and
+    restored, gives the same commands as the run it was taken from."""
+    n = 600
+    seq = corner_sequences(n, seed=2)
+    names = [f"damper_cmd_{c}" for c in CORNERS]
+    with FmuInstance(controller_fmu, "state") as fmu:
+        fmu.initialize(0.0, law="hoelscher-huang", dwell=0.01)
+
+        def run(k0, k1):
+            rows = []
+            for k in range(k0, k1):
+                fmu.set(**{name: float(values[k]) for name, values in seq.items()})
+                fmu.do_step(k * H, H)
+                rows.append([fmu.get(name) for name in names])
+            return rows
+
+        run(0, 200)
+        saved = fmu.deserialize_state(fmu.serialize_state(fmu.get_state()))
+        first = run(200, n)
+        fmu.set_state(saved)
+        assert run(200, n) == first
+        assert any(row != first[0] for row in first)
