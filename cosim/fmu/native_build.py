@@ -80,6 +80,8 @@ NATIVE_FMUS = (
                "quarter_car_fmu.c", "quarter_car_fmu.h", "QuarterCarValues"),
     NativeSpec("Vehicle4x4", "vehicle4x4_slave.py", tables.VEHICLE_VARIABLES,
                "vehicle_fmu.c", "vehicle_fmu.h", "VehicleValues"),
+    NativeSpec("StrutController", "strut_controller_slave.py", tables.CONTROLLER_VARIABLES,
+               "controller_fmu.c", "controller_fmu.h", "ControllerValues"),
 )
 
 

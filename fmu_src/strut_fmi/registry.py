@@ -74,7 +74,12 @@ VEHICLE = FmuSpec(
     "vehicle4x4_slave.py", "vehicle_fmu.c", "vehicle_fmu.h", "VehicleValues",
     DefaultExperiment(stop_time=10.0))
 
-FMUS: tuple[FmuSpec, ...] = (STRUT, RIG, QUARTER_CAR, VEHICLE)
+CONTROLLER = FmuSpec(
+    "StrutController", tables.CONTROLLER_VARIABLES,
+    "Semi-active control unit for four struts: switching laws per corner and the combined ride/handling strategy",
+    "strut_controller_slave.py", "controller_fmu.c", "controller_fmu.h", "ControllerValues")
+
+FMUS: tuple[FmuSpec, ...] = (STRUT, RIG, QUARTER_CAR, VEHICLE, CONTROLLER)
 
 
 def spec(model_identifier: str) -> FmuSpec:
