@@ -12,14 +12,21 @@ from __future__ import annotations
 
 import ast
 import datetime
+import os
+import subprocess
 from pathlib import Path
 from xml.dom import minidom
 from xml.etree import ElementTree as ET
 
 import strut_fmi
 import strut_physics
+from strut_fmi import registry
 from strut_fmi.units import BASE_UNITS, base_exponents
 
+LICENSE = "MIT"  # the repository's LICENSE, which the FMUs carry too
+
+# The one list of log categories: modelDescription.xml's LogCategories and, generated from it, the
+# C core's (cosim/fmu/native_codegen.py); the C core needs the status categories first, logAll last.
 LOG_CATEGORIES = (
     ("logStatusWarning", "Log messages with fmi2Warning status."),
     ("logStatusDiscard", "Log messages with fmi2Discard status."),
@@ -123,6 +130,38 @@ def slave_metadata(script: str) -> dict[str, object]:
     return found
 
 
+def registry_metadata(spec: registry.FmuSpec) -> dict[str, object]:
+    """description, author, license, version and default experiment of an FMU from its spec in
+    :mod:`strut_fmi.registry`; the version is the package's (``strut_physics.__version__``)."""
+    experiment = spec.default_experiment
+    return {"description": spec.description, "author": spec.author, "license": LICENSE,
+            "version": strut_physics.__version__,
+            "default_experiment": {"start_time": experiment.start_time, "stop_time": experiment.stop_time,
+                                   "step_size": experiment.step_size}}
+
+
+def build_epoch(repository: Path | None = None) -> int:
+    """The time a build states, in seconds since 1970: ``SOURCE_DATE_EPOCH`` if set, else the
+    commit time of the checkout the sources come from, else 1980-01-01 (the earliest a zip entry
+    can carry). Never the wall clock, so the same sources give the same bytes."""
+    if os.environ.get("SOURCE_DATE_EPOCH", "").strip():
+        return int(os.environ["SOURCE_DATE_EPOCH"])
+    repository = repository or Path(__file__).resolve().parents[2]
+    try:
+        run = subprocess.run(["git", "-C", str(repository), "log", "-1", "--format=%ct"], capture_output=True,
+                             text=True, timeout=30)
+    except (OSError, subprocess.TimeoutExpired):
+        run = None
+    if run is not None and run.returncode == 0 and run.stdout.strip().isdigit():
+        return int(run.stdout.strip())
+    return 315532800
+
+
+def build_date(epoch: int) -> str:
+    """generationDateAndTime for a build epoch (UTC, ISO 8601)."""
+    return datetime.datetime.fromtimestamp(epoch, datetime.timezone.utc).strftime("%Y-%m-%dT%H:%M:%SZ")
+
+
 def native_skeleton(model_identifier: str, guid: str, variables, metadata: dict, source_files: list[str],
                     generation_tool: str) -> bytes:
     """The native flavour's model description before :func:`rewrite_model_description`: the
@@ -131,7 +170,7 @@ def native_skeleton(model_identifier: str, guid: str, variables, metadata: dict,
         "fmiVersion": "2.0", "modelName": model_identifier, "guid": guid,
         "description": metadata["description"], "author": metadata["author"], "license": metadata["license"],
         "version": metadata["version"], "generationTool": generation_tool,
-        "generationDateAndTime": datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%dT%H:%M:%SZ"),
+        "generationDateAndTime": build_date(build_epoch()),
         "variableNamingConvention": "structured", "numberOfEventIndicators": "0"})
     cosim = ET.SubElement(root, "CoSimulation", {
         "modelIdentifier": model_identifier, "needsExecutionTool": "false",

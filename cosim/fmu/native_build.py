@@ -2,9 +2,11 @@
 
 Steps per FMU:
 
-1. stage ``sources/``: the physics (``fmu_src/strut_native/physics``), the generic FMI layer and
-   the FMU's binding (``fmu_src/strut_native/fmi``), and its variable table generated from
-   ``strut_fmi/table.py`` (:mod:`cosim.fmu.native_codegen`), plus ``BUILD.txt`` on compiling them;
+1. stage ``sources/``: the physics (``fmu_src/strut_native/physics``), the generic FMI layer (the
+   version-neutral core and the ABI file) and the FMU's binding (``fmu_src/strut_native/fmi``),
+   its variable table generated from ``strut_fmi/table.py`` (:mod:`cosim.fmu.native_codegen`),
+   ``fmu_namespace.h`` (the prefix for every external symbol, for linking two FMUs into one
+   binary) and ``BUILD.txt`` on compiling them;
 2. compile with the system ``cc`` (C99, -O2, -Wall -Wextra -Werror, -fvisibility=hidden; -lm)
    into ``binaries/linux64/<Model>.so``, and with ``--platforms`` cross-compile through the
    ``ziglang`` package: ``win64`` (a DLL) and ``darwin64`` (a Mach-O holding x86_64 and arm64);
@@ -25,6 +27,7 @@ import struct
 import subprocess
 import sys
 import tempfile
+import time
 import uuid
 import zipfile
 from dataclasses import dataclass, field
@@ -32,11 +35,11 @@ from pathlib import Path
 
 import fmpy
 import strut_native
-from strut_fmi import table as tables
+from strut_fmi import registry
 
 from cosim.fmu.compliance import fmutool_check, validate
-from cosim.fmu.model_description import (BuildError, native_skeleton, rewrite_model_description,
-                                         slave_metadata)
+from cosim.fmu.model_description import (BuildError, build_epoch, native_skeleton, registry_metadata,
+                                         rewrite_model_description)
 from cosim.fmu.native_codegen import table_digest_text, variables_c
 
 NATIVE_SRC = strut_native.SOURCE_DIR
@@ -54,31 +57,17 @@ FMI2_FUNCTIONS = tuple("fmi2" + name for name in (
     "GetIntegerStatus GetBooleanStatus GetStringStatus").split())
 assert len(FMI2_FUNCTIONS) == 44
 
+# The version-neutral core every FMU is built from (fmu_src/strut_native/fmi), beside its ABI file.
+CORE_FILES = ("fmu_layer.h", "fmu_core.h", "fmu_instance.c", "fmu_state.c", "body_binding.h", "body_binding.c")
+
 CFLAGS = ("-std=c99", "-O2", "-Wall", "-Wextra", "-Werror", "-ffp-contract=off", "-fvisibility=hidden")
 ALLOWED_NEEDED = ("libc.so.6", "libm.so.6")
 
 
-@dataclass(frozen=True)
-class NativeSpec:
-    """One native FMU: a binding file in fmu_src/strut_native/fmi and the Python table it serves.
-    A new FMU is a new binding, a new table and a new row of NATIVE_FMUS."""
-
-    model_identifier: str
-    script: str         # the Python flavour's slave script: description, author, default experiment
-    variables: tuple
-    binding: str        # C file in fmu_src/strut_native/fmi
-    header: str         # its header: the values struct
-    values_type: str
-
-
-NATIVE_FMUS = (
-    NativeSpec("HydroPneumaticStrut", "hydropneumatic_strut_slave.py", tables.STRUT_VARIABLES,
-               "strut_fmu.c", "strut_fmu.h", "StrutValues"),
-    NativeSpec("SprungMassRig", "sprung_mass_rig_slave.py", tables.RIG_VARIABLES,
-               "rig_fmu.c", "rig_fmu.h", "RigValues"),
-    NativeSpec("QuarterCar", "quarter_car_slave.py", tables.QUARTER_CAR_VARIABLES,
-               "quarter_car_fmu.c", "quarter_car_fmu.h", "QuarterCarValues"),
-)
+# The native FMUs: one spec each in strut_fmi/registry.py (identifier, table, description, default
+# experiment, binding, header, values type). A new FMU is a new spec there and its binding.
+NATIVE_FMUS = registry.FMUS
+NativeSpec = registry.FmuSpec
 
 
 @dataclass(frozen=True)
@@ -137,7 +126,8 @@ def zig_command() -> list[str] | None:
 def sources_for(spec: NativeSpec) -> list[Path]:
     """The committed C sources and headers one FMU is compiled from."""
     physics = sorted(PHYSICS_DIR.glob("*.c")) + sorted(PHYSICS_DIR.glob("*.h"))
-    fmi = [FMI_DIR / "fmu_layer.c", FMI_DIR / "fmu_layer.h", FMI_DIR / spec.binding, FMI_DIR / spec.header]
+    fmi = [FMI_DIR / name for name in CORE_FILES] + [FMI_DIR / "fmi2_abi.c", FMI_DIR / spec.binding,
+                                                    FMI_DIR / spec.header]
     missing = [str(p) for p in fmi if not p.exists()]
     if missing:
         raise BuildError(f"{spec.model_identifier}: missing native sources {missing}")
@@ -169,6 +159,11 @@ library where there is one. Put the result in binaries/<platform>/ of the FMU.
            (or: gcc -std=c99 -O2 -shared -ffp-contract=off -I. -I<fmi-headers> *.c -o {model}.dll)
   Or let FMPy do it (it brings the headers and uses CMake): fmpy compile {model}.fmu
 
+To link these sources into one binary beside another FMU's, give every function a prefix:
+  cc ... -DFMI2_FUNCTION_PREFIX={model}_ -include fmu_namespace.h *.c ...   (MSVC: /D... /FIfmu_namespace.h)
+The FMI functions then are {model}_fmi2DoStep and so on; fmu_namespace.h renames every other
+external symbol the same way. Without the prefix, fmu_namespace.h does nothing.
+
 Do not use -ffast-math. -ffp-contract=off (MSVC: /fp:precise, its default) keeps the results
 equal to the Python flavour's to round-off: a fused multiply-add changes the last bits.
 {model}_variables.c is generated from the variable table (cosim/fmu/native_codegen.py).
@@ -181,8 +176,8 @@ and set damper_table to its name.
 """
 
 
-def _run(command: list[str], what: str) -> subprocess.CompletedProcess:
-    run = subprocess.run(command, capture_output=True, text=True, timeout=600)
+def _run(command: list[str], what: str, cwd: str | None = None) -> subprocess.CompletedProcess:
+    run = subprocess.run(command, capture_output=True, text=True, timeout=600, cwd=cwd)
     if run.returncode != 0:
         raise BuildError(f"{what} failed (exit {run.returncode}):\n  {' '.join(command)}\n{run.stdout}{run.stderr}")
     return run
@@ -372,6 +367,51 @@ def check_binary(platform: Platform, path: Path, model: str) -> BinaryReport:
 
 
 # -- the FMU -------------------------------------------------------------------------------------------
+NAMESPACE_HEADER = "fmu_namespace.h"
+
+
+def external_symbols(sources_dir: Path, include: Path) -> list[str]:
+    """Every external symbol the sources define other than the fmi2/fmi3 functions (from the
+    system cc and nm: the objects of an unoptimised compile)."""
+    cc = c_compiler()
+    if cc is None:
+        raise BuildError("no C compiler: set CC or install cc (gcc or clang)")
+    c_files = sorted(str(p) for p in sources_dir.glob("*.c"))
+    with tempfile.TemporaryDirectory(prefix="namespace_") as tmp:
+        _run([cc, "-std=c99", "-O0", "-c", f"-I{sources_dir}", f"-I{include}", *c_files], "cc -c (symbols)",
+             cwd=tmp)
+        objects = sorted(str(p) for p in Path(tmp).glob("*.o"))
+        listing = _run(["nm", "-g", "--defined-only", *objects], "nm -g").stdout
+    names = {line.split()[-1] for line in listing.splitlines() if len(line.split()) == 3}
+    return sorted(n for n in names if not n.startswith(("fmi2", "fmi3")))
+
+
+def namespace_header(symbols: list[str]) -> str:
+    """fmu_namespace.h: with FMI2_FUNCTION_PREFIX or FMI3_FUNCTION_PREFIX defined, every other
+    external symbol of the sources gets the same prefix, so two FMUs' sources link into one binary."""
+    lines = [
+        "/* Generated by cosim/fmu/native_build.py from the symbols these sources define; do not edit.",
+        " * Compile every file with it included first (cc: -include fmu_namespace.h, MSVC: /FI) and",
+        " * FMI2_FUNCTION_PREFIX (or FMI3_FUNCTION_PREFIX) defined: the fmi functions take the prefix through",
+        " * the FMI headers, every other external symbol through these macros. Without a prefix it does nothing. */",
+        "#ifndef STRUT_FMU_NAMESPACE_H",
+        "#define STRUT_FMU_NAMESPACE_H",
+        "#if defined(FMI2_FUNCTION_PREFIX) || defined(FMI3_FUNCTION_PREFIX)",
+        "#ifdef FMI2_FUNCTION_PREFIX",
+        "#define FMU_NS_PREFIX FMI2_FUNCTION_PREFIX",
+        "#else",
+        "#define FMU_NS_PREFIX FMI3_FUNCTION_PREFIX",
+        "#endif",
+        "#define FMU_NS_PASTE(a, b) a##b",
+        "#define FMU_NS_NAME(a, b) FMU_NS_PASTE(a, b)",
+        *(f"#define {name} FMU_NS_NAME(FMU_NS_PREFIX, {name})" for name in symbols),
+        "#endif",
+        "#endif",
+        "",
+    ]
+    return "\n".join(lines)
+
+
 def stage_sources(spec: NativeSpec, sources_dir: Path) -> tuple[str, list[str]]:
     """Copy the sources and write the generated table into sources_dir; returns the GUID and the .c files."""
     files = sources_for(spec)
@@ -383,7 +423,21 @@ def stage_sources(spec: NativeSpec, sources_dir: Path) -> tuple[str, list[str]]:
     (sources_dir / generated).write_text(
         variables_c(spec.model_identifier, guid, spec.variables, spec.header, spec.values_type))
     (sources_dir / "BUILD.txt").write_text(BUILD_NOTE.format(model=spec.model_identifier))
+    (sources_dir / NAMESPACE_HEADER).write_text(namespace_header(external_symbols(sources_dir, fmi_include_dir())))
     return guid, sorted(p.name for p in sources_dir.glob("*.c"))
+
+
+def write_zip(target: Path, root: Path) -> None:
+    """The files under root as a zip whose bytes depend on their names and contents only: sorted,
+    each dated at the build epoch (:func:`cosim.fmu.model_description.build_epoch`), mode 644."""
+    stamp = time.gmtime(max(build_epoch(), 315532800))[:6]  # zip dates start in 1980
+    with zipfile.ZipFile(target, "w", zipfile.ZIP_DEFLATED) as zf:
+        for path in sorted(p for p in root.rglob("*") if p.is_file()):
+            info = zipfile.ZipInfo(path.relative_to(root).as_posix(), date_time=stamp)
+            info.compress_type = zipfile.ZIP_DEFLATED
+            info.external_attr = 0o644 << 16
+            info.create_system = 3  # Unix, whatever the build machine
+            zf.writestr(info, path.read_bytes())
 
 
 def build_native_one(spec: NativeSpec, out_dir: Path, platforms: tuple[str, ...] = ("linux64",)) -> NativeBuild:
@@ -404,14 +458,11 @@ def build_native_one(spec: NativeSpec, out_dir: Path, platforms: tuple[str, ...]
             reports.append(check_binary(platform, binary, spec.model_identifier))
         (root / "resources").mkdir()
         (root / "resources" / "README.txt").write_text(RESOURCES_NOTE.format(model=spec.model_identifier))
-        skeleton = native_skeleton(spec.model_identifier, guid, spec.variables, slave_metadata(spec.script), c_files,
+        skeleton = native_skeleton(spec.model_identifier, guid, spec.variables, registry_metadata(spec), c_files,
                                    "hydropneumatic-strut-fmu native build (cosim/fmu/native_build.py)")
         (root / "modelDescription.xml").write_bytes(rewrite_model_description(skeleton, spec.variables))
         built = Path(tmp) / f"{spec.model_identifier}.fmu"
-        with zipfile.ZipFile(built, "w", zipfile.ZIP_DEFLATED) as zf:
-            for path in sorted(root.rglob("*")):
-                if path.is_file():
-                    zf.write(path, path.relative_to(root).as_posix())
+        write_zip(built, root)
         problems = validate(built)
         if problems:
             raise BuildError(f"{spec.model_identifier} (native): fmpy validate reports:\n  " + "\n  ".join(problems))

@@ -16,6 +16,8 @@ import math
 
 from strut_fmi.table import Variable
 
+from cosim.fmu.model_description import LOG_CATEGORIES
+
 SECTION = {"input": "in", "output": "out", "parameter": "par"}
 C_TYPE = {"Real": ("double", "real"), "Integer": ("int", "integer"), "Boolean": ("int", "integer"),
           "String": ("const char *", "string")}
@@ -66,6 +68,20 @@ def member(var: Variable) -> str:
     return f"{SECTION[var.causality]}.{var.name}"
 
 
+def log_categories_c() -> list[str]:
+    """The C twin of :data:`LOG_CATEGORIES` (fmu_core.h): the instance picks a category by the
+    position of its status, so the order is checked here."""
+    names = [name for name, _ in LOG_CATEGORIES]
+    if names[:4] != ["logStatusWarning", "logStatusDiscard", "logStatusError", "logStatusFatal"] or \
+            names[-1] != "logAll":
+        raise CodegenError(f"LOG_CATEGORIES {names}: the C core needs the four status categories first, logAll last")
+    return [
+        "const char *const FMU_LOG_CATEGORIES[] = {" + ", ".join(c_string(n) for n in names) + "};",
+        f"const unsigned FMU_LOG_CATEGORY_COUNT = {len(names)}u;",
+        f"const char FMU_LOG_CATEGORY_LIST[] = {c_string(', '.join(names))};",
+    ]
+
+
 def variables_c(model_identifier: str, guid: str, variables: tuple[Variable, ...], header: str,
                 values_type: str) -> str:
     """The C source of one FMU's variable table (``FMU_VARIABLES``)."""
@@ -81,8 +97,11 @@ def variables_c(model_identifier: str, guid: str, variables: tuple[Variable, ...
         f" * {source['table']} at build time; do not edit. Value reference = row. */",
         "#include <stddef.h>",
         "",
-        '#include "fmu_layer.h"',
+        '#include "fmu_core.h"',
         f'#include "{header}"',
+        "",
+        "/* The log categories, from LOG_CATEGORIES in cosim/fmu/model_description.py. */",
+        *log_categories_c(),
         "",
         "static const FmuVariable variables[] = {",
         *rows,

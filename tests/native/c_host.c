@@ -7,7 +7,10 @@
  * *_DIR: an extracted FMU (binaries/linux64/<Model>.so, resources/). ROAD_FILE: N + 1 lines
  * "z_road v_road" at t_k. Writes N + 1 lines "t z_road z_body a_body x v F" (%.17g) to OUT_FILE
  * ("-": none), then "RESULT {...}" on stdout with the wall-clock time of the loop and, with SPLIT = 1,
- * of the two FMUs' doStep calls in it (the clock reads then cost some 5 % of the loop). Exit code 0 on success, 1 on a failed call (its FMU's log is on stderr). */
+ * of the two FMUs' doStep calls in it (the clock reads then cost some 5 % of the loop). Exit code 0 on success, 1 on a failed call (its FMU's log is on stderr).
+ *
+ * Built with -DC_HOST_LINKED, the host loads nothing: both FMUs' sources are linked into it, built
+ * with FMI2_FUNCTION_PREFIX Strut_ and Rig_ (tests/native/test_prefix_link.py), and the loop is the same. */
 #define _POSIX_C_SOURCE 200809L
 #include <dlfcn.h>
 #include <math.h>
@@ -41,9 +44,44 @@ static void logger(fmi2ComponentEnvironment env, fmi2String name, fmi2Status sta
     fprintf(stderr, "[%s %d %s] %s\n", name, (int)status, category, message);
 }
 
+#ifdef C_HOST_LINKED
+typedef struct LinkedSymbol { const char *name; void *address; } LinkedSymbol;
+
+#define LINKED(P)                                                                                                 \
+    extern fmi2InstantiateTYPE P##fmi2Instantiate;                                                                \
+    extern fmi2FreeInstanceTYPE P##fmi2FreeInstance;                                                              \
+    extern fmi2SetupExperimentTYPE P##fmi2SetupExperiment;                                                        \
+    extern fmi2EnterInitializationModeTYPE P##fmi2EnterInitializationMode;                                        \
+    extern fmi2ExitInitializationModeTYPE P##fmi2ExitInitializationMode;                                          \
+    extern fmi2TerminateTYPE P##fmi2Terminate;                                                                    \
+    extern fmi2GetRealTYPE P##fmi2GetReal;                                                                        \
+    extern fmi2SetRealTYPE P##fmi2SetReal;                                                                        \
+    extern fmi2SetIntegerTYPE P##fmi2SetInteger;                                                                  \
+    extern fmi2DoStepTYPE P##fmi2DoStep;                                                                          \
+    static const LinkedSymbol P##symbols[] = {                                                                    \
+        {"fmi2Instantiate", (void *)P##fmi2Instantiate}, {"fmi2FreeInstance", (void *)P##fmi2FreeInstance},       \
+        {"fmi2SetupExperiment", (void *)P##fmi2SetupExperiment},                                                  \
+        {"fmi2EnterInitializationMode", (void *)P##fmi2EnterInitializationMode},                                  \
+        {"fmi2ExitInitializationMode", (void *)P##fmi2ExitInitializationMode},                                    \
+        {"fmi2Terminate", (void *)P##fmi2Terminate}, {"fmi2GetReal", (void *)P##fmi2GetReal},                     \
+        {"fmi2SetReal", (void *)P##fmi2SetReal}, {"fmi2SetInteger", (void *)P##fmi2SetInteger},                   \
+        {"fmi2DoStep", (void *)P##fmi2DoStep}, {NULL, NULL}};
+
+LINKED(Strut_)
+LINKED(Rig_)
+#endif
+
 static void *symbol(void *library, const char *name)
 {
+#ifdef C_HOST_LINKED
+    const LinkedSymbol *s = library;
+    void *p = NULL;
+    for (; s->name != NULL && p == NULL; s++) {
+        p = strcmp(s->name, name) == 0 ? s->address : NULL;
+    }
+#else
     void *p = dlsym(library, name);
+#endif
     if (p == NULL) {
         fprintf(stderr, "missing symbol %s\n", name);
         exit(1);
@@ -57,7 +95,11 @@ static void load(Fmu *fmu, const char *dir, const char *model, const char *guid,
     char path[4096], uri[4096];
     snprintf(path, sizeof path, "%s/binaries/linux64/%s.so", dir, model);
     snprintf(uri, sizeof uri, "file://%s/resources", dir);
+#ifdef C_HOST_LINKED
+    fmu->library = (void *)(strcmp(model, "HydroPneumaticStrut") == 0 ? Strut_symbols : Rig_symbols);
+#else
     fmu->library = dlopen(path, RTLD_NOW | RTLD_LOCAL);
+#endif
     if (fmu->library == NULL) {
         fprintf(stderr, "dlopen %s: %s\n", path, dlerror());
         exit(1);
@@ -181,8 +223,10 @@ int main(int argc, char **argv)
     check(rig.terminate(rig.c), "rig terminate", (double)n * h);
     strut.free_instance(strut.c);
     rig.free_instance(rig.c);
+#ifndef C_HOST_LINKED
     dlclose(strut.library);
     dlclose(rig.library);
+#endif
     if (out != NULL) {
         fclose(out);
     }

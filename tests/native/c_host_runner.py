@@ -56,3 +56,66 @@ def run_host(exe: Path, paths: dict[str, Path], road, t_end: float, h: float, sp
         return result, None
     data = np.loadtxt(out_file)
     return result, {name: data[:, i] for i, name in enumerate(COLUMNS)}
+
+
+def compile_prefixed_objects(fmu: Path, prefix: str, folder: Path) -> list[Path]:
+    """Compile the sources/ an FMU ships with FMI2_FUNCTION_PREFIX=prefix and fmu_namespace.h,
+    as a user linking it beside another FMU would (BUILD.txt); returns the object files."""
+    sources = folder / "sources"
+    with zipfile.ZipFile(fmu) as zf:
+        for name in zf.namelist():
+            if name.startswith("sources/"):
+                zf.extract(name, folder)
+    objects = folder / "objects"
+    objects.mkdir()
+    c_files = sorted(str(p) for p in sources.glob("*.c"))
+    subprocess.run([shutil.which("cc"), "-std=c99", "-O2", "-Wall", "-Wextra", "-Werror", "-ffp-contract=off", "-c",
+                    f"-DFMI2_FUNCTION_PREFIX={prefix}", "-include", "fmu_namespace.h", f"-I{sources}",
+                    f"-I{fmi_include_dir()}", *c_files], check=True, capture_output=True, text=True, cwd=objects)
+    return sorted(objects.glob("*.o"))
+
+
+def compile_linked_host(folder: Path, strut_fmu: Path, rig_fmu: Path) -> Path:
+    """c_host.c with both FMUs' sources linked in (prefixes Strut_ and Rig_) instead of loaded."""
+    objects = (compile_prefixed_objects(strut_fmu, "Strut_", folder / "strut")
+               + compile_prefixed_objects(rig_fmu, "Rig_", folder / "rig"))
+    exe = Path(folder) / "c_host_linked"
+    subprocess.run([shutil.which("cc"), "-std=c99", "-O2", "-Wall", "-Wextra", "-Werror", "-DC_HOST_LINKED",
+                    f"-I{fmi_include_dir()}", str(HOST_SOURCE), *map(str, objects), "-o", str(exe), "-lm", "-ldl"],
+                   check=True, capture_output=True, text=True)
+    return exe
+
+
+SANITIZE = ("-fsanitize=address,undefined", "-fno-sanitize-recover=all", "-fno-omit-frame-pointer", "-g")
+
+
+def compile_sanitized_host(folder: Path) -> Path:
+    """c_host.c with AddressSanitizer and UBSan (the FMUs it loads must be built with them too)."""
+    exe = Path(folder) / "c_host_sanitized"
+    subprocess.run([shutil.which("cc"), "-std=c99", "-O1", "-Wall", "-Wextra", "-Werror", *SANITIZE,
+                    f"-I{fmi_include_dir()}", str(HOST_SOURCE), "-o", str(exe), "-ldl"],
+                   check=True, capture_output=True, text=True)
+    return exe
+
+
+def sanitized_fmu(fmu: Path, folder: Path) -> Path:
+    """A copy of a native FMU whose linux64 binary is rebuilt from its own sources/ with the
+    sanitizers (-Wall -Wextra -Werror as the build)."""
+    from cosim.fmu.compliance import replace_in_zip
+
+    model = fmu.stem
+    work = Path(folder) / model
+    with zipfile.ZipFile(fmu) as zf:
+        for name in zf.namelist():
+            if name.startswith("sources/"):
+                zf.extract(name, work)
+    sources = work / "sources"
+    binary = work / f"{model}.so"
+    subprocess.run([shutil.which("cc"), "-std=c99", "-O1", "-Wall", "-Wextra", "-Werror", "-ffp-contract=off",
+                    "-fPIC", "-shared", *SANITIZE, f"-I{sources}", f"-I{fmi_include_dir()}",
+                    *sorted(str(p) for p in sources.glob("*.c")), "-o", str(binary), "-lm"],
+                   check=True, capture_output=True, text=True)
+    copy = Path(folder) / f"{model}.fmu"
+    shutil.copy2(fmu, copy)
+    replace_in_zip(copy, f"binaries/linux64/{model}.so", binary.read_bytes())
+    return copy

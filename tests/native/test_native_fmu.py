@@ -121,7 +121,7 @@ def test_native_sources_are_listed_and_shipped(native_fmus, name):
     with zipfile.ZipFile(native_fmus[name]) as zf:
         shipped = {n[len("sources/"):] for n in zf.namelist() if n.startswith("sources/")}
         assert f"binaries/linux64/{name}.so" in zf.namelist()
-    assert f"{name}_variables.c" in files and "fmu_layer.c" in files
+    assert f"{name}_variables.c" in files and "fmu_instance.c" in files
     assert set(files) <= shipped and "BUILD.txt" in shipped
     assert {f for f in shipped if f.endswith(".c")} == set(files)
 

@@ -1,8 +1,10 @@
-/* The generic FMI 2.0 co-simulation layer shared by the native FMUs.
+/* The binding interface of the native FMUs: what a model gives the generic FMI layer.
  *
- * fmu_layer.c implements every fmi2* function once: instances, modes and their checks, logging,
- * get/set by value reference through the variable table, FMU state and its serialisation. What
- * differs between FMUs comes from two places, both linked into each FMU's binary exactly once:
+ * The layer is a version-neutral core (fmu_core.h: the instance in fmu_instance.c, the FMU state
+ * in fmu_state.c) under thin ABI files (fmi2_abi.c; fmi3_abi.c): instances, modes and their
+ * checks, logging, get/set by value reference through the variable table, FMU state and its
+ * serialisation are written once. What differs between FMUs comes from two places, both linked
+ * into each FMU's binary exactly once:
  *
  *  - FMU_VARIABLES, the variable table, generated at build time by cosim/fmu/native_codegen.py
  *    from fmu_src/strut_fmi/table.py (the same table the Python flavour registers from). Each row
@@ -10,8 +12,8 @@
  *  - FMU_MODEL, the binding (strut_fmu.c, rig_fmu.c): how to build the physics from the values,
  *    step it, evaluate the outputs and copy its state.
  *
- * Only the fmi2* functions are exported (build with -fvisibility=hidden; fmi2Functions.h marks
- * them FMI2_Export). There is no global mutable state: everything lives in the instance.
+ * Only the fmi* functions are exported (build with -fvisibility=hidden; the FMI headers mark
+ * them for export). There is no global mutable state: everything lives in the instance.
  */
 #ifndef STRUT_FMU_LAYER_H
 #define STRUT_FMU_LAYER_H

@@ -9,7 +9,7 @@
 
 typedef struct QuarterCarModel {
     QuarterCar car;
-    size_t row_F_strut, row_z_road;
+    BodyRows rows;
 } QuarterCarModel;
 
 static size_t state_size(void)
@@ -20,7 +20,7 @@ static size_t state_size(void)
 static model_status create(void **out, const void *values, const FmuContext *context, char *msg)
 {
     const QuarterCarValues *v = values;
-    const FmuVariable *F_static = fmu_variable(context->table, "F_static");
+    BodyRows rows = body_rows(context->table);
     QuarterCarParameters p;
     QuarterCarModel *m;
     model_status status;
@@ -31,9 +31,7 @@ static model_status create(void **out, const void *values, const FmuContext *con
     p.k_tyre = v->par.k_tyre;
     p.c_tyre = v->par.c_tyre;
     p.g = v->par.g;
-    /* F_static follows m_body g unless the master set it to something other than its start value. */
-    p.F_static_set = context->explicitly_set[fmu_row(context->table, "F_static")] &&
-                     v->par.F_static != F_static->start.real;
+    p.F_static_set = body_F_static_set(context, &rows, v->par.F_static);  /* else it follows m_body g */
     p.F_static = p.F_static_set ? v->par.F_static : 0.0;
     p.max_step = v->par.max_step;
     m = calloc(1, sizeof *m);
@@ -46,8 +44,7 @@ static model_status create(void **out, const void *values, const FmuContext *con
         return status;
     }
     m->car.t = context->start_time;
-    m->row_F_strut = fmu_row(context->table, "F_strut");
-    m->row_z_road = fmu_row(context->table, "z_road");
+    m->rows = rows;
     *out = m;
     return MODEL_OK;
 }
@@ -57,31 +54,20 @@ static void destroy(void *model)
     free(model);
 }
 
-/* An unconnected strut force holds the body in equilibrium. */
 static void initial_inputs(const void *model, void *values, const FmuContext *context)
 {
     const QuarterCarModel *m = model;
-    if (!context->explicitly_set[m->row_F_strut]) {
-        ((QuarterCarValues *)values)->in.F_strut = m->car.F_body;
-    }
+    body_initial_inputs(&((QuarterCarValues *)values)->in, context, &m->rows, m->car.F_body);
 }
 
 static model_status outputs(const void *model, const void *values, const unsigned char *fresh, void *result,
                             char *msg)
 {
     const QuarterCarModel *m = model;
-    const QuarterCarValues *v = values;
-    double F_strut = v->in.F_strut, z_road = v->in.z_road;
+    BodyInputs in = body_held_inputs(&((const QuarterCarValues *)values)->in, fresh, &m->rows, m->car.has_F_end,
+                                     m->car.F_end, m->car.h_prev);
     (void)msg;
-    if (m->car.has_F_end) {  /* after a step: the inputs not set since then as the step held them */
-        if (!fresh[m->row_F_strut]) {
-            F_strut = m->car.F_end;
-        }
-        if (!fresh[m->row_z_road]) {
-            z_road = z_road + v->in.v_road * m->car.h_prev;
-        }
-    }
-    quarter_car_outputs(&m->car, F_strut, z_road, v->in.v_road, &((QuarterCarValues *)result)->out);
+    quarter_car_outputs(&m->car, in.F_strut, in.z_road, in.v_road, &((QuarterCarValues *)result)->out);
     return MODEL_OK;
 }
 

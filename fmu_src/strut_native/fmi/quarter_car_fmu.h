@@ -4,11 +4,10 @@
 #ifndef QUARTER_CAR_FMU_H
 #define QUARTER_CAR_FMU_H
 
+#include "body_binding.h"
 #include "quarter_car.h"
 
-typedef struct QuarterCarInputs {
-    double F_strut, z_road, v_road;
-} QuarterCarInputs;
+typedef BodyInputs QuarterCarInputs;  /* F_strut, z_road, v_road: the shared body inputs */
 
 typedef struct QuarterCarFmuParameters {
     double m_body, m_wheel, k_tyre, c_tyre, g, F_static, max_step;

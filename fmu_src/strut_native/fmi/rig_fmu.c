@@ -9,7 +9,7 @@
 
 typedef struct RigModel {
     SprungMass rig;
-    size_t row_F_strut, row_z_road;
+    BodyRows rows;
 } RigModel;
 
 static size_t state_size(void)
@@ -20,7 +20,7 @@ static size_t state_size(void)
 static model_status create(void **out, const void *values, const FmuContext *context, char *msg)
 {
     const RigValues *v = values;
-    const FmuVariable *F_static = fmu_variable(context->table, "F_static");
+    BodyRows rows = body_rows(context->table);
     RigParameters p;
     RigModel *m;
     model_status status;
@@ -29,10 +29,7 @@ static model_status create(void **out, const void *values, const FmuContext *con
     rig_parameters_default(&p);
     p.m = v->par.m;
     p.g = v->par.g;
-    /* F_static follows m g unless the master set it to something other than its start value
-     * (some masters set every parameter to its start value, which must not pin it). */
-    p.F_static_set = context->explicitly_set[fmu_row(context->table, "F_static")] &&
-                     v->par.F_static != F_static->start.real;
+    p.F_static_set = body_F_static_set(context, &rows, v->par.F_static);  /* else it follows m g */
     p.F_static = p.F_static_set ? v->par.F_static : 0.0;
     p.F_bearing = v->par.F_bearing;
     p.v_bearing = v->par.v_bearing;
@@ -57,8 +54,7 @@ static model_status create(void **out, const void *values, const FmuContext *con
     }
     rig_reset(&m->rig, v->par.z_body_start, v->par.v_body_start);
     m->rig.t = context->start_time;
-    m->row_F_strut = fmu_row(context->table, "F_strut");
-    m->row_z_road = fmu_row(context->table, "z_road");
+    m->rows = rows;
     *out = m;
     return MODEL_OK;
 }
@@ -68,53 +64,35 @@ static void destroy(void *model)
     free(model);
 }
 
-/* An unconnected strut force holds the mass in equilibrium. */
 static void initial_inputs(const void *model, void *values, const FmuContext *context)
 {
     const RigModel *m = model;
-    if (!context->explicitly_set[m->row_F_strut]) {
-        ((RigValues *)values)->in.F_strut = rig_static_force(&m->rig.params);
-    }
+    body_initial_inputs(&((RigValues *)values)->in, context, &m->rows, rig_static_force(&m->rig.params));
 }
 
 static model_status outputs(const void *model, const void *values, const unsigned char *fresh, void *result,
                             char *msg)
 {
     const RigModel *m = model;
-    const RigValues *v = values;
-    double F_strut = v->in.F_strut, z_road = v->in.z_road;
+    BodyInputs in = body_held_inputs(&((const RigValues *)values)->in, fresh, &m->rows, rig_step_taken(&m->rig),
+                                     rig_F_end(&m->rig), rig_h_prev(&m->rig));
     (void)msg;
-    if (rig_step_taken(&m->rig)) {  /* after a step: the inputs not set since then as the step held them */
-        if (!fresh[m->row_F_strut]) {
-            F_strut = rig_F_end(&m->rig);
-        }
-        if (!fresh[m->row_z_road]) {
-            z_road = z_road + v->in.v_road * rig_h_prev(&m->rig);
-        }
-    }
-    rig_outputs(&m->rig, F_strut, z_road, v->in.v_road, &((RigValues *)result)->out);
+    rig_outputs(&m->rig, in.F_strut, in.z_road, in.v_road, &((RigValues *)result)->out);
     return MODEL_OK;
 }
 
 static model_status step(void *model, double t, double h, const void *values, char *msg)
 {
     const RigValues *v = values;
-    char r[32];
-    if (!isfinite(v->in.z_road)) {
-        return model_fail(msg, MODEL_INVALID_INPUT, "input z_road = %s m is not finite", model_repr(r, v->in.z_road));
+    RigModel *m = model;
+    model_status status = body_check_road(&v->in, msg);
+    if (status == MODEL_OK) {
+        status = rig_step(&m->rig, t, h, v->in.F_strut, msg);
     }
-    if (!isfinite(v->in.v_road)) {
-        return model_fail(msg, MODEL_INVALID_INPUT, "input v_road = %s m/s is not finite",
-                          model_repr(r, v->in.v_road));
+    if (status == MODEL_OK) {
+        rig_step_actuator(&m->rig, h, v->in.z_road, v->in.v_road);
     }
-    {
-        RigModel *m = model;
-        model_status status = rig_step(&m->rig, t, h, v->in.F_strut, msg);
-        if (status == MODEL_OK) {
-            rig_step_actuator(&m->rig, h, v->in.z_road, v->in.v_road);
-        }
-        return status;
-    }
+    return status;
 }
 
 static void get_state(const void *model, void *blob)

@@ -4,11 +4,10 @@
 #ifndef RIG_FMU_H
 #define RIG_FMU_H
 
+#include "body_binding.h"
 #include "rig.h"
 
-typedef struct RigInputs {
-    double F_strut, z_road, v_road;
-} RigInputs;
+typedef BodyInputs RigInputs;  /* F_strut, z_road, v_road: the shared body inputs */
 
 typedef struct RigFmuParameters {
     double m, g, F_static, F_bearing, v_bearing;
