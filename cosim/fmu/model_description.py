@@ -36,6 +36,27 @@ LOG_CATEGORIES = (
 )
 
 
+# Model Exchange: each native FMU's continuous states (name, unit, description), in the order of its
+# C binding (fmu_src/strut_native/fmi/*_fmu.c), and its number of event indicators. In
+# modelDescription.xml they follow the table's variables: state i has value reference
+# len(table) + i, its derivative der(<name>) len(table) + len(states) + i. The python flavour
+# (pythonfmu: co-simulation only) has neither.
+CONTINUOUS_STATES: dict[str, tuple[tuple[str, str, str], ...]] = {
+    "HydroPneumaticStrut": (
+        ("state.T1", "K", "state: gas temperature, accumulator 1"),
+        ("state.T2", "K", "state: gas temperature, accumulator 2"),
+        ("state.V2", "m3", "state: gas volume, accumulator 2"),
+        ("state.Q2_shifted", "m3/s", "state: branch flow Q2 plus the share L1/(L1+L2) of the piston flow A v "
+                                      "(Q2 itself while the spring valve is closed)"),
+        ("state.y", "m", "state: displacement of the anelastic series damper"),
+    ),
+}
+EVENT_INDICATORS = {"HydroPneumaticStrut": 2}
+# The rig's and the quarter car's bindings carry Model Exchange hooks too (rig_me_*, the tyre's
+# lift-off indicator), but they offer co-simulation only until a comparison with their
+# co-simulation passes: the quarter car's first one did not (docs/native.md).
+
+
 class BuildError(RuntimeError):
     """The FMU could not be built or failed its checks."""
 
@@ -57,14 +78,53 @@ def _unit_definitions(variables) -> ET.Element:
     return node
 
 
-def rewrite_model_description(xml_text: bytes, variables) -> bytes:
-    """A model description with every attribute the table knows added."""
+def _state_variables(scalars, variables, states) -> None:
+    """The attributes of the continuous states and their derivatives (after the table's rows)."""
+    names = [name for name, _, _ in states] + [f"der({name})" for name, _, _ in states]
+    if [s.get("name") for s in scalars[len(variables):]] != names:
+        raise BuildError("the model description's continuous states are not the binding's")
+    for i, (name, unit, description) in enumerate(states):
+        for node, text in ((scalars[len(variables) + i], description),
+                           (scalars[len(variables) + len(states) + i], f"rate of {name}")):
+            node.set("description", text)
+            node.set("causality", "local")
+            node.set("variability", "continuous")
+            node.set("initial", "calculated")
+        scalars[len(variables) + i].find("Real").attrib = {"unit": unit}
+        scalars[len(variables) + len(states) + i].find("Real").attrib = {
+            "derivative": str(len(variables) + i + 1)}
+
+
+def _model_structure(structure, variables, states) -> None:
+    index = {v.name: i + 1 for i, v in enumerate(variables)}  # ModelStructure counts from 1
+    outputs = ET.SubElement(structure, "Outputs")
+    initial_unknowns = []
+    for var in variables:
+        if var.causality == "output":
+            ET.SubElement(outputs, "Unknown", index=str(index[var.name]),
+                          dependencies=" ".join(str(index[name]) for name in var.depends_on))
+            initial_unknowns.append(index[var.name])
+    if states:
+        derivatives = ET.SubElement(structure, "Derivatives")
+        for i in range(len(states)):  # no dependencies attribute: may depend on every known
+            ET.SubElement(derivatives, "Unknown", index=str(len(variables) + len(states) + i + 1))
+        initial_unknowns += [len(variables) + i + 1 for i in range(2 * len(states))]
+    if initial_unknowns:
+        node = ET.SubElement(structure, "InitialUnknowns")
+        for position in initial_unknowns:  # no dependencies attribute: may depend on every known
+            ET.SubElement(node, "Unknown", index=str(position))
+
+
+def rewrite_model_description(xml_text: bytes, variables, states=()) -> bytes:
+    """A model description with every attribute the table knows added (and, for Model Exchange,
+    the continuous states and their derivatives after the table's variables)."""
     root = ET.fromstring(xml_text)
     model_variables = root.find("ModelVariables")
     scalars = model_variables.findall("ScalarVariable")
-    if [s.get("name") for s in scalars] != [v.name for v in variables]:
+    if [s.get("name") for s in scalars[:len(variables)]] != [v.name for v in variables]:
         raise BuildError("the model description lists the variables in another order than the table")
-    for vr, (node, var) in enumerate(zip(scalars, variables)):
+    _state_variables(scalars, variables, states)
+    for vr, (node, var) in enumerate(zip(scalars[:len(variables)], variables)):
         if int(node.get("valueReference")) != vr:
             raise BuildError(f"{var.name}: value reference {node.get('valueReference')} is not its table row {vr}")
         node.set("description", var.description)
@@ -93,18 +153,7 @@ def rewrite_model_description(xml_text: bytes, variables) -> bytes:
     structure = root.find("ModelStructure")
     for child in list(structure):
         structure.remove(child)
-    index = {v.name: i + 1 for i, v in enumerate(variables)}  # ModelStructure counts from 1
-    outputs = ET.SubElement(structure, "Outputs")
-    initial_unknowns = []
-    for var in variables:
-        if var.causality == "output":
-            ET.SubElement(outputs, "Unknown", index=str(index[var.name]),
-                          dependencies=" ".join(str(index[name]) for name in var.depends_on))
-            initial_unknowns.append(var)
-    if initial_unknowns:
-        node = ET.SubElement(structure, "InitialUnknowns")
-        for var in initial_unknowns:  # no dependencies attribute: may depend on every known
-            ET.SubElement(node, "Unknown", index=str(index[var.name]))
+    _model_structure(structure, variables, states)
     pretty = minidom.parseString(ET.tostring(root, encoding="utf-8")).toprettyxml(indent="  ", encoding="UTF-8")
     return b"\n".join(line for line in pretty.splitlines() if line.strip())
 
@@ -162,25 +211,36 @@ def build_date(epoch: int) -> str:
     return datetime.datetime.fromtimestamp(epoch, datetime.timezone.utc).strftime("%Y-%m-%dT%H:%M:%SZ")
 
 
+COMMON_CAPABILITIES = {
+    "needsExecutionTool": "false", "canBeInstantiatedOnlyOncePerProcess": "false",
+    "canNotUseMemoryManagementFunctions": "true", "canGetAndSetFMUstate": "true", "canSerializeFMUstate": "true",
+    "providesDirectionalDerivative": "false"}
+
+
 def native_skeleton(model_identifier: str, guid: str, variables, metadata: dict, source_files: list[str],
-                    generation_tool: str) -> bytes:
+                    generation_tool: str, states=(), event_indicators: int = 0) -> bytes:
     """The native flavour's model description before :func:`rewrite_model_description`: the
-    model's attributes, its capabilities, the source files and the variables by name and type."""
+    model's attributes, its capabilities (Model Exchange too if it has continuous states), the
+    source files and the variables by name and type."""
     root = ET.Element("fmiModelDescription", {
         "fmiVersion": "2.0", "modelName": model_identifier, "guid": guid,
         "description": metadata["description"], "author": metadata["author"], "license": metadata["license"],
         "version": metadata["version"], "generationTool": generation_tool,
         "generationDateAndTime": build_date(build_epoch()),
-        "variableNamingConvention": "structured", "numberOfEventIndicators": "0"})
-    cosim = ET.SubElement(root, "CoSimulation", {
-        "modelIdentifier": model_identifier, "needsExecutionTool": "false",
-        "canHandleVariableCommunicationStepSize": "true", "canInterpolateInputs": "false",
-        "maxOutputDerivativeOrder": "0", "canRunAsynchronuously": "false",
-        "canBeInstantiatedOnlyOncePerProcess": "false", "canNotUseMemoryManagementFunctions": "true",
-        "canGetAndSetFMUstate": "true", "canSerializeFMUstate": "true", "providesDirectionalDerivative": "false"})
-    files = ET.SubElement(cosim, "SourceFiles")
-    for name in source_files:
-        ET.SubElement(files, "File", name=name)
+        "variableNamingConvention": "structured", "numberOfEventIndicators": str(event_indicators if states else 0)})
+    interfaces = []
+    if states:
+        interfaces.append(ET.SubElement(root, "ModelExchange", {
+            "modelIdentifier": model_identifier, "completedIntegratorStepNotNeeded": "false",
+            **COMMON_CAPABILITIES}))
+    interfaces.append(ET.SubElement(root, "CoSimulation", {
+        "modelIdentifier": model_identifier, "canHandleVariableCommunicationStepSize": "true",
+        "canInterpolateInputs": "false", "maxOutputDerivativeOrder": "0", "canRunAsynchronuously": "false",
+        **COMMON_CAPABILITIES}))
+    for interface in interfaces:
+        files = ET.SubElement(interface, "SourceFiles")
+        for name in source_files:
+            ET.SubElement(files, "File", name=name)
     categories = ET.SubElement(root, "LogCategories")
     for name, description in LOG_CATEGORIES:
         ET.SubElement(categories, "Category", name=name, description=description)
@@ -192,5 +252,8 @@ def native_skeleton(model_identifier: str, guid: str, variables, metadata: dict,
     for vr, var in enumerate(variables):
         node = ET.SubElement(model_variables, "ScalarVariable", name=var.name, valueReference=str(vr))
         ET.SubElement(node, var.type)
+    names = [name for name, _, _ in states] + [f"der({name})" for name, _, _ in states]
+    for vr, name in enumerate(names, start=len(variables)):
+        ET.SubElement(ET.SubElement(model_variables, "ScalarVariable", name=name, valueReference=str(vr)), "Real")
     ET.SubElement(root, "ModelStructure")
     return ET.tostring(root, encoding="utf-8")

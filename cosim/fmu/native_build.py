@@ -38,8 +38,8 @@ import strut_native
 from strut_fmi import registry
 
 from cosim.fmu.compliance import fmutool_check, validate
-from cosim.fmu.model_description import (BuildError, build_epoch, native_skeleton, registry_metadata,
-                                         rewrite_model_description)
+from cosim.fmu.model_description import (CONTINUOUS_STATES, EVENT_INDICATORS, BuildError, build_epoch,
+                                         native_skeleton, registry_metadata, rewrite_model_description)
 from cosim.fmu.native_codegen import table_digest_text, variables_c
 
 NATIVE_SRC = strut_native.SOURCE_DIR
@@ -58,7 +58,8 @@ FMI2_FUNCTIONS = tuple("fmi2" + name for name in (
 assert len(FMI2_FUNCTIONS) == 44
 
 # The version-neutral core every FMU is built from (fmu_src/strut_native/fmi), beside its ABI file.
-CORE_FILES = ("fmu_layer.h", "fmu_core.h", "fmu_instance.c", "fmu_state.c", "body_binding.h", "body_binding.c")
+CORE_FILES = ("fmu_layer.h", "fmu_core.h", "fmu_instance.c", "fmu_state.c", "fmu_model_exchange.c",
+              "body_binding.h", "body_binding.c")
 
 CFLAGS = ("-std=c99", "-O2", "-Wall", "-Wextra", "-Werror", "-ffp-contract=off", "-fvisibility=hidden")
 ALLOWED_NEEDED = ("libc.so.6", "libm.so.6")
@@ -458,9 +459,11 @@ def build_native_one(spec: NativeSpec, out_dir: Path, platforms: tuple[str, ...]
             reports.append(check_binary(platform, binary, spec.model_identifier))
         (root / "resources").mkdir()
         (root / "resources" / "README.txt").write_text(RESOURCES_NOTE.format(model=spec.model_identifier))
+        states = CONTINUOUS_STATES.get(spec.model_identifier, ())
         skeleton = native_skeleton(spec.model_identifier, guid, spec.variables, registry_metadata(spec), c_files,
-                                   "hydropneumatic-strut-fmu native build (cosim/fmu/native_build.py)")
-        (root / "modelDescription.xml").write_bytes(rewrite_model_description(skeleton, spec.variables))
+                                   "hydropneumatic-strut-fmu native build (cosim/fmu/native_build.py)", states,
+                                   EVENT_INDICATORS.get(spec.model_identifier, 0))
+        (root / "modelDescription.xml").write_bytes(rewrite_model_description(skeleton, spec.variables, states))
         built = Path(tmp) / f"{spec.model_identifier}.fmu"
         write_zip(built, root)
         problems = validate(built)

@@ -16,7 +16,7 @@ import math
 
 from strut_fmi.table import Variable
 
-from cosim.fmu.model_description import LOG_CATEGORIES
+from cosim.fmu.model_description import CONTINUOUS_STATES, EVENT_INDICATORS, LOG_CATEGORIES
 
 SECTION = {"input": "in", "output": "out", "parameter": "par"}
 C_TYPE = {"Real": ("double", "real"), "Integer": ("int", "integer"), "Boolean": ("int", "integer"),
@@ -102,6 +102,10 @@ def variables_c(model_identifier: str, guid: str, variables: tuple[Variable, ...
         "",
         "/* The log categories, from LOG_CATEGORIES in cosim/fmu/model_description.py. */",
         *log_categories_c(),
+        "",
+        "/* Model Exchange: the counts of the model description (0: co-simulation only). */",
+        f"const size_t FMU_CONTINUOUS_STATES = {len(CONTINUOUS_STATES.get(model_identifier, ()))}u;",
+        f"const size_t FMU_EVENT_INDICATORS = {EVENT_INDICATORS.get(model_identifier, 0)}u;",
         "",
         "static const FmuVariable variables[] = {",
         *rows,

@@ -93,11 +93,13 @@ def test_both_flavours_declare_the_same_variables(native_fmus, built_fmus, name)
 
     def structure(md):
         return ([(u.variable.name, sorted(d.name for d in u.dependencies)) for u in md.outputs],
-                [u.variable.name for u in md.initialUnknowns],
+                [u.variable.name for u in md.initialUnknowns  # not the native strut's Model Exchange states
+                 if not u.variable.name.startswith(("state.", "der("))],
                 [(u.name, u.baseUnit.kg, u.baseUnit.m, u.baseUnit.s, u.baseUnit.K) for u in md.unitDefinitions])
 
     native, python = _description(native_fmus[name]), _description(built_fmus[name])
-    assert variables(native) == variables(python)
+    # the native strut's continuous states and derivatives (Model Exchange) follow the table's variables
+    assert variables(native)[:len(python.modelVariables)] == variables(python)
     assert structure(native) == structure(python)
     experiment = lambda md: (md.defaultExperiment.startTime, md.defaultExperiment.stopTime,  # noqa: E731
                              md.defaultExperiment.stepSize)

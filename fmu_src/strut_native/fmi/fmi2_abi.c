@@ -176,10 +176,9 @@ fmi2Status fmi2SetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t
     }
     for (i = 0; i < nvr; i++) {
         const FmuVariable *v = fmu_settable(INST(c), vr[i], FMU_INTEGER, "fmi2SetInteger");
-        if (v == NULL) {
+        if (v == NULL || fmu_put_int(INST(c), v, value[i], "fmi2SetInteger") != FMU_STATUS_OK) {
             return fmi2Error;
         }
-        fmu_put_int(INST(c), v, value[i]);
     }
     return fmi2OK;
 }
@@ -192,10 +191,9 @@ fmi2Status fmi2SetBoolean(fmi2Component c, const fmi2ValueReference vr[], size_t
     }
     for (i = 0; i < nvr; i++) {
         const FmuVariable *v = fmu_settable(INST(c), vr[i], FMU_BOOLEAN, "fmi2SetBoolean");
-        if (v == NULL) {
+        if (v == NULL || fmu_put_int(INST(c), v, value[i] ? 1 : 0, "fmi2SetBoolean") != FMU_STATUS_OK) {
             return fmi2Error;
         }
-        fmu_put_int(INST(c), v, value[i] ? 1 : 0);
     }
     return fmi2OK;
 }
@@ -355,76 +353,84 @@ fmi2Status fmi2GetStringStatus(fmi2Component c, const fmi2StatusKind s, fmi2Stri
                                 "status kind %d has no string value", (int)s);
 }
 
-/* ---- Model Exchange: not implemented ------------------------------------------------------------- */
-
-static fmi2Status model_exchange(fmi2Component c, const char *call)
-{
-    return (fmi2Status)fmu_fail(INST(c), FMU_STATUS_ERROR, call,
-                                "this is a co-simulation FMU; Model Exchange is not implemented");
-}
+/* ---- Model Exchange ------------------------------------------------------------------------------ */
 
 fmi2Status fmi2EnterEventMode(fmi2Component c)
 {
-    return model_exchange(c, "fmi2EnterEventMode");
+    return c == NULL ? fmi2Error : (fmi2Status)fmu_me_enter_event_mode(INST(c), "fmi2EnterEventMode");
 }
 
 fmi2Status fmi2NewDiscreteStates(fmi2Component c, fmi2EventInfo *fmi2eventInfo)
 {
-    (void)fmi2eventInfo;
-    return model_exchange(c, "fmi2NewDiscreteStates");
+    FmuEventInfo info;
+    fmi2Status status;
+    if (c == NULL || fmi2eventInfo == NULL) {
+        return fmi2Error;
+    }
+    status = (fmi2Status)fmu_me_new_discrete_states(INST(c), &info, "fmi2NewDiscreteStates");
+    if (status == fmi2OK) {
+        fmi2eventInfo->newDiscreteStatesNeeded = info.new_discrete_states_needed ? fmi2True : fmi2False;
+        fmi2eventInfo->terminateSimulation = info.terminate ? fmi2True : fmi2False;
+        fmi2eventInfo->nominalsOfContinuousStatesChanged = info.nominals_changed ? fmi2True : fmi2False;
+        fmi2eventInfo->valuesOfContinuousStatesChanged = info.values_changed ? fmi2True : fmi2False;
+        fmi2eventInfo->nextEventTimeDefined = info.next_event_defined ? fmi2True : fmi2False;
+        fmi2eventInfo->nextEventTime = info.next_event_time;
+    }
+    return status;
 }
 
 fmi2Status fmi2EnterContinuousTimeMode(fmi2Component c)
 {
-    return model_exchange(c, "fmi2EnterContinuousTimeMode");
+    return c == NULL ? fmi2Error : (fmi2Status)fmu_me_enter_continuous_mode(INST(c), "fmi2EnterContinuousTimeMode");
 }
 
 fmi2Status fmi2CompletedIntegratorStep(fmi2Component c, fmi2Boolean noSetFMUStatePriorToCurrentPoint,
                                        fmi2Boolean *enterEventMode, fmi2Boolean *terminateSimulation)
 {
+    int enter = 0, terminate = 0;
+    fmi2Status status;
     (void)noSetFMUStatePriorToCurrentPoint;
-    (void)enterEventMode;
-    (void)terminateSimulation;
-    return model_exchange(c, "fmi2CompletedIntegratorStep");
+    if (c == NULL) {
+        return fmi2Error;
+    }
+    status = (fmi2Status)fmu_me_completed_step(INST(c), &enter, &terminate, "fmi2CompletedIntegratorStep");
+    if (enterEventMode != NULL) {
+        *enterEventMode = enter ? fmi2True : fmi2False;
+    }
+    if (terminateSimulation != NULL) {
+        *terminateSimulation = terminate ? fmi2True : fmi2False;
+    }
+    return status;
 }
 
 fmi2Status fmi2SetTime(fmi2Component c, fmi2Real time)
 {
-    (void)time;
-    return model_exchange(c, "fmi2SetTime");
+    return c == NULL ? fmi2Error : (fmi2Status)fmu_me_set_time(INST(c), time, "fmi2SetTime");
 }
 
 fmi2Status fmi2SetContinuousStates(fmi2Component c, const fmi2Real x[], size_t nx)
 {
-    (void)x;
-    (void)nx;
-    return model_exchange(c, "fmi2SetContinuousStates");
+    return c == NULL ? fmi2Error : (fmi2Status)fmu_me_set_states(INST(c), x, nx, "fmi2SetContinuousStates");
 }
 
 fmi2Status fmi2GetDerivatives(fmi2Component c, fmi2Real derivatives[], size_t nx)
 {
-    (void)derivatives;
-    (void)nx;
-    return model_exchange(c, "fmi2GetDerivatives");
+    return c == NULL ? fmi2Error : (fmi2Status)fmu_me_derivatives(INST(c), derivatives, nx, "fmi2GetDerivatives");
 }
 
 fmi2Status fmi2GetEventIndicators(fmi2Component c, fmi2Real eventIndicators[], size_t ni)
 {
-    (void)eventIndicators;
-    (void)ni;
-    return model_exchange(c, "fmi2GetEventIndicators");
+    return c == NULL ? fmi2Error
+                     : (fmi2Status)fmu_me_event_indicators(INST(c), eventIndicators, ni, "fmi2GetEventIndicators");
 }
 
 fmi2Status fmi2GetContinuousStates(fmi2Component c, fmi2Real x[], size_t nx)
 {
-    (void)x;
-    (void)nx;
-    return model_exchange(c, "fmi2GetContinuousStates");
+    return c == NULL ? fmi2Error : (fmi2Status)fmu_me_get_states(INST(c), x, nx, "fmi2GetContinuousStates");
 }
 
 fmi2Status fmi2GetNominalsOfContinuousStates(fmi2Component c, fmi2Real x_nominal[], size_t nx)
 {
-    (void)x_nominal;
-    (void)nx;
-    return model_exchange(c, "fmi2GetNominalsOfContinuousStates");
+    return c == NULL ? fmi2Error
+                     : (fmi2Status)fmu_me_nominals(INST(c), x_nominal, nx, "fmi2GetNominalsOfContinuousStates");
 }

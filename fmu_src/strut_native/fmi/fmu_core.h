@@ -76,7 +76,23 @@ struct FmuInstance {
     char failure[NOTE_LEN];        /* why initialisation failed ("" if it did not) */
     char reported[NOTE_LEN];       /* the last output problem warned about */
     char msg[MODEL_MSG_LEN];
+    /* Model Exchange (fmu_model_exchange.c) */
+    double time;                   /* the time the master set */
+    double *x;                     /* the continuous states the solver integrates */
+    double *dx;                    /* their derivatives, for GetReal of a der(...) variable */
+    unsigned char *before;         /* the values at the last completed step or event: their jumps */
+    unsigned char *model_backup;   /* the model's state before an event, to put back if it fails */
 };
+
+/* What an event iteration tells the master (the members of FMI's event info). */
+typedef struct FmuEventInfo {
+    int new_discrete_states_needed, terminate, nominals_changed, values_changed, next_event_defined;
+    double next_event_time;
+} FmuEventInfo;
+
+/* The counts of the model description (generated with the table; 0 for a co-simulation-only FMU). */
+FMU_INTERNAL extern const size_t FMU_CONTINUOUS_STATES;
+FMU_INTERNAL extern const size_t FMU_EVENT_INDICATORS;
 
 /* The LogCategories of modelDescription.xml, generated with the variable table from the one list
  * in cosim/fmu/model_description.py: the four of the statuses Warning, Discard, Error, Fatal in
@@ -121,12 +137,32 @@ FMU_INTERNAL FmuStatus fmu_begin_set(FmuInstance *inst, const unsigned vr[], siz
                                      const char *call);
 FMU_INTERNAL const FmuVariable *fmu_settable(FmuInstance *inst, unsigned vr, FmuType type, const char *call);
 FMU_INTERNAL void fmu_put_real(FmuInstance *inst, const FmuVariable *v, double value);
-FMU_INTERNAL void fmu_put_int(FmuInstance *inst, const FmuVariable *v, int value);
+FMU_INTERNAL FmuStatus fmu_put_int(FmuInstance *inst, const FmuVariable *v, int value, const char *call);
 FMU_INTERNAL FmuStatus fmu_put_string(FmuInstance *inst, const FmuVariable *v, const char *value,
                                       const char *call);
 
 /* Co-simulation: one step from t over h (Discard with the state kept when the physics refuses it). */
 FMU_INTERNAL FmuStatus fmu_do_step(FmuInstance *inst, double t, double h, const char *call);
+
+/* ---- Model Exchange (fmu_model_exchange.c) ---- */
+FMU_INTERNAL int fmu_me_supported(void);
+FMU_INTERNAL int fmu_me_allocate(FmuInstance *inst);  /* 0 when out of memory */
+FMU_INTERNAL void fmu_me_free(FmuInstance *inst);
+FMU_INTERNAL void fmu_me_start(FmuInstance *inst);     /* at the exit of initialisation */
+FMU_INTERNAL int fmu_me_sync(FmuInstance *inst);       /* the solver's states into the model; 0 if refused */
+FMU_INTERNAL int fmu_me_reference(const FmuInstance *inst, unsigned vr);  /* a state or derivative vr */
+FMU_INTERNAL void fmu_me_refresh(FmuInstance *inst);  /* states and derivatives for GetReal */
+FMU_INTERNAL double fmu_me_real(const FmuInstance *inst, unsigned vr);
+FMU_INTERNAL FmuStatus fmu_me_enter_event_mode(FmuInstance *inst, const char *call);
+FMU_INTERNAL FmuStatus fmu_me_new_discrete_states(FmuInstance *inst, FmuEventInfo *info, const char *call);
+FMU_INTERNAL FmuStatus fmu_me_enter_continuous_mode(FmuInstance *inst, const char *call);
+FMU_INTERNAL FmuStatus fmu_me_completed_step(FmuInstance *inst, int *enter_event, int *terminate, const char *call);
+FMU_INTERNAL FmuStatus fmu_me_set_time(FmuInstance *inst, double t, const char *call);
+FMU_INTERNAL FmuStatus fmu_me_set_states(FmuInstance *inst, const double x[], size_t n, const char *call);
+FMU_INTERNAL FmuStatus fmu_me_get_states(FmuInstance *inst, double x[], size_t n, const char *call);
+FMU_INTERNAL FmuStatus fmu_me_nominals(FmuInstance *inst, double x[], size_t n, const char *call);
+FMU_INTERNAL FmuStatus fmu_me_derivatives(FmuInstance *inst, double dx[], size_t n, const char *call);
+FMU_INTERNAL FmuStatus fmu_me_event_indicators(FmuInstance *inst, double z[], size_t n, const char *call);
 
 /* ---- shared helpers (fmu_instance.c) ---- */
 FMU_INTERNAL char *fmu_copy_string(const char *text);

@@ -287,6 +287,10 @@ static void update_outputs(FmuInstance *inst)
     if (!inst->outputs_stale || inst->model == NULL) {
         return;
     }
+    if (inst->interface == FMU_MODEL_EXCHANGE && (M(inst->mode) & (M(MODE_EVENT) | M(MODE_CONTINUOUS))) &&
+        !fmu_me_sync(inst)) {
+        return;
+    }
     if (inst->binding->outputs(inst->model, inst->values, inst->fresh, inst->scratch, inst->msg) != MODEL_OK) {
         note_output_problem(inst, inst->msg);
         return;
@@ -327,12 +331,17 @@ FmuStatus fmu_begin_get(FmuInstance *inst, const unsigned vr[], size_t n, FmuTyp
                         const char *call)
 {
     size_t i;
-    int outputs_needed = 0;
+    int outputs_needed = 0, states_needed = 0;
     if (n > 0 && (vr == NULL || out == NULL)) {
         return FMU_STATUS_ERROR;
     }
     for (i = 0; i < n; i++) {
-        const FmuVariable *v = checked_variable(inst, vr[i], type, call);
+        const FmuVariable *v;
+        if (type == FMU_REAL && fmu_me_reference(inst, vr[i])) {
+            states_needed = 1;
+            continue;
+        }
+        v = checked_variable(inst, vr[i], type, call);
         if (v == NULL) {
             return FMU_STATUS_ERROR;
         }
@@ -343,11 +352,17 @@ FmuStatus fmu_begin_get(FmuInstance *inst, const unsigned vr[], size_t n, FmuTyp
     if (outputs_needed) {
         update_outputs(inst);
     }
+    if (states_needed) {
+        fmu_me_refresh(inst);
+    }
     return FMU_STATUS_OK;
 }
 
 double fmu_real(const FmuInstance *inst, unsigned vr)
 {
+    if (vr >= inst->table->count) {
+        return fmu_me_real(inst, vr);  /* fmu_begin_get let only a state or a derivative through */
+    }
     return *real_at(inst->values, &inst->table->variables[vr]);
 }
 
@@ -361,7 +376,7 @@ const char *fmu_string(const FmuInstance *inst, unsigned vr)
     return *fmu_string_slot(inst->values, &inst->table->variables[vr]);
 }
 
-#define SETTABLE (M(MODE_INSTANTIATED) | M(MODE_INITIALISATION) | M(MODE_STEP))
+#define SETTABLE (M(MODE_INSTANTIATED) | M(MODE_INITIALISATION) | M(MODE_STEP) | M(MODE_EVENT) | M(MODE_CONTINUOUS))
 
 FmuStatus fmu_begin_set(FmuInstance *inst, const unsigned vr[], size_t n, const void *in, const char *call)
 {
@@ -377,7 +392,13 @@ FmuStatus fmu_begin_set(FmuInstance *inst, const unsigned vr[], size_t n, const 
 /* Whether a variable may be set now; logs why not. */
 const FmuVariable *fmu_settable(FmuInstance *inst, unsigned vr, FmuType type, const char *call)
 {
-    const FmuVariable *v = checked_variable(inst, vr, type, call);
+    const FmuVariable *v;
+    if (fmu_me_reference(inst, vr)) {
+        fmu_log(inst, FMU_STATUS_ERROR, "%s: value reference %u is a continuous state or its derivative: the "
+                "solver sets the states through SetContinuousStates", call, vr);
+        return NULL;
+    }
+    v = checked_variable(inst, vr, type, call);
     if (v == NULL) {
         return NULL;
     }
@@ -410,10 +431,17 @@ void fmu_put_real(FmuInstance *inst, const FmuVariable *v, double value)
     mark_set(inst, v);
 }
 
-void fmu_put_int(FmuInstance *inst, const FmuVariable *v, int value)
+/* A discrete input changes in event mode only (set again to the value it has, it may be set in
+ * continuous-time mode too: some masters set every input at every step). */
+FmuStatus fmu_put_int(FmuInstance *inst, const FmuVariable *v, int value, const char *call)
 {
+    if (inst->mode == MODE_CONTINUOUS && v->causality == FMU_INPUT && *int_at(inst->values, v) != value) {
+        return fmu_fail(inst, FMU_STATUS_ERROR, call, "the discrete input %s = %d changes in event mode only, not "
+                        "in continuous-time mode (it stays %d)", v->name, value, *int_at(inst->values, v));
+    }
     *int_at(inst->values, v) = value;
     mark_set(inst, v);
+    return FMU_STATUS_OK;
 }
 
 FmuStatus fmu_put_string(FmuInstance *inst, const FmuVariable *v, const char *value, const char *call)
@@ -487,11 +515,6 @@ static char *path_of_uri(const char *uri)
 
 /* ---- life cycle ---------------------------------------------------------------------------------- */
 
-static int model_exchange_supported(const FmuModel *binding)
-{
-    (void)binding;
-    return 0;
-}
 
 void fmu_instance_free(FmuInstance *inst)
 {
@@ -509,6 +532,7 @@ void fmu_instance_free(FmuInstance *inst)
     free(inst->outputs);
     free(inst->name);
     free(inst->resource_dir);
+    fmu_me_free(inst);
     free(inst);
 }
 
@@ -525,7 +549,7 @@ static int allocate(FmuInstance *inst, const char *name, const char *resource_ur
     inst->fresh = calloc(1, table->count);
     inst->outputs = calloc(table->count, sizeof(size_t));
     if (inst->name == NULL || inst->values == NULL || inst->scratch == NULL || inst->explicitly_set == NULL ||
-        inst->fresh == NULL || inst->outputs == NULL || !set_start_values(inst)) {
+        inst->fresh == NULL || inst->outputs == NULL || !set_start_values(inst) || !fmu_me_allocate(inst)) {
         return 0;
     }
     for (i = 0; i < table->count; i++) {
@@ -550,7 +574,7 @@ FmuInstance *fmu_instance_new(const char *name, FmuInterface interface, const ch
         fmu_log(&probe, FMU_STATUS_ERROR, "%s: the instance name is missing", call);
         return NULL;
     }
-    if (interface == FMU_MODEL_EXCHANGE && !model_exchange_supported(&FMU_MODEL)) {
+    if (interface == FMU_MODEL_EXCHANGE && !fmu_me_supported()) {
         fmu_log(&probe, FMU_STATUS_ERROR, "%s: %s is a co-simulation FMU; Model Exchange is not implemented", call,
                 table->model_identifier);
         return NULL;
@@ -628,7 +652,8 @@ FmuStatus fmu_exit_initialisation(FmuInstance *inst, const char *call)
     inst->parameters_changed = 0;
     inst->outputs_stale = 1;
     inst->last_time = inst->start_time;
-    inst->mode = MODE_STEP;
+    inst->mode = inst->interface == FMU_MODEL_EXCHANGE ? MODE_EVENT : MODE_STEP;
+    fmu_me_start(inst);
     return FMU_STATUS_OK;
 }
 
@@ -647,6 +672,7 @@ FmuStatus fmu_reset(FmuInstance *inst, const char *call)
     inst->mode = MODE_INSTANTIATED;
     inst->start_time = 0.0;
     inst->last_time = 0.0;
+    inst->time = 0.0;
     inst->parameters_changed = 1;
     inst->outputs_stale = 1;
     inst->failure[0] = '\0';

@@ -77,6 +77,21 @@ typedef struct FmuModel {
     model_status (*step)(void *model, double t, double h, const void *values, char *msg);
     void (*get_state)(const void *model, void *blob);
     model_status (*set_state)(void *model, const void *blob, char *msg);  /* refuses a malformed blob */
+
+    /* Model Exchange: optional, appended. A binding that leaves them out (NULL) is co-simulation only.
+     * The counts are the generated FMU_CONTINUOUS_STATES and FMU_EVENT_INDICATORS of the table. */
+    /* The continuous states as the model holds them, at the inputs in values. */
+    void (*me_get_states)(const void *model, const void *values, double x[]);
+    /* The solver's states into the model, at the inputs in values; refuses non-finite ones. */
+    model_status (*me_set_states)(void *model, const void *values, const double x[], char *msg);
+    void (*me_nominals)(const void *model, double nominal[]);
+    model_status (*me_derivatives)(const void *model, const void *values, double dx[], char *msg);
+    void (*me_event_indicators)(const void *model, const void *values, double z[]);  /* NULL: none */
+    /* Event mode at t: the discrete inputs in values take effect, the inputs' jumps since
+     * before_values (the values at the last completed step) are handled, due switches apply;
+     * *next_event is the next time event (INFINITY if none). NULL: nothing discrete. */
+    model_status (*me_event)(void *model, double t, const void *before_values, const void *values,
+                             double *next_event, char *msg);
 } FmuModel;
 
 /* Hidden even where the build does not pass -fvisibility=hidden (a rebuild from sources/ with

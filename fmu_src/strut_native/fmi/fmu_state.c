@@ -5,7 +5,8 @@
  *   u32 magic, u32 version, u32 guid length, guid bytes, u64 values size, u64 row count,
  *   u64 model state size, i32 mode, f64 start time, f64 last time, i32 has model,
  *   values bytes (string members zeroed), explicitly_set, fresh, model state, failure[NOTE_LEN],
- *   per String row: u32 length, bytes; then u64 FNV-1a checksum of everything before it.
+ *   per String row: u32 length, bytes; f64 time (Model Exchange), u64 state count, the continuous
+ *   states (f64 each); then u64 FNV-1a checksum of everything before it.
  */
 #include <stdint.h>
 #include <stdio.h>
@@ -16,7 +17,7 @@
 
 #define FMU_STATE_MAGIC 0x53464d55u /* "SFMU" */
 #define SERIAL_MAGIC 0x53464d53u    /* "SFMS" */
-#define SERIAL_VERSION 1u
+#define SERIAL_VERSION 2u  /* 2: with the Model Exchange time and states */
 
 typedef struct FmuState {
     unsigned magic;
@@ -30,6 +31,8 @@ typedef struct FmuState {
     int has_model;
     unsigned char *model_state;
     char failure[NOTE_LEN];
+    double time;                   /* Model Exchange: the time and the solver's states */
+    double *x;
 } FmuState;
 
 static size_t model_state_size(const FmuInstance *inst)
@@ -70,6 +73,7 @@ static void free_state(FmuState *state)
     free(state->explicitly_set);
     free(state->fresh);
     free(state->model_state);
+    free(state->x);
     free(state);
 }
 
@@ -87,8 +91,9 @@ static FmuState *new_state(const FmuInstance *inst)
     state->explicitly_set = calloc(1, table->count);
     state->fresh = calloc(1, table->count);
     state->model_state = calloc(1, model_state_size(inst));
+    state->x = calloc(FMU_CONTINUOUS_STATES > 0 ? FMU_CONTINUOUS_STATES : 1, sizeof(double));
     if (state->values == NULL || state->strings == NULL || state->explicitly_set == NULL || state->fresh == NULL ||
-        state->model_state == NULL) {
+        state->model_state == NULL || state->x == NULL) {
         free_state(state);
         return NULL;
     }
@@ -122,6 +127,8 @@ static int capture(const FmuInstance *inst, FmuState *state)
         inst->binding->get_state(inst->model, state->model_state);
     }
     memcpy(state->failure, inst->failure, sizeof state->failure);
+    state->time = inst->time;
+    memcpy(state->x, inst->x, FMU_CONTINUOUS_STATES * sizeof(double));
     return 1;
 }
 
@@ -251,6 +258,9 @@ static model_status restore(FmuInstance *inst, const FmuState *state, char *msg)
     inst->start_time = state->start_time;
     inst->last_time = state->last_time;
     memcpy(inst->failure, state->failure, sizeof inst->failure);
+    inst->time = state->time;
+    memcpy(inst->x, state->x, FMU_CONTINUOUS_STATES * sizeof(double));
+    memcpy(inst->before, inst->values, table->values_size);
     inst->parameters_changed = 0;
     inst->outputs_stale = 1;
     return MODEL_OK;
@@ -463,6 +473,11 @@ static void write_state(const FmuInstance *inst, const FmuState *state, Writer *
             put_text(w, state->strings[i]);
         }
     }
+    put_f64(w, state->time);
+    put_u64(w, FMU_CONTINUOUS_STATES);
+    for (i = 0; i < FMU_CONTINUOUS_STATES; i++) {
+        put_f64(w, state->x[i]);
+    }
     put_u64(w, w->p != NULL && w->n <= w->capacity ? fnv1a(w->p, w->n) : 0);
 }
 
@@ -564,6 +579,13 @@ static int read_body(const FmuInstance *inst, Reader *r, FmuState *state)
             state->strings[i] = take_text(r);
             *fmu_string_slot(state->values, v) = state->strings[i];
         }
+    }
+    state->time = take_f64(r);
+    if (take_u64(r) != FMU_CONTINUOUS_STATES) {
+        return 0;
+    }
+    for (i = 0; i < FMU_CONTINUOUS_STATES; i++) {
+        state->x[i] = take_f64(r);
     }
     if (r->short_read || r->at + 8 != r->n || mode < MODE_INSTANTIATED || mode >= MODE_COUNT ||
         (has_model != 0 && has_model != 1) || ((mode == MODE_STEP || mode == MODE_EVENT ||

@@ -105,4 +105,57 @@ static model_status set_state(void *model, const void *blob, char *msg)
     return MODEL_OK;
 }
 
-const FmuModel FMU_MODEL = {state_size, create, destroy, initial_inputs, outputs, step, get_state, set_state};
+/* ---- Model Exchange ---- */
+
+static void me_get_states(const void *model, const void *values, double x[])
+{
+    (void)values;
+    memcpy(x, ((const QuarterCarModel *)model)->car.state, QUARTER_CAR_STATE_COUNT * sizeof(double));
+}
+
+static model_status me_set_states(void *model, const void *values, const double x[], char *msg)
+{
+    int i;
+    (void)values;
+    for (i = 0; i < QUARTER_CAR_STATE_COUNT; i++) {
+        if (!isfinite(x[i])) {
+            return model_fail(msg, MODEL_INVALID_INPUT, "quarter car state %d = %.17g is not finite", i, x[i]);
+        }
+    }
+    memcpy(((QuarterCarModel *)model)->car.state, x, QUARTER_CAR_STATE_COUNT * sizeof(double));
+    return MODEL_OK;
+}
+
+static void me_nominals(const void *model, double nominal[])
+{
+    (void)model;
+    nominal[0] = 0.01;  /* 10 mm, 0.1 m/s: the scale of the seed's road inputs */
+    nominal[1] = 0.1;
+    nominal[2] = 0.01;
+    nominal[3] = 0.1;
+}
+
+static model_status me_derivatives(const void *model, const void *values, double dx[], char *msg)
+{
+    const QuarterCarModel *m = model;
+    const QuarterCarValues *v = values;
+    char r[32];
+    model_status status = body_check_road(&v->in, msg);
+    if (status == MODEL_OK && !isfinite(v->in.F_strut)) {
+        status = model_fail(msg, MODEL_INVALID_INPUT, "input F_strut = %s N is not finite",
+                            model_repr(r, v->in.F_strut));
+    }
+    if (status == MODEL_OK) {
+        quarter_car_derivatives(&m->car, m->car.state, v->in.F_strut, v->in.z_road, v->in.v_road, dx);
+    }
+    return status;
+}
+
+static void me_event_indicators(const void *model, const void *values, double z[])
+{
+    const QuarterCarValues *v = values;
+    z[0] = quarter_car_lift_off_indicator(&((const QuarterCarModel *)model)->car, v->in.z_road, v->in.v_road);
+}
+
+const FmuModel FMU_MODEL = {state_size, create, destroy, initial_inputs, outputs, step, get_state, set_state,
+                            me_get_states, me_set_states, me_nominals, me_derivatives, me_event_indicators, NULL};

@@ -118,4 +118,48 @@ static model_status set_state(void *model, const void *blob, char *msg)
     return MODEL_OK;
 }
 
-const FmuModel FMU_MODEL = {state_size, create, destroy, initial_inputs, outputs, step, get_state, set_state};
+/* ---- Model Exchange ---- */
+
+static void me_get_states(const void *model, const void *values, double x[])
+{
+    rig_me_states(&((const RigModel *)model)->rig, ((const RigValues *)values)->in.z_road, x);
+}
+
+static model_status me_set_states(void *model, const void *values, const double x[], char *msg)
+{
+    int i;
+    (void)values;
+    for (i = 0; i < RIG_STATE_COUNT; i++) {
+        if (!isfinite(x[i])) {
+            return model_fail(msg, MODEL_INVALID_INPUT, "rig state %d = %.17g is not finite", i, x[i]);
+        }
+    }
+    rig_me_set_states(&((RigModel *)model)->rig, x);
+    return MODEL_OK;
+}
+
+static void me_nominals(const void *model, double nominal[])
+{
+    (void)model;
+    nominal[0] = 0.01;  /* 10 mm, 0.1 m/s: the scale of the seed's road inputs */
+    nominal[1] = 0.1;
+    nominal[2] = 0.01;
+}
+
+static model_status me_derivatives(const void *model, const void *values, double dx[], char *msg)
+{
+    const RigValues *v = values;
+    char r[32];
+    model_status status = body_check_road(&v->in, msg);
+    if (status == MODEL_OK && !isfinite(v->in.F_strut)) {
+        status = model_fail(msg, MODEL_INVALID_INPUT, "input F_strut = %s N is not finite",
+                            model_repr(r, v->in.F_strut));
+    }
+    if (status == MODEL_OK) {
+        rig_me_derivatives(&((const RigModel *)model)->rig, v->in.F_strut, v->in.z_road, dx);
+    }
+    return status;
+}
+
+const FmuModel FMU_MODEL = {state_size, create, destroy, initial_inputs, outputs, step, get_state, set_state,
+                            me_get_states, me_set_states, me_nominals, me_derivatives, NULL, NULL};

@@ -83,4 +83,42 @@ static model_status set_state(void *model, const void *blob, char *msg)
     return strut_set_state(((StrutModel *)model)->strut, blob, msg);
 }
 
-const FmuModel FMU_MODEL = {strut_state_size, create, destroy, initial_inputs, outputs, step, get_state, set_state};
+/* ---- Model Exchange ---- */
+
+static void me_get_states(const void *model, const void *values, double x[])
+{
+    strut_me_states(((const StrutModel *)model)->strut, ((const StrutValues *)values)->in.v, x);
+}
+
+static model_status me_set_states(void *model, const void *values, const double x[], char *msg)
+{
+    return strut_me_set_states(((StrutModel *)model)->strut, x, ((const StrutValues *)values)->in.v, msg);
+}
+
+static void me_nominals(const void *model, double nominal[])
+{
+    strut_me_nominals(((const StrutModel *)model)->strut, nominal);
+}
+
+static model_status me_derivatives(const void *model, const void *values, double dx[], char *msg)
+{
+    const StrutValues *v = values;
+    return strut_me_derivatives(((const StrutModel *)model)->strut, v->in.x, v->in.v, dx, msg);
+}
+
+static void me_event_indicators(const void *model, const void *values, double z[])
+{
+    strut_me_event_indicators(((const StrutModel *)model)->strut, ((const StrutValues *)values)->in.x, z);
+}
+
+static model_status me_event(void *model, double t, const void *before_values, const void *values,
+                             double *next_event, char *msg)
+{
+    const StrutValues *v = values;
+    return strut_me_event(((StrutModel *)model)->strut, t, ((const StrutValues *)before_values)->in.x, v->in.x,
+                          v->in.v, v->in.spring_cmd, v->in.damper_cmd, next_event, msg);
+}
+
+const FmuModel FMU_MODEL = {strut_state_size, create, destroy, initial_inputs, outputs, step, get_state, set_state,
+                            me_get_states, me_set_states, me_nominals, me_derivatives, me_event_indicators,
+                            me_event};

@@ -83,8 +83,8 @@ double quarter_car_tyre_force(const QuarterCar *c, double z_wheel, double v_whee
     return f > 0.0 ? f : 0.0;
 }
 
-static void derivatives(const QuarterCar *c, const double s[4], double F_strut, double z_road, double v_road,
-                        double d[4])
+void quarter_car_derivatives(const QuarterCar *c, const double s[4], double F_strut, double z_road, double v_road,
+                             double d[4])
 {
     const QuarterCarParameters *p = &c->params;
     d[0] = s[1];
@@ -131,19 +131,19 @@ model_status quarter_car_step(QuarterCar *c, double t, double h, double F_strut,
         double s0 = (double)i * hs, sm, s1, h6;
         sm = s0 + 0.5 * hs;
         s1 = s0 + hs;
-        derivatives(c, state, F_strut + slope * s0, z_road + v_road * s0, v_road, k1);
+        quarter_car_derivatives(c, state, F_strut + slope * s0, z_road + v_road * s0, v_road, k1);
         for (j = 0; j < 4; j++) {
             s[j] = state[j] + 0.5 * hs * k1[j];
         }
-        derivatives(c, s, F_strut + slope * sm, z_road + v_road * sm, v_road, k2);
+        quarter_car_derivatives(c, s, F_strut + slope * sm, z_road + v_road * sm, v_road, k2);
         for (j = 0; j < 4; j++) {
             s[j] = state[j] + 0.5 * hs * k2[j];
         }
-        derivatives(c, s, F_strut + slope * sm, z_road + v_road * sm, v_road, k3);
+        quarter_car_derivatives(c, s, F_strut + slope * sm, z_road + v_road * sm, v_road, k3);
         for (j = 0; j < 4; j++) {
             s[j] = state[j] + hs * k3[j];
         }
-        derivatives(c, s, F_strut + slope * s1, z_road + v_road * s1, v_road, k4);
+        quarter_car_derivatives(c, s, F_strut + slope * s1, z_road + v_road * s1, v_road, k4);
         h6 = hs / 6.0;
         for (j = 0; j < 4; j++) {
             state[j] = state[j] + h6 * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j]);
@@ -169,4 +169,11 @@ void quarter_car_outputs(const QuarterCar *c, double F_strut, double z_road, dou
     out->x = c->state[0] - c->state[2];
     out->v = c->state[1] - c->state[3];
     out->F_tyre = quarter_car_tyre_force(c, c->state[2], c->state[3], z_road, v_road);
+}
+
+/* The tyre's force before it is clipped at 0: the surface where the wheel lifts off. */
+double quarter_car_lift_off_indicator(const QuarterCar *c, double z_road, double v_road)
+{
+    const QuarterCarParameters *p = &c->params;
+    return c->F_tyre0 + p->k_tyre * (z_road - c->state[2]) + p->c_tyre * (v_road - c->state[3]);
 }

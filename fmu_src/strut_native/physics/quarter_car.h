@@ -38,4 +38,11 @@ model_status quarter_car_step(QuarterCar *c, double t, double h, double F_strut,
                               char *msg);
 void quarter_car_outputs(const QuarterCar *c, double F_strut, double z_road, double v_road, QuarterCarOutputs *out);
 
+/* Model Exchange: the states are `state` (z_body, v_body, z_wheel, v_wheel), their rates those
+ * quarter_car_step integrates; one event indicator, the unclipped tyre force (lift-off at 0). */
+#define QUARTER_CAR_STATE_COUNT 4
+void quarter_car_derivatives(const QuarterCar *c, const double s[4], double F_strut, double z_road, double v_road,
+                             double d[4]);
+double quarter_car_lift_off_indicator(const QuarterCar *c, double z_road, double v_road);
+
 #endif

@@ -178,3 +178,30 @@ double rig_h_prev(const SprungMass *r)
 {
     return r->h_prev;
 }
+
+/* ---- Model Exchange: the equations rig_step integrates ---------------------------------------- */
+
+void rig_me_states(const SprungMass *r, double z_road, double x[RIG_STATE_COUNT])
+{
+    x[0] = r->z;
+    x[1] = r->vz;
+    x[2] = r->has_z_act ? r->z_act : z_road;
+}
+
+void rig_me_set_states(SprungMass *r, const double x[RIG_STATE_COUNT])
+{
+    r->z = x[0];
+    r->vz = x[1];
+    if (r->params.tau_actuator != 0.0) {
+        r->z_act = x[2];
+        r->has_z_act = 1;
+    }
+}
+
+void rig_me_derivatives(const SprungMass *r, double F_strut, double z_road, double d[RIG_STATE_COUNT])
+{
+    double tau = r->params.tau_actuator;
+    d[0] = r->vz;
+    d[1] = rig_acceleration(r, F_strut, r->vz);
+    d[2] = tau == 0.0 ? 0.0 : (z_road - (r->has_z_act ? r->z_act : z_road)) / tau;
+}

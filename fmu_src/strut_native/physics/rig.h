@@ -42,4 +42,11 @@ int rig_step_taken(const SprungMass *r);
 double rig_F_end(const SprungMass *r);
 double rig_h_prev(const SprungMass *r);
 
+/* Model Exchange: states (z_body, v_body, z_act), the last the actuator's lag (its rate is 0
+ * and it is not read with tau_actuator = 0, where the actuator is the road); no switching surface. */
+#define RIG_STATE_COUNT 3
+void rig_me_states(const SprungMass *r, double z_road, double x[RIG_STATE_COUNT]);
+void rig_me_set_states(SprungMass *r, const double x[RIG_STATE_COUNT]);
+void rig_me_derivatives(const SprungMass *r, double F_strut, double z_road, double d[RIG_STATE_COUNT]);
+
 #endif

@@ -167,31 +167,49 @@ static double capped_damper_force(const Strut *s, double v, int hard)
     return D;
 }
 
+/* The spring valve's delays (opening, closing) at the state: from the force across it. */
+static model_status spring_delays(const Strut *s, const double state[5], double x, double v, double delay[2],
+                                  char *msg)
+{
+    int spring_open = s->s.spring_valve.state == 0;
+    double pJ, dF;
+    Circuit c;
+    model_status status = circuit(s, state[iT1], state[iT2], state[iV2], state[iQ2], x, v, spring_open, &c, msg);
+    if (status != MODEL_OK) {
+        return status;
+    }
+    pJ = junction_pressure(&s->geom, c.p1, c.p2, c.Q1, c.Q2, spring_open);
+    dF = s->A * fabs(pJ - c.p2);
+    delay[0] = s->params.valve_delay_fraction * linear_response_time(&s->spring_law, dF);
+    delay[1] = s->params.valve_delay_fraction * linear_response_time(&s->spring_close_law, dF);
+    return MODEL_OK;
+}
+
+/* The damper valve's delays (opening, closing) at the speed v. */
+static void damper_delays(const Strut *s, double v, double delay[2])
+{
+    delay[0] = s->params.valve_delay_fraction * parabolic_response_time(&s->damper_open_law, fabs(v));
+    delay[1] = s->params.valve_delay_fraction * parabolic_response_time(&s->damper_law, fabs(v));
+}
+
 /* Apply the valve switches due at t; closing the spring valve stops branch 2. */
 static model_status update_valves(Strut *s, double t, double state[5], double x, double v, char *msg)
 {
     DelayedValve *spring = &s->s.spring_valve;
     DelayedValve *damper = &s->s.damper_valve;
+    double delay[2];
     if (spring->count > 0) {
-        int spring_open = spring->state == 0;
-        double pJ, dF, delay_open, delay_close;
-        Circuit c;
-        model_status status = circuit(s, state[iT1], state[iT2], state[iV2], state[iQ2], x, v, spring_open, &c, msg);
+        model_status status = spring_delays(s, state, x, v, delay, msg);
         if (status != MODEL_OK) {
             return status;
         }
-        pJ = junction_pressure(&s->geom, c.p1, c.p2, c.Q1, c.Q2, spring_open);
-        dF = s->A * fabs(pJ - c.p2);
-        delay_open = s->params.valve_delay_fraction * linear_response_time(&s->spring_law, dF);
-        delay_close = s->params.valve_delay_fraction * linear_response_time(&s->spring_close_law, dF);
-        if (delayed_valve_update(spring, t, delay_open, delay_close) && spring->state == 1) {
+        if (delayed_valve_update(spring, t, delay[0], delay[1]) && spring->state == 1) {
             state[iQ2] = 0.0;
         }
     }
     if (damper->count > 0) {
-        double delay_open = s->params.valve_delay_fraction * parabolic_response_time(&s->damper_open_law, fabs(v));
-        double delay_close = s->params.valve_delay_fraction * parabolic_response_time(&s->damper_law, fabs(v));
-        delayed_valve_update(damper, t, delay_open, delay_close);
+        damper_delays(s, v, delay);
+        delayed_valve_update(damper, t, delay[0], delay[1]);
     }
     return MODEL_OK;
 }
@@ -709,4 +727,118 @@ model_status strut_set_state(Strut *s, const void *blob, char *msg)
     }
     free(b);
     return status;
+}
+
+/* ---- Model Exchange -------------------------------------------------------------------------- */
+
+/* The piston flow's share of branch 2 when the valve is open: r A v with r = L1 / (L1 + L2). */
+static double branch_share(const Strut *s, double v)
+{
+    if (s->s.spring_valve.state != 0) {
+        return 0.0;
+    }
+    return flow_split_of_jump(&s->geom, s->A * v);
+}
+
+void strut_me_states(const Strut *s, double v, double xhat[STRUT_STATE_COUNT])
+{
+    memcpy(xhat, s->s.state, 5 * sizeof(double));
+    xhat[iQ2] = s->s.state[iQ2] + branch_share(s, v);
+}
+
+model_status strut_me_set_states(Strut *s, const double xhat[STRUT_STATE_COUNT], double v, char *msg)
+{
+    static const char *const names[5] = {"T1", "T2", "V2", "Q2", "y"};
+    int i;
+    for (i = 0; i < 5; i++) {
+        if (!isfinite(xhat[i])) {
+            return model_fail(msg, MODEL_INVALID_INPUT, "continuous state %s = %.17g is not finite", names[i],
+                              xhat[i]);
+        }
+    }
+    memcpy(s->s.state, xhat, 5 * sizeof(double));
+    s->s.state[iQ2] = xhat[iQ2] - branch_share(s, v);
+    s->s.has_x_end = 0;  /* the solver follows x itself: no correction for an extrapolated x */
+    return MODEL_OK;
+}
+
+void strut_me_nominals(const Strut *s, double nominal[STRUT_STATE_COUNT])
+{
+    nominal[iT1] = s->params.T_static;
+    nominal[iT2] = s->params.T_static;
+    nominal[iV2] = s->params.V2_static;
+    nominal[iQ2] = s->A * 0.1;  /* the flow of a 0.1 m/s stroke */
+    nominal[iY] = 0.01;
+}
+
+model_status strut_me_derivatives(const Strut *s, double x, double v, double d[STRUT_STATE_COUNT], char *msg)
+{
+    model_status status = check_inputs(s, x, v, "", msg);
+    if (status != MODEL_OK) {
+        return status;
+    }
+    /* dQ2/dt without the acceleration term is the rate of the shifted state Q2 + r A v */
+    return derivatives(s, s->s.state, x, v, s->s.spring_valve.state == 0, d, msg);
+}
+
+void strut_me_event_indicators(const Strut *s, double x, double z[STRUT_EVENT_INDICATOR_COUNT])
+{
+    z[0] = x - s->params.x_min;  /* the end stops' force has a kink at the ends of the stroke */
+    z[1] = s->params.x_max - x;
+}
+
+/* The earliest time a queued switch of the valve can be due, its delay taken from now. */
+static double next_switch(const DelayedValve *valve, const double delay[2])
+{
+    const ValveSwitch *head;
+    if (valve->count == 0) {
+        return INFINITY;
+    }
+    head = &valve->pending[valve->head];
+    return head->t + delay[head->value];
+}
+
+/* Event mode at t: x may have jumped from x_before (the gas in accumulator 1 follows it
+ * adiabatically, as a co-simulation step's correction does); the commands register at t; the
+ * switches due apply (the branch flow is 0 where the spring valve switched: the shifted state
+ * starts from the piston flow's share when it opens); *next_event is the next switch's time (INFINITY if none). */
+model_status strut_me_event(Strut *s, double t, double x_before, double x, double v, int spring_cmd, int damper_cmd,
+                            double *next_event, char *msg)
+{
+    double delay[2];
+    model_status status = check_inputs(s, x, v, "", msg);
+    if (status == MODEL_OK && (spring_cmd < 0 || spring_cmd > 1 || damper_cmd < 0 || damper_cmd > 1)) {
+        status = model_fail(msg, MODEL_INVALID_INPUT, "spring_cmd = %d, damper_cmd = %d must be 0 or 1", spring_cmd,
+                            damper_cmd);
+    }
+    if (status == MODEL_OK && x_before != x) {
+        s->s.has_x_end = 1;
+        s->s.x_end = x_before;
+        status = T1_at(s, x, s->s.state[iT1], s->s.state[iV2], &s->s.state[iT1], msg);
+        s->s.has_x_end = 0;
+    }
+    if (status == MODEL_OK) {
+        status = delayed_valve_command(&s->s.spring_valve, "spring", t, spring_cmd, msg);
+    }
+    if (status == MODEL_OK) {
+        status = delayed_valve_command(&s->s.damper_valve, "damper", t, damper_cmd, msg);
+    }
+    if (status != MODEL_OK) {
+        return status;
+    }
+    status = update_valves(s, t, s->s.state, x, v, msg);  /* the branch flow is 0 where the valve switched */
+    if (status != MODEL_OK) {
+        return status;
+    }
+    s->s.t = t;
+    status = spring_delays(s, s->s.state, x, v, delay, msg);
+    if (status != MODEL_OK) {
+        return status;
+    }
+    *next_event = next_switch(&s->s.spring_valve, delay);
+    damper_delays(s, v, delay);
+    if (next_switch(&s->s.damper_valve, delay) < *next_event) {
+        *next_event = next_switch(&s->s.damper_valve, delay);
+    }
+    return MODEL_OK;
 }
