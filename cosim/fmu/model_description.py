@@ -3,7 +3,7 @@
 :func:`rewrite_model_description` adds every attribute the table knows (units and
 ``UnitDefinitions``, descriptions, min/max, variability, ``initial``, output dependencies,
 ``InitialUnknowns``) to a description that lists the variables: pythonfmu's for the Python
-flavour, :func:`native_skeleton`'s for the native one. :func:`slave_metadata` reads the model's
+flavour, :func:`native_skeleton`'s for the native one. :func:`spec_metadata` reads the model's
 description, author, licence and default experiment from its spec in ``strut_fmi/registry.py``,
 which the Python slave script reads too, so both flavours declare them once, there.
 """
@@ -11,12 +11,18 @@ which the Python slave script reads too, so both flavours declare them once, the
 from __future__ import annotations
 
 import datetime
+import os
+import subprocess
+from pathlib import Path
 from xml.dom import minidom
 from xml.etree import ElementTree as ET
 
 from strut_fmi import registry
 from strut_fmi.units import BASE_UNITS, base_exponents
 
+
+# The one list of log categories: modelDescription.xml's LogCategories and, generated from it, the
+# C core's (cosim/fmu/native_codegen.py); the C core needs the status categories first, logAll last.
 LOG_CATEGORIES = (
     ("logStatusWarning", "Log messages with fmi2Warning status."),
     ("logStatusDiscard", "Log messages with fmi2Discard status."),
@@ -24,6 +30,27 @@ LOG_CATEGORIES = (
     ("logStatusFatal", "Log messages with fmi2Fatal status."),
     ("logAll", "Log all messages."),
 )
+
+
+# Model Exchange: each native FMU's continuous states (name, unit, description), in the order of its
+# C binding (fmu_src/strut_native/fmi/*_fmu.c), and its number of event indicators. In
+# modelDescription.xml they follow the table's variables: state i has value reference
+# len(table) + i, its derivative der(<name>) len(table) + len(states) + i. The python flavour
+# (pythonfmu: co-simulation only) has neither.
+CONTINUOUS_STATES: dict[str, tuple[tuple[str, str, str], ...]] = {
+    "HydroPneumaticStrut": (
+        ("state.T1", "K", "state: gas temperature, accumulator 1"),
+        ("state.T2", "K", "state: gas temperature, accumulator 2"),
+        ("state.V2", "m3", "state: gas volume, accumulator 2"),
+        ("state.Q2_shifted", "m3/s", "state: branch flow Q2 plus the share L1/(L1+L2) of the piston flow A v "
+                                      "(Q2 itself while the spring valve is closed)"),
+        ("state.y", "m", "state: displacement of the anelastic series damper"),
+    ),
+}
+EVENT_INDICATORS = {"HydroPneumaticStrut": 2}
+# The rig's and the quarter car's bindings carry Model Exchange hooks too (rig_me_*, the tyre's
+# lift-off indicator), but they offer co-simulation only until a comparison with their
+# co-simulation passes: the quarter car's first one did not (docs/native.md).
 
 
 class BuildError(RuntimeError):
@@ -47,14 +74,53 @@ def _unit_definitions(variables) -> ET.Element:
     return node
 
 
-def rewrite_model_description(xml_text: bytes, variables) -> bytes:
-    """A model description with every attribute the table knows added."""
+def _state_variables(scalars, variables, states) -> None:
+    """The attributes of the continuous states and their derivatives (after the table's rows)."""
+    names = [name for name, _, _ in states] + [f"der({name})" for name, _, _ in states]
+    if [s.get("name") for s in scalars[len(variables):]] != names:
+        raise BuildError("the model description's continuous states are not the binding's")
+    for i, (name, unit, description) in enumerate(states):
+        for node, text in ((scalars[len(variables) + i], description),
+                           (scalars[len(variables) + len(states) + i], f"rate of {name}")):
+            node.set("description", text)
+            node.set("causality", "local")
+            node.set("variability", "continuous")
+            node.set("initial", "calculated")
+        scalars[len(variables) + i].find("Real").attrib = {"unit": unit}
+        scalars[len(variables) + len(states) + i].find("Real").attrib = {
+            "derivative": str(len(variables) + i + 1)}
+
+
+def _model_structure(structure, variables, states) -> None:
+    index = {v.name: i + 1 for i, v in enumerate(variables)}  # ModelStructure counts from 1
+    outputs = ET.SubElement(structure, "Outputs")
+    initial_unknowns = []
+    for var in variables:
+        if var.causality == "output":
+            ET.SubElement(outputs, "Unknown", index=str(index[var.name]),
+                          dependencies=" ".join(str(index[name]) for name in var.depends_on))
+            initial_unknowns.append(index[var.name])
+    if states:
+        derivatives = ET.SubElement(structure, "Derivatives")
+        for i in range(len(states)):  # no dependencies attribute: may depend on every known
+            ET.SubElement(derivatives, "Unknown", index=str(len(variables) + len(states) + i + 1))
+        initial_unknowns += [len(variables) + i + 1 for i in range(2 * len(states))]
+    if initial_unknowns:
+        node = ET.SubElement(structure, "InitialUnknowns")
+        for position in initial_unknowns:  # no dependencies attribute: may depend on every known
+            ET.SubElement(node, "Unknown", index=str(position))
+
+
+def rewrite_model_description(xml_text: bytes, variables, states=()) -> bytes:
+    """A model description with every attribute the table knows added (and, for Model Exchange,
+    the continuous states and their derivatives after the table's variables)."""
     root = ET.fromstring(xml_text)
     model_variables = root.find("ModelVariables")
     scalars = model_variables.findall("ScalarVariable")
-    if [s.get("name") for s in scalars] != [v.name for v in variables]:
+    if [s.get("name") for s in scalars[:len(variables)]] != [v.name for v in variables]:
         raise BuildError("the model description lists the variables in another order than the table")
-    for vr, (node, var) in enumerate(zip(scalars, variables)):
+    _state_variables(scalars, variables, states)
+    for vr, (node, var) in enumerate(zip(scalars[:len(variables)], variables)):
         if int(node.get("valueReference")) != vr:
             raise BuildError(f"{var.name}: value reference {node.get('valueReference')} is not its table row {vr}")
         node.set("description", var.description)
@@ -83,18 +149,7 @@ def rewrite_model_description(xml_text: bytes, variables) -> bytes:
     structure = root.find("ModelStructure")
     for child in list(structure):
         structure.remove(child)
-    index = {v.name: i + 1 for i, v in enumerate(variables)}  # ModelStructure counts from 1
-    outputs = ET.SubElement(structure, "Outputs")
-    initial_unknowns = []
-    for var in variables:
-        if var.causality == "output":
-            ET.SubElement(outputs, "Unknown", index=str(index[var.name]),
-                          dependencies=" ".join(str(index[name]) for name in var.depends_on))
-            initial_unknowns.append(var)
-    if initial_unknowns:
-        node = ET.SubElement(structure, "InitialUnknowns")
-        for var in initial_unknowns:  # no dependencies attribute: may depend on every known
-            ET.SubElement(node, "Unknown", index=str(index[var.name]))
+    _model_structure(structure, variables, states)
     pretty = minidom.parseString(ET.tostring(root, encoding="utf-8")).toprettyxml(indent="  ", encoding="UTF-8")
     return b"\n".join(line for line in pretty.splitlines() if line.strip())
 
@@ -108,33 +163,58 @@ def spec_metadata(spec: registry.FmuSpec) -> dict[str, object]:
                 "step_size": experiment.step_size}}
 
 
-def slave_metadata(script: str) -> dict[str, object]:
-    """:func:`spec_metadata` of the FMU whose slave script in ``strut_fmi/slaves`` is ``script``."""
-    spec = next((s for s in registry.FMUS if s.slave_script == script), None)
-    if spec is None:
-        raise BuildError(f"{script}: no FMU in strut_fmi/registry.py has this slave script")
-    return spec_metadata(spec)
+def build_epoch(repository: Path | None = None) -> int:
+    """The time a build states, in seconds since 1970: ``SOURCE_DATE_EPOCH`` if set, else the
+    commit time of the checkout the sources come from, else 1980-01-01 (the earliest a zip entry
+    can carry). Never the wall clock, so the same sources give the same bytes."""
+    if os.environ.get("SOURCE_DATE_EPOCH", "").strip():
+        return int(os.environ["SOURCE_DATE_EPOCH"])
+    repository = repository or Path(__file__).resolve().parents[2]
+    try:
+        run = subprocess.run(["git", "-C", str(repository), "log", "-1", "--format=%ct"], capture_output=True,
+                             text=True, timeout=30)
+    except (OSError, subprocess.TimeoutExpired):
+        run = None
+    if run is not None and run.returncode == 0 and run.stdout.strip().isdigit():
+        return int(run.stdout.strip())
+    return 315532800
+
+
+def build_date(epoch: int) -> str:
+    """generationDateAndTime for a build epoch (UTC, ISO 8601)."""
+    return datetime.datetime.fromtimestamp(epoch, datetime.timezone.utc).strftime("%Y-%m-%dT%H:%M:%SZ")
+
+
+COMMON_CAPABILITIES = {
+    "needsExecutionTool": "false", "canBeInstantiatedOnlyOncePerProcess": "false",
+    "canNotUseMemoryManagementFunctions": "true", "canGetAndSetFMUstate": "true", "canSerializeFMUstate": "true",
+    "providesDirectionalDerivative": "false"}
 
 
 def native_skeleton(model_identifier: str, guid: str, variables, metadata: dict, source_files: list[str],
-                    generation_tool: str) -> bytes:
+                    generation_tool: str, states=(), event_indicators: int = 0) -> bytes:
     """The native flavour's model description before :func:`rewrite_model_description`: the
-    model's attributes, its capabilities, the source files and the variables by name and type."""
+    model's attributes, its capabilities (Model Exchange too if it has continuous states), the
+    source files and the variables by name and type."""
     root = ET.Element("fmiModelDescription", {
         "fmiVersion": "2.0", "modelName": model_identifier, "guid": guid,
         "description": metadata["description"], "author": metadata["author"], "license": metadata["license"],
         "version": metadata["version"], "generationTool": generation_tool,
-        "generationDateAndTime": datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%dT%H:%M:%SZ"),
-        "variableNamingConvention": "structured", "numberOfEventIndicators": "0"})
-    cosim = ET.SubElement(root, "CoSimulation", {
-        "modelIdentifier": model_identifier, "needsExecutionTool": "false",
-        "canHandleVariableCommunicationStepSize": "true", "canInterpolateInputs": "false",
-        "maxOutputDerivativeOrder": "0", "canRunAsynchronuously": "false",
-        "canBeInstantiatedOnlyOncePerProcess": "false", "canNotUseMemoryManagementFunctions": "true",
-        "canGetAndSetFMUstate": "true", "canSerializeFMUstate": "true", "providesDirectionalDerivative": "false"})
-    files = ET.SubElement(cosim, "SourceFiles")
-    for name in source_files:
-        ET.SubElement(files, "File", name=name)
+        "generationDateAndTime": build_date(build_epoch()),
+        "variableNamingConvention": "structured", "numberOfEventIndicators": str(event_indicators if states else 0)})
+    interfaces = []
+    if states:
+        interfaces.append(ET.SubElement(root, "ModelExchange", {
+            "modelIdentifier": model_identifier, "completedIntegratorStepNotNeeded": "false",
+            **COMMON_CAPABILITIES}))
+    interfaces.append(ET.SubElement(root, "CoSimulation", {
+        "modelIdentifier": model_identifier, "canHandleVariableCommunicationStepSize": "true",
+        "canInterpolateInputs": "false", "maxOutputDerivativeOrder": "0", "canRunAsynchronuously": "false",
+        **COMMON_CAPABILITIES}))
+    for interface in interfaces:
+        files = ET.SubElement(interface, "SourceFiles")
+        for name in source_files:
+            ET.SubElement(files, "File", name=name)
     categories = ET.SubElement(root, "LogCategories")
     for name, description in LOG_CATEGORIES:
         ET.SubElement(categories, "Category", name=name, description=description)
@@ -146,5 +226,8 @@ def native_skeleton(model_identifier: str, guid: str, variables, metadata: dict,
     for vr, var in enumerate(variables):
         node = ET.SubElement(model_variables, "ScalarVariable", name=var.name, valueReference=str(vr))
         ET.SubElement(node, var.type)
+    names = [name for name, _, _ in states] + [f"der({name})" for name, _, _ in states]
+    for vr, name in enumerate(names, start=len(variables)):
+        ET.SubElement(ET.SubElement(model_variables, "ScalarVariable", name=name, valueReference=str(vr)), "Real")
     ET.SubElement(root, "ModelStructure")
     return ET.tostring(root, encoding="utf-8")

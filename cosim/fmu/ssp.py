@@ -29,7 +29,7 @@ from strut_fmi.units import BASE_UNITS, base_exponents
 
 from cosim.fmu.build import build_one
 from cosim.fmu.model_description import BuildError
-from cosim.fmu.native_build import NativeSpec, build_native_one
+from cosim.fmu.native_build import build_native_one
 
 NS = {"ssd": "http://ssp-standard.org/SSP1/SystemStructureDescription",
       "ssc": "http://ssp-standard.org/SSP1/SystemStructureCommon",
@@ -131,9 +131,7 @@ def build_fmus(identifiers: tuple[str, ...], out: Path, flavour: str = "native")
     for identifier in dict.fromkeys(identifiers):
         spec = registry.spec(identifier)
         if flavour == "native":
-            native = NativeSpec(spec.model_identifier, spec.slave_script, spec.variables, spec.binding, spec.header,
-                                spec.values_type)
-            paths[identifier] = build_native_one(native, Path(out)).fmu
+            paths[identifier] = build_native_one(spec, Path(out)).fmu
         else:
             paths[identifier] = build_one(spec, Path(out))
     return paths

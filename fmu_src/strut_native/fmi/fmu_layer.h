@@ -1,8 +1,10 @@
-/* The generic FMI 2.0 co-simulation layer shared by the native FMUs.
+/* The binding interface of the native FMUs: what a model gives the generic FMI layer.
  *
- * fmu_layer.c implements every fmi2* function once: instances, modes and their checks, logging,
- * get/set by value reference through the variable table, FMU state and its serialisation. What
- * differs between FMUs comes from two places, both linked into each FMU's binary exactly once:
+ * The layer is a version-neutral core (fmu_core.h: the instance in fmu_instance.c, the FMU state
+ * in fmu_state.c) under thin ABI files (fmi2_abi.c; fmi3_abi.c): instances, modes and their
+ * checks, logging, get/set by value reference through the variable table, FMU state and its
+ * serialisation are written once. What differs between FMUs comes from two places, both linked
+ * into each FMU's binary exactly once:
  *
  *  - FMU_VARIABLES, the variable table, generated at build time by cosim/fmu/native_codegen.py
  *    from fmu_src/strut_fmi/table.py (the same table the Python flavour registers from). Each row
@@ -10,8 +12,8 @@
  *  - FMU_MODEL, the binding (strut_fmu.c, rig_fmu.c): how to build the physics from the values,
  *    step it, evaluate the outputs and copy its state.
  *
- * Only the fmi2* functions are exported (build with -fvisibility=hidden; fmi2Functions.h marks
- * them FMI2_Export). There is no global mutable state: everything lives in the instance.
+ * Only the fmi* functions are exported (build with -fvisibility=hidden; the FMI headers mark
+ * them for export). There is no global mutable state: everything lives in the instance.
  */
 #ifndef STRUT_FMU_LAYER_H
 #define STRUT_FMU_LAYER_H
@@ -75,6 +77,21 @@ typedef struct FmuModel {
     model_status (*step)(void *model, double t, double h, const void *values, char *msg);
     void (*get_state)(const void *model, void *blob);
     model_status (*set_state)(void *model, const void *blob, char *msg);  /* refuses a malformed blob */
+
+    /* Model Exchange: optional, appended. A binding that leaves them out (NULL) is co-simulation only.
+     * The counts are the generated FMU_CONTINUOUS_STATES and FMU_EVENT_INDICATORS of the table. */
+    /* The continuous states as the model holds them, at the inputs in values. */
+    void (*me_get_states)(const void *model, const void *values, double x[]);
+    /* The solver's states into the model, at the inputs in values; refuses non-finite ones. */
+    model_status (*me_set_states)(void *model, const void *values, const double x[], char *msg);
+    void (*me_nominals)(const void *model, double nominal[]);
+    model_status (*me_derivatives)(const void *model, const void *values, double dx[], char *msg);
+    void (*me_event_indicators)(const void *model, const void *values, double z[]);  /* NULL: none */
+    /* Event mode at t: the discrete inputs in values take effect, the inputs' jumps since
+     * before_values (the values at the last completed step) are handled, due switches apply;
+     * *next_event is the next time event (INFINITY if none). NULL: nothing discrete. */
+    model_status (*me_event)(void *model, double t, const void *before_values, const void *values,
+                             double *next_event, char *msg);
 } FmuModel;
 
 /* Hidden even where the build does not pass -fvisibility=hidden (a rebuild from sources/ with

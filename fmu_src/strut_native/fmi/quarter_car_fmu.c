@@ -9,7 +9,7 @@
 
 typedef struct QuarterCarModel {
     QuarterCar car;
-    size_t row_F_strut, row_z_road;
+    BodyRows rows;
 } QuarterCarModel;
 
 static size_t state_size(void)
@@ -20,7 +20,7 @@ static size_t state_size(void)
 static model_status create(void **out, const void *values, const FmuContext *context, char *msg)
 {
     const QuarterCarValues *v = values;
-    const FmuVariable *F_static = fmu_variable(context->table, "F_static");
+    BodyRows rows = body_rows(context->table);
     QuarterCarParameters p;
     QuarterCarModel *m;
     model_status status;
@@ -31,9 +31,7 @@ static model_status create(void **out, const void *values, const FmuContext *con
     p.k_tyre = v->par.k_tyre;
     p.c_tyre = v->par.c_tyre;
     p.g = v->par.g;
-    /* F_static follows m_body g unless the master set it to something other than its start value. */
-    p.F_static_set = context->explicitly_set[fmu_row(context->table, "F_static")] &&
-                     v->par.F_static != F_static->start.real;
+    p.F_static_set = body_F_static_set(context, &rows, v->par.F_static);  /* else it follows m_body g */
     p.F_static = p.F_static_set ? v->par.F_static : 0.0;
     p.max_step = v->par.max_step;
     m = calloc(1, sizeof *m);
@@ -46,8 +44,7 @@ static model_status create(void **out, const void *values, const FmuContext *con
         return status;
     }
     m->car.t = context->start_time;
-    m->row_F_strut = fmu_row(context->table, "F_strut");
-    m->row_z_road = fmu_row(context->table, "z_road");
+    m->rows = rows;
     *out = m;
     return MODEL_OK;
 }
@@ -57,31 +54,20 @@ static void destroy(void *model)
     free(model);
 }
 
-/* An unconnected strut force holds the body in equilibrium. */
 static void initial_inputs(const void *model, void *values, const FmuContext *context)
 {
     const QuarterCarModel *m = model;
-    if (!context->explicitly_set[m->row_F_strut]) {
-        ((QuarterCarValues *)values)->in.F_strut = m->car.F_body;
-    }
+    body_initial_inputs(&((QuarterCarValues *)values)->in, context, &m->rows, m->car.F_body);
 }
 
 static model_status outputs(const void *model, const void *values, const unsigned char *fresh, void *result,
                             char *msg)
 {
     const QuarterCarModel *m = model;
-    const QuarterCarValues *v = values;
-    double F_strut = v->in.F_strut, z_road = v->in.z_road;
+    BodyInputs in = body_held_inputs(&((const QuarterCarValues *)values)->in, fresh, &m->rows, m->car.has_F_end,
+                                     m->car.F_end, m->car.h_prev);
     (void)msg;
-    if (m->car.has_F_end) {  /* after a step: the inputs not set since then as the step held them */
-        if (!fresh[m->row_F_strut]) {
-            F_strut = m->car.F_end;
-        }
-        if (!fresh[m->row_z_road]) {
-            z_road = z_road + v->in.v_road * m->car.h_prev;
-        }
-    }
-    quarter_car_outputs(&m->car, F_strut, z_road, v->in.v_road, &((QuarterCarValues *)result)->out);
+    quarter_car_outputs(&m->car, in.F_strut, in.z_road, in.v_road, &((QuarterCarValues *)result)->out);
     return MODEL_OK;
 }
 
@@ -119,4 +105,57 @@ static model_status set_state(void *model, const void *blob, char *msg)
     return MODEL_OK;
 }
 
-const FmuModel FMU_MODEL = {state_size, create, destroy, initial_inputs, outputs, step, get_state, set_state};
+/* ---- Model Exchange ---- */
+
+static void me_get_states(const void *model, const void *values, double x[])
+{
+    (void)values;
+    memcpy(x, ((const QuarterCarModel *)model)->car.state, QUARTER_CAR_STATE_COUNT * sizeof(double));
+}
+
+static model_status me_set_states(void *model, const void *values, const double x[], char *msg)
+{
+    int i;
+    (void)values;
+    for (i = 0; i < QUARTER_CAR_STATE_COUNT; i++) {
+        if (!isfinite(x[i])) {
+            return model_fail(msg, MODEL_INVALID_INPUT, "quarter car state %d = %.17g is not finite", i, x[i]);
+        }
+    }
+    memcpy(((QuarterCarModel *)model)->car.state, x, QUARTER_CAR_STATE_COUNT * sizeof(double));
+    return MODEL_OK;
+}
+
+static void me_nominals(const void *model, double nominal[])
+{
+    (void)model;
+    nominal[0] = 0.01;  /* 10 mm, 0.1 m/s: the scale of the seed's road inputs */
+    nominal[1] = 0.1;
+    nominal[2] = 0.01;
+    nominal[3] = 0.1;
+}
+
+static model_status me_derivatives(const void *model, const void *values, double dx[], char *msg)
+{
+    const QuarterCarModel *m = model;
+    const QuarterCarValues *v = values;
+    char r[32];
+    model_status status = body_check_road(&v->in, msg);
+    if (status == MODEL_OK && !isfinite(v->in.F_strut)) {
+        status = model_fail(msg, MODEL_INVALID_INPUT, "input F_strut = %s N is not finite",
+                            model_repr(r, v->in.F_strut));
+    }
+    if (status == MODEL_OK) {
+        quarter_car_derivatives(&m->car, m->car.state, v->in.F_strut, v->in.z_road, v->in.v_road, dx);
+    }
+    return status;
+}
+
+static void me_event_indicators(const void *model, const void *values, double z[])
+{
+    const QuarterCarValues *v = values;
+    z[0] = quarter_car_lift_off_indicator(&((const QuarterCarModel *)model)->car, v->in.z_road, v->in.v_road);
+}
+
+const FmuModel FMU_MODEL = {state_size, create, destroy, initial_inputs, outputs, step, get_state, set_state,
+                            me_get_states, me_set_states, me_nominals, me_derivatives, me_event_indicators, NULL};
