@@ -160,4 +160,6 @@ static model_status set_state(void *model, const void *blob, char *msg)
     return MODEL_OK;
 }
 
-const FmuModel FMU_MODEL = {state_size, create, destroy, initial_inputs, outputs, step, get_state, set_state};
+/* Co-simulation only: the Model Exchange members are NULL. */
+const FmuModel FMU_MODEL = {state_size, create, destroy, initial_inputs, outputs, step, get_state, set_state,
+                            NULL, NULL, NULL, NULL, NULL, NULL};
