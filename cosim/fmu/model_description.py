@@ -65,9 +65,18 @@ def _fmt(value) -> str:
     return str(value)
 
 
-def _unit_definitions(variables) -> ET.Element:
+def rate_unit(unit: str) -> str:
+    """The unit of the time derivative of a quantity in ``unit`` (m3/s -> m3/s2, K -> K/s)."""
+    if unit.endswith("/s"):
+        return unit + "2"
+    return f"{unit}/s"
+
+
+def _unit_definitions(variables, states=()) -> ET.Element:
     node = ET.Element("UnitDefinitions")
-    for unit in sorted({v.unit for v in variables if v.unit}):
+    units = {v.unit for v in variables if v.unit}
+    units |= {unit for _, unit, _ in states} | {rate_unit(unit) for _, unit, _ in states}
+    for unit in sorted(units):
         unit_node = ET.SubElement(node, "Unit", name=unit)
         exponents = base_exponents(unit)
         ET.SubElement(unit_node, "BaseUnit", {b: str(exponents[b]) for b in BASE_UNITS if b in exponents})
@@ -88,7 +97,7 @@ def _state_variables(scalars, variables, states) -> None:
             node.set("initial", "calculated")
         scalars[len(variables) + i].find("Real").attrib = {"unit": unit}
         scalars[len(variables) + len(states) + i].find("Real").attrib = {
-            "derivative": str(len(variables) + i + 1)}
+            "unit": rate_unit(unit), "derivative": str(len(variables) + i + 1)}
 
 
 def _model_structure(structure, variables, states) -> None:
@@ -145,7 +154,7 @@ def rewrite_model_description(xml_text: bytes, variables, states=()) -> bytes:
     # UnitDefinitions come right after the CoSimulation element (FMI 2.0 schema order).
     children = list(root)
     position = next(i for i, child in enumerate(children) if child.tag == "CoSimulation") + 1
-    root.insert(position, _unit_definitions(variables))
+    root.insert(position, _unit_definitions(variables, states))
     structure = root.find("ModelStructure")
     for child in list(structure):
         structure.remove(child)

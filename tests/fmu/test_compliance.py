@@ -152,7 +152,10 @@ def test_value_references_are_append_only(either_fmus, name, table):
     assert built[: len(snapshot)] == snapshot, (
         "a variable moved or changed: append new ones at the end of the table "
         "(and of the parameter dataclass), then run tests/snapshots/update.py")
-    assert [[vr, v.name, v.type, v.causality] for vr, v in enumerate(table)] == built
+    assert [[vr, v.name, v.type, v.causality] for vr, v in enumerate(table)] == built[: len(table)]
+    # After the table: a native Model Exchange FMU's continuous states and their derivatives, locals only.
+    assert all(causality == "local" and (name.startswith("state.") or name.startswith("der(state."))
+               for _, name, _, causality in built[len(table):])
 
 
 def test_variable_documentation_is_in_step_with_the_table():

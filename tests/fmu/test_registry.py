@@ -74,4 +74,7 @@ def test_both_flavours_declare_what_the_registry_says(either_fmus):
         assert (float(md.defaultExperiment.startTime), float(md.defaultExperiment.stopTime),
                 float(md.defaultExperiment.stepSize)) == (experiment.start_time, experiment.stop_time,
                                                           experiment.step_size)
-        assert [v.name for v in md.modelVariables] == [v.name for v in spec.variables]
+        names = [v.name for v in md.modelVariables]
+        assert names[: len(spec.variables)] == [v.name for v in spec.variables]
+        # after the table only a native Model Exchange FMU's states and their derivatives
+        assert all(v.causality == "local" for v in md.modelVariables[len(spec.variables):])
