@@ -215,11 +215,13 @@ def test_the_layout_and_the_flavour_choice(tmp_path, monkeypatch, capsys):
 
 def test_strut_cosim_build_builds_the_native_flavour_with_its_checks(tmp_path, capsys):
     from cosim import cli
+    from cosim.fmu.native_build import NATIVE_FMUS
 
     assert cli.main(["build", "--flavour", "native", "--out", str(tmp_path)]) == 0
     out = capsys.readouterr().out
     assert (tmp_path / "native" / f"{STRUT}.fmu").exists() and (tmp_path / "native" / f"{RIG}.fmu").exists()
     assert not (tmp_path / "python").exists()
     assert (tmp_path / "native" / "QuarterCar.fmu").exists()
-    assert out.count("linux64: exports the 44 fmi2 functions and nothing else; needs libm.so.6, libc.so.6") == 3
+    exports = "linux64: exports the 44 fmi2 functions and nothing else; needs libm.so.6, libc.so.6"
+    assert out.count(exports) == len(NATIVE_FMUS)
     assert cli.main(["build", "--flavour", "native", "--platforms", "vax", "--out", str(tmp_path)]) == 1
