@@ -122,6 +122,15 @@ class StrutParameters:
                                     "assumed: a 50 mm piston on a 25 mm rod); 0: no limit")
     p_vapour: float = _p(1.0e3, "Pa", 0.0, 1.0e6, "oil vapour (air-release) pressure, absolute, of the rebound "
                                                   "cavitation limit")
+    # --- damper table scales (calibration: the measured tables are lost; 1 = the tables as given) --
+    damper_scale_hard_compression: float = _p(1.0, "1", 0.0, 100.0,
+                                              "factor on the hard (on) table's force in compression (v < 0)", True)
+    damper_scale_hard_rebound: float = _p(1.0, "1", 0.0, 100.0,
+                                          "factor on the hard (on) table's force in rebound (v > 0)", True)
+    damper_scale_soft_compression: float = _p(1.0, "1", 0.0, 100.0,
+                                              "factor on the soft (off) table's force in compression (v < 0)", True)
+    damper_scale_soft_rebound: float = _p(1.0, "1", 0.0, 100.0,
+                                          "factor on the soft (off) table's force in rebound (v > 0)", True)
 
     def __post_init__(self):
         for f in fields(self):

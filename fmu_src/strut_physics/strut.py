@@ -197,10 +197,17 @@ class Strut:
         """The table's resisting force, capped in rebound where the oil would cavitate (seed 4.4.2):
         the accumulator's pressure drives the rebound flow, so the pack cannot pull the rebound
         chamber below the oil's vapour pressure."""
-        D = self.damper.force(v, hard)
+        D = self.damper.force(v, hard) * self._damper_scale(v, hard)
         if v > 0.0 and self.F_cavitation > 0.0 and D > self.F_cavitation:
             return self.F_cavitation
         return D
+
+    def _damper_scale(self, v: float, hard: bool) -> float:
+        """The calibration factor on the table picked by the valve state and the direction."""
+        p = self.params
+        if hard:
+            return p.damper_scale_hard_rebound if v > 0.0 else p.damper_scale_hard_compression
+        return p.damper_scale_soft_rebound if v > 0.0 else p.damper_scale_soft_compression
 
     # -- stepping --------------------------------------------------------------------------------
     def step(self, t: float, h: float, x: float, v: float, spring_cmd: int, damper_cmd: int) -> None:

@@ -784,3 +784,29 @@ def test_cost_per_step(driver):
     print(f"native cost per 1 ms SDOF step (BWR): {ns / 1e3:.3g} us")
     report("timing", {"us_per_step": ns / 1e3})
     assert ns < 31e3
+
+
+@pytest.mark.parametrize("damper", [0, 1])
+def test_damper_table_scales(driver, damper):
+    """The four calibration factors on the damper tables, each different, in both valve states:
+    C and Python agree, and the force on each side is the table's times its own factor."""
+    scales = {"damper_scale_hard_compression": 1.7, "damper_scale_hard_rebound": 0.6,
+              "damper_scale_soft_compression": 2.3, "damper_scale_soft_rebound": 0.45}
+    base = check(driver, f"damper scales 1, damper {damper}",
+                 setup({"damper_cmd_start": damper, "damper_annulus_area": 0.0})
+                 + trace(sine_motion(0.05, 1.5), 1.0, 1e-3, lambda t: 0, lambda t: damper))
+    py = check(driver, f"damper scales, damper {damper}",
+               setup({"damper_cmd_start": damper, "damper_annulus_area": 0.0, **scales})
+               + trace(sine_motion(0.05, 1.5), 1.0, 1e-3, lambda t: 0, lambda t: damper))
+    which = "hard" if damper else "soft"
+    column = OUT_COLUMNS.index("F_damper")
+    scaled = [r[1][column] for r in py if r[0] == "out"]
+    plain = [r[1][column] for r in base if r[0] == "out"]
+    rebound = [(s, p) for s, p in zip(scaled, plain) if p < -1.0]  # resisting extension: F_damper < 0
+    compression = [(s, p) for s, p in zip(scaled, plain) if p > 1.0]
+    assert rebound and compression
+    # The motion differs little between the runs (the rig is displacement-driven): compare the peaks.
+    assert min(s for s, _ in rebound) == pytest.approx(scales[f"damper_scale_{which}_rebound"]
+                                                       * min(p for _, p in rebound), rel=0.02)
+    assert max(s for s, _ in compression) == pytest.approx(scales[f"damper_scale_{which}_compression"]
+                                                           * max(p for _, p in compression), rel=0.02)

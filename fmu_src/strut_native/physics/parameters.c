@@ -116,6 +116,14 @@ const StrutParameterInfo STRUT_PARAMETER_INFO[] = {
      "effective annulus area of the damper pack in rebound: rebound damping is at most (p_static - p_vapour) times it, where the oil would cavitate (seed 4.4.2; assumed: a 50 mm piston on a 25 mm rod); 0: no limit"},
     {"p_vapour", PARAM_REAL, offsetof(StrutParameters, p_vapour), "Pa", 0.0, 1000000.0, 0,
      "oil vapour (air-release) pressure, absolute, of the rebound cavitation limit"},
+    {"damper_scale_hard_compression", PARAM_REAL, offsetof(StrutParameters, damper_scale_hard_compression), "1", 0.0, 100.0, 1,
+     "factor on the hard (on) table's force in compression (v < 0)"},
+    {"damper_scale_hard_rebound", PARAM_REAL, offsetof(StrutParameters, damper_scale_hard_rebound), "1", 0.0, 100.0, 1,
+     "factor on the hard (on) table's force in rebound (v > 0)"},
+    {"damper_scale_soft_compression", PARAM_REAL, offsetof(StrutParameters, damper_scale_soft_compression), "1", 0.0, 100.0, 1,
+     "factor on the soft (off) table's force in compression (v < 0)"},
+    {"damper_scale_soft_rebound", PARAM_REAL, offsetof(StrutParameters, damper_scale_soft_rebound), "1", 0.0, 100.0, 1,
+     "factor on the soft (off) table's force in rebound (v > 0)"},
 };
 
 const size_t STRUT_PARAMETER_COUNT = sizeof STRUT_PARAMETER_INFO / sizeof STRUT_PARAMETER_INFO[0];
@@ -175,6 +183,10 @@ void strut_parameters_default(StrutParameters *p)
     p->spring_valve_dp_rated = 500000.0;
     p->damper_annulus_area = 0.00147;
     p->p_vapour = 1000.0;
+    p->damper_scale_hard_compression = 1.0;
+    p->damper_scale_hard_rebound = 1.0;
+    p->damper_scale_soft_compression = 1.0;
+    p->damper_scale_soft_rebound = 1.0;
 }
 
 void strut_parameters_characterisation_rig(StrutParameters *p)

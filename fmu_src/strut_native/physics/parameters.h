@@ -69,6 +69,11 @@ typedef struct StrutParameters {
     double spring_valve_dp_rated;
     double damper_annulus_area;
     double p_vapour;
+    /* damper table scales (calibration; 1 = the tables as given) */
+    double damper_scale_hard_compression;
+    double damper_scale_hard_rebound;
+    double damper_scale_soft_compression;
+    double damper_scale_soft_rebound;
 } StrutParameters;
 
 void strut_parameters_default(StrutParameters *p);               /* the dataclass defaults (sdof_rig) */

@@ -157,10 +157,19 @@ static model_status T1_at(const Strut *s, double x, double T1, double V2, double
     return MODEL_OK;
 }
 
+/* The calibration factor on the table picked by the valve state and the direction. */
+static double damper_scale(const StrutParameters *p, double v, int hard)
+{
+    if (hard) {
+        return v > 0.0 ? p->damper_scale_hard_rebound : p->damper_scale_hard_compression;
+    }
+    return v > 0.0 ? p->damper_scale_soft_rebound : p->damper_scale_soft_compression;
+}
+
 /* The table's resisting force, capped in rebound where the oil would cavitate (seed 4.4.2). */
 static double capped_damper_force(const Strut *s, double v, int hard)
 {
-    double D = damper_force(&s->damper, v, hard);
+    double D = damper_force(&s->damper, v, hard) * damper_scale(&s->params, v, hard);
     if (v > 0.0 && s->F_cavitation > 0.0 && D > s->F_cavitation) {
         return s->F_cavitation;
     }
