@@ -199,10 +199,31 @@ def _calibrate(args: argparse.Namespace) -> int:
     signals = [s.strip() for s in args.signals.split(",") if s.strip()]
     params = _params_file(args)
     out = writable_folder(args.out)
+    if args.targets is not None:
+        return _calibrate_targets(args, fits, params, out, executor)
+    if not fits:
+        raise ValueError("calibrate: give at least one --fit NAME (or --targets FILE.toml with a [fit] table)")
     result = calibrate(args.traces, fits, signals, out, executor=executor, fmu_dir=Path(args.fmu_dir),
                        flavour=_flavour(args), parameters=params, progress=not args.quiet and sys.stderr.isatty(),
                        max_runs=args.max_runs)
     print(format_calibration(result))
+    print("wrote " + ", ".join(str(p) for p in result.files))
+    if interrupt.requested():
+        return interrupt.EXIT_CODE
+    return 0 if result.success else 1
+
+
+def _calibrate_targets(args: argparse.Namespace, fits, params, out, executor) -> int:
+    from cosim.studies.calibrate import format_calibration  # noqa: PLC0415 - scipy, fmpy
+    from cosim.studies.targets import calibrate_targets, format_targets  # noqa: PLC0415 - scipy, fmpy
+
+    if args.traces:
+        raise ValueError("calibrate: --targets fits to reported numbers; give trace files or --targets, not both")
+    result = calibrate_targets(args.targets, out, fits, executor=executor, fmu_dir=Path(args.fmu_dir),
+                               flavour=_flavour(args), parameters=params,
+                               progress=not args.quiet and sys.stderr.isatty(), max_runs=args.max_runs)
+    print(format_calibration(result))
+    print(format_targets(out / "calibration.json"))
     print("wrote " + ", ".join(str(p) for p in result.files))
     if interrupt.requested():
         return interrupt.EXIT_CODE
@@ -359,11 +380,14 @@ def _add_calibrate(sub) -> None:
                          description="Fit the named parameters to one or more traces by least squares on the chosen "
                          "channels (residuals weighted by the sidecar's tolerances, else by the channel's RMS), with "
                          "the Jacobian's columns run in parallel. See docs/studies.md.")
-    cal.add_argument("traces", nargs="+", type=Path, help="trace files (CSV or Parquet, with their sidecars)")
-    cal.add_argument("--fit", action="append", required=True, metavar="NAME[=LOW:HIGH]",
+    cal.add_argument("traces", nargs="*", type=Path, help="trace files (CSV or Parquet, with their sidecars)")
+    cal.add_argument("--targets", type=Path, metavar="FILE.toml",
+                     help="fit to reported numbers instead of traces: cases, metrics and values (docs/studies.md)")
+    cal.add_argument("--fit", action="append", default=[], metavar="NAME[=LOW:HIGH]",
                      help="a parameter to fit, repeatable, with optional bounds (e.g. --fit p_static=8e6:11e6)")
     cal.add_argument("--signals", default="F", help="channels to fit, comma-separated (default F)")
-    cal.add_argument("--max-runs", type=int, default=200, help="most FMU runs per trace (default 200)")
+    cal.add_argument("--max-runs", type=int, default=200,
+                     help="most FMU runs per trace, or per target with --targets (default 200)")
     cal.add_argument("--out", default=str(Path("out") / "calibrate"), help="results folder (default out/calibrate/)")
     _add_params_file(cal)
     _add_executor_options(cal)
