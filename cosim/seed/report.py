@@ -24,7 +24,7 @@ from cosim.common.files import atomic_path
 from cosim.common.machine import machine
 from cosim.fmu.build import DEFAULT_OUT
 from cosim.fmu.hosting import ensure_built
-from cosim.seed import polytropic, realisations, reproduce
+from cosim.seed import calibrated, polytropic, realisations, reproduce
 from cosim.seed.realisations import Spread
 from cosim.seed.reported import by_id
 from cosim.seed.reproduce import Criterion, Finding
@@ -129,8 +129,13 @@ def write_report(path: Path, findings: list[Finding], errors: list[str], wall_s:
     path = Path(path)
     texts = [render(f) for f in findings]
     lines = _header_lines(findings, errors, wall_s)
+    summary = calibrated.load_summary()  # the seed-calibrated charge's column, fitted once and committed
+    if summary is not None:
+        lines[-2:] = calibrated.table_head(summary)
     for f, text in zip(findings, texts):
         cells = (text.title, text.seed, text.ours, text.criterion, _verdict(f))
+        if summary is not None:
+            cells = (*cells[:3], calibrated.cell(f.id, summary), *cells[3:])
         lines.append("| " + " | ".join(c.replace("|", "\\|") for c in cells) + " |")
     if errors:
         lines += ["", "## Stages that did not run", ""] + [f"- {e}" for e in errors]

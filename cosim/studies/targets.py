@@ -424,6 +424,14 @@ def model_values(tf: TargetFile, points: list[list[dict]], fmus: dict, executor:
     return values
 
 
+def subset(tf: TargetFile, names: list[str]) -> TargetFile:
+    """The file's targets named in ``names`` (in the file's order), its cases and fits."""
+    unknown = sorted(set(names) - {t.name for t in tf.targets})
+    if unknown:
+        raise ValueError(f"{tf.path}: no target {unknown} (targets: {[t.name for t in tf.targets]})")
+    return TargetFile(tf.path, tf.cases, [t for t in tf.targets if t.name in names], tf.fits)
+
+
 def runs_per_point(tf: TargetFile) -> int:
     return sum(len(_seeds(case)) for case in needed_cases(tf))
 
@@ -500,7 +508,7 @@ class TargetProblem:
         return np.column_stack([(f[j + 1] - f[0]) / d for j, d in enumerate(steps)])
 
 
-def calibrate_targets(path: Path | str, out: Path, fits: list[Fit] | None = None,
+def calibrate_targets(path: "Path | str | TargetFile", out: Path, fits: list[Fit] | None = None,
                       executor: ExecutorSpec | None = None, fmu_dir: Path = DEFAULT_OUT, flavour: str = "native",
                       parameters: list[dict] | None = None, progress: bool = False,
                       max_runs: int = 200) -> Calibration:
@@ -509,7 +517,7 @@ def calibrate_targets(path: Path | str, out: Path, fits: list[Fit] | None = None
     per target (as ``calibrate``'s per trace)."""
     from scipy.optimize import least_squares  # noqa: PLC0415 - scipy loads only for a fit
 
-    tf = load_targets(path)
+    tf = path if isinstance(path, TargetFile) else load_targets(path)
     fits = _all_fits(tf, fits or [])
     layers = list(parameters or [])
     start = start_values(fits, layers)
