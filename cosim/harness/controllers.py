@@ -362,11 +362,83 @@ class RideHeightPressure(Controller):
         return Command(spring_cmd=0 if self._open else 1)
 
 
+class RideHeightTrappedOil(Controller):
+    """Ride height on the oil trapped in the strut, each switch commanded a valve delay ahead.
+
+    The height and pressure laws close the spring valve when ``p2 - p1`` reverses, but the valve
+    shuts only after its delay (half its response time: 35-85 ms, seed 3.2.5), while oil flows
+    back into accumulator 2: the rise those laws lose. This law extrapolates ``p2 - p1`` (its rate
+    low-passed at ``f_rate``) over each direction's delay: it commands the valve open when the
+    difference expected at the opening is above the dead band, and closed when the difference
+    expected at the closing has fallen to zero. It stops on the trapped-oil height: the oil
+    accumulator 2 has given up, per piston area, from its pressure while isolated, at the charge
+    temperature (Boyle, as :func:`pressure_after_raise`): ``V2_static (p_static / p2 - 1) / A``;
+    once that reaches ``target`` the valve stays closed. While the valve is open p2 is the
+    strut's pressure, not the trapped oil's, so the height is read only once the valve has been
+    closed for ``close_delay``. Raising only; the defaults are the SDOF rig's charge and the
+    longest measured (opening) and assumed (closing) delays at ``valve_delay_fraction`` 0.5.
+    """
+
+    name = "ride height on trapped oil"
+    needs = frozenset({"p1", "p2"})
+
+    def __init__(self, target: float = 0.025, dead_band: float = 2.0e5, open_delay: float = 0.085,
+                 close_delay: float = 0.065, f_rate: float = 20.0, p_static: float = 9.42e6,
+                 V2_static: float = 0.60e-3, A_piston: float = 3.3183072403542195e-3):
+        for label, value in (("target", target), ("f_rate", f_rate), ("p_static", p_static),
+                             ("V2_static", V2_static), ("A_piston", A_piston)):
+            if not (math.isfinite(value) and value > 0.0):
+                raise ValueError(f"RideHeightTrappedOil: {label} = {value!r} must be finite and > 0")
+        for label, value in (("dead_band", dead_band), ("open_delay", open_delay), ("close_delay", close_delay)):
+            if not (math.isfinite(value) and value >= 0.0):
+                raise ValueError(f"RideHeightTrappedOil: {label} = {value!r} must be finite and >= 0")
+        self.target, self.dead_band, self.f_rate = target, dead_band, f_rate
+        self.open_delay, self.close_delay = open_delay, close_delay
+        self.p_static, self.V2_static, self.A_piston = p_static, V2_static, A_piston
+        self.reset(0.0, 1e-3)
+
+    def reset(self, t0: float, h: float) -> None:
+        self._h, self._decay = h, math.exp(-2.0 * math.pi * self.f_rate * h)
+        self._dp, self._rate, self._closed_since = None, 0.0, None
+        self.trapped = 0.0  # m, the trapped-oil height last read
+        self._open = False
+
+    def update(self, m: Measurement) -> Command:
+        dp = m.p2 - m.p1  # > 0: accumulator 2 would push oil into the strut
+        if self._dp is not None:
+            self._rate = self._decay * self._rate + (1.0 - self._decay) * (dp - self._dp) / self._h
+        self._dp = dp
+        if m.spring_cmd == 1:
+            self._closed_since = m.t if self._closed_since is None else self._closed_since
+            if m.t - self._closed_since >= self.close_delay and m.p2 > 0.0:
+                self.trapped = self.V2_static * (self.p_static / m.p2 - 1.0) / self.A_piston
+        else:
+            self._closed_since = None
+        if self.trapped >= self.target:
+            self._open = False
+        elif self._open:
+            self._open = dp + self._rate * self.close_delay > 0.0
+        else:
+            self._open = dp + self._rate * self.open_delay > self.dead_band
+        return Command(spring_cmd=0 if self._open else 1)
+
+
+class RideHeightPressureAsWritten(RideHeightPressure):
+    """The seed's pressure law exactly as section 4.6.4 writes it: open while ``p2 > p1``, no
+    dead band (the seed names none), until p2 falls to the set value."""
+
+    name = "ride height on pressure, as written"
+
+    def __init__(self, target: float = 0.025, p_set: float | None = None, dead_band: float = 0.0):
+        super().__init__(target, p_set, dead_band)
+
+
 # Names for the command line and trace sidecars.
 PASSIVE = {"off": 0, "on": 1}
 DAMPER_LAWS = {"karnopp": Karnopp, "hoelscher-huang": HoelscherHuang, "rakheja-sankar": RakhejaSankar}
 SPRING_LAWS = {"karnopp": SpringSkyhook, "acceleration": SpringAcceleration, "ride-height": RideHeight,
-               "ride-height-pressure": RideHeightPressure}
+               "ride-height-pressure": RideHeightPressure, "ride-height-oil": RideHeightTrappedOil,
+               "ride-height-pressure-as-written": RideHeightPressureAsWritten}
 SPRING_SETTINGS = [*PASSIVE, *SPRING_LAWS]
 DAMPER_SETTINGS = [*PASSIVE, *DAMPER_LAWS]
 

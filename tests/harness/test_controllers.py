@@ -153,3 +153,34 @@ def test_ride_height_on_pressure_moves_oil_only_out_of_accumulator_2_until_the_s
     assert make_controller("ride-height-pressure", None).name == "ride height on pressure"
     with pytest.raises(ValueError, match="target = -0.01"):
         RideHeightPressure(target=-0.01)
+
+
+def test_ride_height_on_trapped_oil_switches_a_delay_ahead_and_stops_on_the_trapped_oil():
+    from cosim.harness.controllers import RideHeightTrappedOil
+
+    def at(t, dp, spring_cmd, p2=9.0e6):
+        return Measurement(t, 0.0, 0.0, p2 - dp, p2, 0.0, 0.0, spring_cmd, 0)
+
+    law = RideHeightTrappedOil(dead_band=2e5, open_delay=0.05, close_delay=0.05, f_rate=1e6)
+    law.reset(0.0, 1e-2)
+    # dp steady at 1 bar, below the dead band and not rising: closed
+    assert law.update(at(0.00, 1.0e5, 1)).spring_cmd == 1
+    assert law.update(at(0.01, 1.0e5, 1)).spring_cmd == 1
+    law.reset(0.0, 1e-2)
+    law.update(at(0.00, 0.6e5, 1))
+    assert law.update(at(0.01, 1.0e5, 1)).spring_cmd == 0  # 1 bar + 4 MPa/s x 50 ms = 3 bar > 2 bar: open
+    # open, dp falling at 10 MPa/s: at 0.4 bar now, it will have reversed when the valve shuts: close now
+    assert law.update(at(0.02, 0.4e5, 0)).spring_cmd == 1
+    # The trapped-oil height is read from p2 only once the valve has been closed for the closing delay.
+    target_p2 = pressure_after_raise(0.025)
+    assert law.update(at(0.03, 0.0, 1, p2=target_p2 - 1e3)).spring_cmd in (0, 1)
+    assert law.trapped == 0.0
+    law.update(at(0.09, 0.0, 1, p2=target_p2 - 1e3))
+    assert law.trapped == pytest.approx(0.025, rel=1e-3)
+    assert law.update(at(0.10, 5e6, 1, p2=target_p2 - 1e3)).spring_cmd == 1  # reached: closed whatever dp
+    with pytest.raises(ValueError, match="close_delay = -1"):
+        RideHeightTrappedOil(close_delay=-1)
+    from cosim.harness.controllers import RideHeightPressureAsWritten
+
+    assert RideHeightPressureAsWritten().dead_band == 0.0
+    assert make_controller("ride-height-oil", None).name == "ride height on trapped oil"
