@@ -629,6 +629,23 @@ def _study_contrast(f: Finding) -> Text:
                 + "\n".join(rows))
 
 
+def _study_soft(f: Finding) -> Text:
+    v = f.values
+    rows = ["| soft compression scale | soft rebound scale | Karnopp gain over damper hard |", "|---|---|---|"]
+    rows += [f"| {c:g} | {r:g} | {spread_pct(g)} |" for c, r, g in v["points"]]
+    needed = v["contrast_for_seed_gain"]
+    c, r = v["largest_gain_at"]
+    ours = (f"at most {_pct(v['largest_gain'])} (median; soft compression x {c:g}, rebound x {r:g}); with both sides "
+            f"scaled alike (contrast 1/s up to {v['diagonal_contrasts'][-1]:g}): "
+            + (f"the seed's {f.seed.value:g} % at a contrast of {needed:.2f}" if math.isfinite(needed)
+               else f"the seed's {f.seed.value:g} % is not reached at any contrast tried"))
+    return Text("Karnopp gain against the soft table's scale, measured valve delays, 25 km/h, spring soft",
+                f"{f.seed.value:g} % better than damper hard", ours, "reported",
+                "The soft table is scaled down (the strut's damper_scale_soft_compression and _rebound), the hard one "
+                "kept; valve delays as measured (the defaults); the same roads as the hard-curve study; gain = 1 - "
+                "RMS a_body with Karnopp / with the hard damper, road by road, median (range):\n\n" + "\n".join(rows))
+
+
 def _study_tau(f: Finding) -> Text:
     v, d = f.values, f.diagnostics
     rows = ["| tau_thermal [s] | f_n spring stiff [Hz] | f_n spring soft [Hz] |", "|---|---|---|"]
@@ -671,7 +688,7 @@ RENDERERS = {
     "ride_height_raise": _ride_height, "ride_height_raise_pressure": _ride_height,
     "belgian_roughness_unit": _roughness, "cpu_time": _speed, "study_ride_height": _study_ride_height,
     "study_karnopp_contrast": _study_contrast, "study_step_tau": _study_tau, "quarter_car_comparison": _quarter_car,
-    "polytropic_exponent_range": _exponent,
+    "polytropic_exponent_range": _exponent, "study_karnopp_soft": _study_soft,
     "thermal_hysteresis": _thermal, "anelastic_match": _anelastic,
 }
 

@@ -595,6 +595,8 @@ def study_findings(tables: dict) -> list[Finding]:
         findings.append(_study_ride_height(_ok(tables["seed-ride-height"])))
     if "seed-karnopp-contrast" in tables:
         findings.append(_study_contrast(_ok(tables["seed-karnopp-contrast"])))
+    if "seed-karnopp-soft" in tables:
+        findings.append(study_soft_contrast(_ok(tables["seed-karnopp-soft"])))
     if "seed-step-tau" in tables:
         findings.append(_study_tau(_ok(tables["seed-step-tau"])))
     return findings
@@ -626,6 +628,29 @@ def _study_contrast(t) -> Finding:
               "contrast_for_seed_gain": crossing(contrasts, [gains[c].median for c in contrasts], seed_gain, False),
               "largest_gain": max(gains[c].median for c in contrasts)}
     return Finding("study_karnopp_contrast", values, answers="belgian_karnopp_improvement")
+
+
+SOFT_SCALES = ("damper_scale_soft_compression", "damper_scale_soft_rebound")
+
+
+def study_soft_contrast(t) -> Finding:
+    """Karnopp's gain over the hard damper with the soft table scaled (compression x rebound), road
+    by road; along the diagonal (both sides by s) the contrast is 1/s, where the seed's gain is sought."""
+    points = []
+    for (compression, rebound), group in t.groupby(list(SOFT_SCALES)):
+        hard = group[group["configuration"] == "damper hard"].set_index("road_seed")["rms_a_body"]
+        karnopp = group[group["configuration"] == "Karnopp"].set_index("road_seed")["rms_a_body"]
+        gain = Spread.of((1.0 - karnopp / hard.reindex(karnopp.index)).dropna().tolist())
+        points.append((float(compression), float(rebound), gain))
+    diagonal = sorted((1.0 / c, g) for c, r, g in points if c == r)
+    seed_gain = by_id("belgian_karnopp_improvement").value / 100.0
+    best = max(points, key=lambda p: p[2].median)
+    values = {"points": points, "diagonal_contrasts": [c for c, _ in diagonal],
+              "diagonal_gains": [g for _, g in diagonal],
+              "contrast_for_seed_gain": crossing([c for c, _ in diagonal], [g.median for _, g in diagonal],
+                                                 seed_gain, False),
+              "largest_gain": best[2].median, "largest_gain_at": best[:2]}
+    return Finding("study_karnopp_soft", values, answers="belgian_karnopp_improvement")
 
 
 def _study_tau(t) -> Finding:

@@ -1,9 +1,11 @@
-"""The seed's questions at scale, for ``strut-cosim demo --studies``: three sweeps on local workers.
+"""The seed's questions at scale, for ``strut-cosim demo --studies``: four sweeps on local workers.
 
 - ``seed-ride-height``: the ride-height raise of both laws (and the passive reference) over 50
   Belgian-paving roads at 20 km/h;
 - ``seed-karnopp-contrast``: Karnopp's gain over the hard damper against the damper's
   soft-to-hard contrast (the hard curve ``D_off + c (D_on - D_off)``, c = 1 the built-in one);
+- ``seed-karnopp-soft``: the same gain against the soft table's scale instead, compression and
+  rebound apart (``damper_scale_soft_compression`` x ``damper_scale_soft_rebound``);
 - ``seed-step-tau``: the 43 mm step's natural frequency against ``tau_thermal``, spring soft and
   stiff (what heat exchange would make the stiff spring the seed's 1.5 Hz).
 
@@ -76,6 +78,38 @@ damper = "karnopp"
 
 [vary.damper_contrast]
 values = [1.0, 1.5, 2.0, 3.0, 4.0]
+""",
+    # The soft table scaled instead of the hard one (the strut's damper_scale_soft_* factors), with
+    # the measured valve delays (the defaults): the same roads as seed-karnopp-contrast (seed 1989).
+    "seed-karnopp-soft": """
+[study]
+name = "seed-karnopp-soft"
+description = "Karnopp gain over the hard damper against the soft table's scale, compression x rebound, 25 km/h"
+seed = 1989
+realisations = 8
+metrics = ["rms_a_body"]
+baseline = "damper hard"
+
+[run]
+protocol = "belgian"
+speed_kmh = 25.0
+h = 0.002
+
+[[configurations]]
+label = "damper hard"
+spring = "off"
+damper = "on"
+
+[[configurations]]
+label = "Karnopp"
+spring = "off"
+damper = "karnopp"
+
+[vary.damper_scale_soft_compression]
+values = [1.0, 0.5, 0.25]
+
+[vary.damper_scale_soft_rebound]
+values = [1.0, 0.5, 0.25]
 """,
     "seed-step-tau": """
 [study]

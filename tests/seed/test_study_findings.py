@@ -53,3 +53,23 @@ def test_the_quarter_car_runs_the_same_four_settings_on_the_same_road(fmu_dir):
         assert sdof.n == car.n == 1 and math.isfinite(car.median) and car.median != sdof.median
     # The stiff spring shakes the body harder in either set-up.
     assert values["rms_quarter_car_on_off"].median > values["rms_quarter_car_off_off"].median
+
+
+def test_the_soft_table_study_finds_the_contrast_the_seeds_gain_needs_or_says_none():
+    rows = []
+    # gain 1 - karnopp/hard: 0.1 at soft x1, 0.3 at x0.5, 0.6 at x0.25 on the diagonal; off it 0.2
+    for c, r, gain in [(1.0, 1.0, 0.1), (0.5, 0.5, 0.3), (0.25, 0.25, 0.6), (1.0, 0.25, 0.2)]:
+        for seed in (1, 2):
+            rows += [("damper hard", seed, c, r, 1.0), ("Karnopp", seed, c, r, 1.0 - gain)]
+    table = _rows(configuration=[x[0] for x in rows], road_seed=[x[1] for x in rows],
+                  damper_scale_soft_compression=[x[2] for x in rows], damper_scale_soft_rebound=[x[3] for x in rows],
+                  rms_a_body=[x[4] for x in rows])
+    finding = reproduce.study_findings({"seed-karnopp-soft": table})[0]
+    v = finding.values
+    assert v["diagonal_contrasts"] == [1.0, 2.0, 4.0]
+    assert v["contrast_for_seed_gain"] == pytest.approx(2.0 + 2.0 * (0.44 - 0.3) / 0.3)  # between 2 and 4
+    assert v["largest_gain"] == pytest.approx(0.6) and v["largest_gain_at"] == (0.25, 0.25)
+    assert "contrast of 2.93" in render(finding).ours
+    weak = table.assign(rms_a_body=[1.0 if conf == "damper hard" else 0.9 for conf in table["configuration"]])
+    words = render(reproduce.study_findings({"seed-karnopp-soft": weak})[0]).ours
+    assert "is not reached at any contrast tried" in words
