@@ -24,7 +24,7 @@ from cosim.common.files import atomic_path
 from cosim.common.machine import machine
 from cosim.fmu.build import DEFAULT_OUT
 from cosim.fmu.hosting import ensure_built
-from cosim.seed import calibrated, polytropic, realisations, reproduce
+from cosim.seed import calibrated, polytropic, realisations, reproduce, trapped_oil
 from cosim.seed.realisations import Spread
 from cosim.seed.reported import by_id
 from cosim.seed.reproduce import Criterion, Finding
@@ -139,7 +139,8 @@ def write_report(path: Path, findings: list[Finding], errors: list[str], wall_s:
         lines.append("| " + " | ".join(c.replace("|", "\\|") for c in cells) + " |")
     if errors:
         lines += ["", "## Stages that did not run", ""] + [f"- {e}" for e in errors]
-    lines += ["", "## Notes and figures", ""] + _notes_lines(findings, texts, path.parent) + _check_lines()
+    lines += ["", "## Notes and figures", ""] + _notes_lines(findings, texts, path.parent)
+    lines += trapped_oil.report_lines() + _check_lines()
     with atomic_path(path) as partial:
         partial.write_text("\n".join(lines) + "\n", encoding="utf-8")
     return path

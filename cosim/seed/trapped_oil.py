@@ -73,3 +73,32 @@ def main(argv: list[str] | None = None) -> int:
 
 if __name__ == "__main__":
     raise SystemExit(main())
+
+
+LAW_WORDS = {"ride-height": "height law (low-passed extension)",
+             "ride-height-pressure": "pressure law (seed 4.6.4, 2 bar dead band)",
+             "ride-height-oil": "trapped-oil law (switches a valve delay ahead)",
+             "ride-height-pressure-as-written": "pressure law as written (no dead band)"}
+
+
+def report_lines(path: Path | None = None) -> list[str]:
+    """The report's section: the four laws' rise over the same 16 runs, with the default valve
+    delays and with instant valves, from the committed results (none: no section)."""
+    try:
+        table = json.loads(Path(path or RESULT).read_text(encoding="utf-8"))
+    except (OSError, ValueError):
+        return []
+    lines = ["### Ride height: four laws over the same 16 runs", "",
+             "8 roads at 20 km/h from both spring-valve start states, damper soft; the rise is the mean extension "
+             "over the last 5 s less the passive run's on the same road, median (range) in mm "
+             "(`python -m cosim.seed.trapped_oil`, `reference_data/ride_height_laws.json`). The seed: 25 mm. With "
+             "instant valves the trapped-oil law still anticipates its 85/65 ms delays.", "",
+             "| law | " + " | ".join(table) + " |", "|---" * (len(table) + 1) + "|"]
+    for law in LAWS:
+        cells = []
+        for setting in table.values():
+            rise = setting.get(law, {}).get("rise_m", {})
+            cells.append(f"{rise['median'] * 1e3:.1f} ({rise['low'] * 1e3:.1f}-{rise['high'] * 1e3:.1f}), "
+                         f"{rise['n']} runs" if rise.get("n") else "n/a")
+        lines.append(f"| {LAW_WORDS[law]} | " + " | ".join(cells) + " |")
+    return lines + [""]

@@ -41,3 +41,16 @@ def test_the_report_gets_the_column_beside_the_defaults(tmp_path, monkeypatch):
     monkeypatch.setattr(calibrated, "SUMMARY", tmp_path / "none.json")
     text = write_report(tmp_path / "report.md", [finding], [], 1.0).read_text()
     assert "seed-calibrated" not in text and "| result | seed | this model | criterion | verdict |" in text
+
+
+def test_the_ride_height_section_lists_the_four_laws_from_the_committed_results(tmp_path):
+    from cosim.seed import trapped_oil
+
+    rise = {"median": 0.0123, "low": 0.004, "high": 0.02, "n": 16}
+    path = tmp_path / "laws.json"
+    path.write_text(json.dumps({"default delays": {law: {"rise_m": rise} for law in trapped_oil.LAWS}}))
+    lines = trapped_oil.report_lines(path)
+    assert lines[0] == "### Ride height: four laws over the same 16 runs"
+    rows = [line for line in lines if line.startswith("| ") and "law" in line and "12.3 (4.0-20.0), 16 runs" in line]
+    assert len(rows) == len(trapped_oil.LAWS)
+    assert trapped_oil.report_lines(tmp_path / "none.json") == []
