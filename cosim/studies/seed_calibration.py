@@ -50,17 +50,27 @@ def fit(out: Path, executor: ExecutorSpec, fmu_dir: Path = DEFAULT_OUT, progress
         max_runs: int = 200) -> dict:
     """Fit :data:`FITS` to :data:`FITTED_ON`; write the preset and the summary with the
     held-out predictions at the fitted values. Returns the summary."""
-    targets = load_targets(SEED_TARGETS)
-    result = calibrate_targets(subset(targets, FITTED_ON), Path(out), [parse_fit(f) for f in FITS],
-                               executor=executor, fmu_dir=fmu_dir, progress=progress, max_runs=max_runs)
+    calibrate_targets(subset(load_targets(SEED_TARGETS), FITTED_ON), Path(out), [parse_fit(f) for f in FITS],
+                      executor=executor, fmu_dir=fmu_dir, progress=progress, max_runs=max_runs)
+    return finish(out, executor, fmu_dir, progress)
+
+
+def charge(report: dict) -> dict:
+    """The charge the fit arrived at: every fitted parameter's end point (the preset marks those the
+    targets do not identify), so the preset reproduces the fitted column and the predictions."""
+    return {name: p["optimiser_end_point"] for name, p in report["parameters"].items()}
+
+
+def finish(out: Path, executor: ExecutorSpec, fmu_dir: Path = DEFAULT_OUT, progress: bool = False) -> dict:
+    """From the fit's ``calibration.json`` in ``out``: the held-out results predicted at the
+    charge; write the summary and the preset."""
     report = json.loads((Path(out) / "calibration.json").read_text())
-    fitted = {name: value for name, value in result.fitted.items() if value is not None}
     fmus = {k: str(Path(p).resolve()) for k, p in ensure_built(fmu_dir, "native").items()}
-    held = subset(targets, HELD_OUT)
-    at_defaults, at_fitted = model_values(held, [[{}], [fitted]], fmus, executor, progress)
+    held = subset(load_targets(SEED_TARGETS), HELD_OUT)
+    predicted = model_values(held, [[charge(report)]], fmus, executor, progress)[0]
     report["held_out"] = [{"name": t.name, "case": t.case, "over": t.over, "metric": t.metric, "value": t.value,
-                           "tolerance": t.tolerance, "model_defaults": _finite(at_defaults[t.name]),
-                           "model_calibrated": _finite(at_fitted[t.name])} for t in held.targets]
+                           "tolerance": t.tolerance, "model_calibrated": _finite(predicted[t.name])}
+                          for t in held.targets]
     report["fitted_on"] = FITTED_ON
     write_summary(report)
     write_preset(report)
@@ -77,24 +87,21 @@ def write_summary(report: dict) -> None:
 
 
 def write_preset(report: dict) -> None:
-    """The preset: the identifiable fitted values as a ``[parameters]`` table; the others named
-    in its header with the reason, keeping their defaults."""
+    """The preset: the charge (:func:`charge`) as a ``[parameters]`` table, each value marked
+    identified (with its standard error) or NOT IDENTIFIED (with the reason)."""
     lines = ["# The seed-calibrated charge (cosim/studies/seed_calibration.py): "
              "`--params presets/seed_calibrated.toml`.",
              f"# Fitted on: {', '.join(report['fitted_on'])} (reference_data/seed_targets.toml);",
              "# the seed's other results are predictions at these values (reference_data/seed_calibration.json).",
              f"# The fit: {report['runs']} FMU runs, cost {report['cost_before']:.4g} -> {report['cost_after']:.4g}: "
-             f"{report['message']}", "#", "# Not identified by these targets (they keep the FMU defaults):"]
+             f"{report['message']}", "#",
+             "# Each value is the fit's end point. A value marked NOT IDENTIFIED is one these targets cannot fix:",
+             "# the charge reproduces the fit, but that parameter's value is not a measurement of it."]
     chosen = []
     for name, p in report["parameters"].items():
-        if p["identifiable"]:
-            chosen.append(f"{name} = {p['fitted']!r}  # standard error {p['standard_error']:.3g}, "
-                          f"start {p['start']:g}")
-        else:
-            end = p["optimiser_end_point"]
-            lines.append(f"#   {name} (the optimiser ended at {end:.4g}): {p['reason']}")
-    if len(lines) == 6:
-        lines.append("#   none")
+        why = (f"identified: standard error {p['standard_error']:.3g}" if p["identifiable"]
+               else f"NOT IDENTIFIED: {p['reason']}")
+        chosen.append(f"{name} = {p['optimiser_end_point']!r}  # start {p['start']:g}; {why}")
     text = "\n".join(lines + ["", "[parameters]", *chosen]) + "\n"
     PRESET.parent.mkdir(parents=True, exist_ok=True)
     with atomic_path(PRESET) as partial:
@@ -107,8 +114,11 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--out", type=Path, default=Path("out") / "seed_calibration")
     parser.add_argument("--max-runs", type=int, default=200, help="most FMU runs per fitted target")
     parser.add_argument("--fmu-dir", type=Path, default=DEFAULT_OUT)
+    parser.add_argument("--finish", action="store_true", help="only predict from a finished fit's calibration.json")
     args = parser.parse_args(argv)
-    report = fit(args.out, ExecutorSpec("local", args.jobs), args.fmu_dir, max_runs=args.max_runs)
+    executor = ExecutorSpec("local", args.jobs)
+    report = (finish(args.out, executor, args.fmu_dir) if args.finish
+              else fit(args.out, executor, args.fmu_dir, max_runs=args.max_runs))
     print(json.dumps({n: (p["fitted"], p["standard_error"]) for n, p in report["parameters"].items()}, indent=1))
     return 0
 
