@@ -78,6 +78,10 @@ NATIVE_FMUS = (
                "rig_fmu.c", "rig_fmu.h", "RigValues"),
     NativeSpec("QuarterCar", "quarter_car_slave.py", tables.QUARTER_CAR_VARIABLES,
                "quarter_car_fmu.c", "quarter_car_fmu.h", "QuarterCarValues"),
+    NativeSpec("Vehicle4x4", "vehicle4x4_slave.py", tables.VEHICLE_VARIABLES,
+               "vehicle_fmu.c", "vehicle_fmu.h", "VehicleValues"),
+    NativeSpec("StrutController", "strut_controller_slave.py", tables.CONTROLLER_VARIABLES,
+               "controller_fmu.c", "controller_fmu.h", "ControllerValues"),
 )
 
 

@@ -34,9 +34,10 @@ from cosim.common.files import atomic_path, sha256_of
 from cosim.fmu import pool as instance_pool
 from cosim.fmu.build import DEFAULT_OUT
 from cosim.fmu.hosting import ensure_built
-from cosim.harness.master import drive_from_trace, simulate
+from cosim.harness.case import run_setup
+from cosim.harness.master import simulate
 from cosim.harness.parameters import split_qualified
-from cosim.harness.runner import comparable, trace_setup
+from cosim.harness.runner import comparable
 from cosim.harness.traces import TraceError, load_trace, stem_of
 from cosim.validation.validate import validate_case, write_markdown
 
@@ -112,12 +113,9 @@ def run_channels(task: RunTask) -> dict:
     (NaN past the point where a run failed). Never raises for a failed run."""
     instance_pool.enable()
     trace = load_trace(task.trace)
-    setup = trace_setup(trace)
-    h = float(trace.sidecar.get("rig", {}).get("h", 1e-3))
-    drive = drive_from_trace(trace, setup.mode)
+    setup = run_setup(trace, layers=task.layers)
     try:
-        run = simulate(task.fmus, drive.motion, drive.t_end, h, t0=drive.t0, mode=setup.mode,
-                       commands=drive.commands, parameters=[*setup.parameters, *task.layers], preset=setup.preset)
+        run = simulate(task.fmus, setup)
     except Exception as exc:  # noqa: BLE001 - a parameter value the FMU refuses is a bad point, not a crash
         return {"ok": False, "message": f"{type(exc).__name__}: {exc}", "values": {}}
     t = trace.frame["time"].to_numpy()
@@ -243,7 +241,7 @@ def _weight(trace, name: str, measured: np.ndarray) -> float:
 def _start_values(traces: list[Path], fits: list[Fit], layers: list[dict]) -> dict[str, float]:
     """The start of each fitted parameter: the last layer that sets it (the first trace's sidecar,
     then ``--params``), else the FMU's default."""
-    setup = trace_setup(load_trace(traces[0]))
+    setup = run_setup(load_trace(traces[0]))
     start = {}
     for fit in fits:
         plain = fit.name.split(".", 1)[-1]
@@ -270,7 +268,7 @@ def check_inputs(traces: list[Path], fits: list[Fit], signals: list[str]) -> Non
             trace = load_trace(path)
         except (OSError, TraceError) as exc:
             raise ValueError(f"calibrate: trace {path} cannot be read: {exc}") from None
-        setup = trace_setup(trace)
+        setup = run_setup(trace)  # refuses a trace that cannot drive a run (its mode, step and columns)
         for name in signals:
             if name not in comparable(setup.mode):
                 raise ValueError(f"calibrate: --signals {name!r}: not simulated in {setup.mode} mode "
@@ -285,8 +283,6 @@ def calibrate(traces: list[Path], fits: list[Fit], signals: list[str], out: Path
               plot: bool = True) -> Calibration:
     """Fit ``fits`` to ``traces`` on ``signals``; write ``calibration.json``, the parameters file
     ``calibrated_parameters.json`` (for ``--params``), overlays and validation tables to ``out``."""
-    from scipy.optimize import least_squares  # noqa: PLC0415 - scipy loads only for a fit
-
     traces = [Path(p).resolve() for p in traces]
     check_inputs(traces, fits, signals)
     layers = list(parameters or [])
@@ -300,24 +296,8 @@ def calibrate(traces: list[Path], fits: list[Fit], signals: list[str], out: Path
                        max_runs)
     result = Calibration(list(fits), list(signals), start,
                          weights={str(p): w for p, w in problem.weights.items()})
-    u0 = np.ones(len(fits))
-    lower = np.array([f.low for f in fits]) / problem.scale
-    upper = np.array([f.high for f in fits]) / problem.scale
     with instance_pool.pooling():
-        try:
-            f0 = problem.fun(u0)
-            result.cost_before = 0.5 * float(f0 @ f0)
-            fit = least_squares(problem.fun, u0, jac=problem.jac, bounds=(lower, upper), method="trf",
-                                x_scale=1.0, xtol=1e-10, ftol=1e-10, gtol=1e-10)
-            u, message, success = fit.x, fit.message, bool(fit.success)
-        except _Budget as exc:
-            cached = min(problem.cache.items(), key=lambda kv: float(kv[1] @ kv[1]))
-            u, message, success = np.array(cached[0]), str(exc), False
-        problem.max_runs = math.inf  # the Jacobian at the end point is owed even when the budget ran out
-        try:
-            J = problem.jac(u) if not interrupt.requested() else None
-        except _Budget:  # a lost run, or Ctrl-C while it ran
-            J = None
+        u, J, message, success = _least_squares(problem, fits, result)
     r = problem.fun(u) if tuple(np.round(u, 15)) in problem.cache else None
     result.runs, result.message, result.success = problem.runs, message, success
     if r is not None:
@@ -332,6 +312,32 @@ def calibrate(traces: list[Path], fits: list[Fit], signals: list[str], out: Path
             result.identifiable[f.name], result.reason[f.name] = False, "the fit did not finish"
     result.files = _write(result, traces, Path(out), fmus, fmu_dir, flavour, layers, plot)
     return result
+
+
+def _least_squares(problem: _Problem, fits: list[Fit], result: Calibration):
+    """The optimiser from the start values (``u = 1``; ``result.cost_before`` there): its end point
+    (the best point run when the budget ran out), the Jacobian there (None when a run was lost or
+    Ctrl-C), its message and whether it converged."""
+    from scipy.optimize import least_squares  # noqa: PLC0415 - scipy loads only for a fit
+
+    u0 = np.ones(len(fits))
+    lower = np.array([f.low for f in fits]) / problem.scale
+    upper = np.array([f.high for f in fits]) / problem.scale
+    try:
+        f0 = problem.fun(u0)
+        result.cost_before = 0.5 * float(f0 @ f0)
+        fit = least_squares(problem.fun, u0, jac=problem.jac, bounds=(lower, upper), method="trf",
+                            x_scale=1.0, xtol=1e-10, ftol=1e-10, gtol=1e-10)
+        u, message, success = fit.x, fit.message, bool(fit.success)
+    except _Budget as exc:
+        cached = min(problem.cache.items(), key=lambda kv: float(kv[1] @ kv[1]))
+        u, message, success = np.array(cached[0]), str(exc), False
+    problem.max_runs = math.inf  # the Jacobian at the end point is owed even when the budget ran out
+    try:
+        J = problem.jac(u) if not interrupt.requested() else None
+    except _Budget:  # a lost run, or Ctrl-C while it ran
+        J = None
+    return u, J, message, success
 
 
 def _uncertainty(result: Calibration, J: np.ndarray, r: np.ndarray, scale: np.ndarray, theta: dict) -> None:
@@ -412,14 +418,9 @@ def _write(result: Calibration, traces, out: Path, fmus, fmu_dir, flavour, layer
     if plot:
         for path in traces:
             trace = load_trace(path)
-            setup = trace_setup(trace)
-            h = float(trace.sidecar.get("rig", {}).get("h", 1e-3))
-            drive = drive_from_trace(trace, setup.mode)
-            frames = {}
-            for label, extra in (("before", layers), ("after", [*layers, fitted])):
-                frames[label] = simulate(fmus, drive.motion, drive.t_end, h, t0=drive.t0, mode=setup.mode,
-                                         commands=drive.commands, parameters=[*setup.parameters, *extra],
-                                         preset=setup.preset).frame
+            setup = run_setup(trace, flavour=flavour)
+            frames = {label: simulate(fmus, setup.layered(*extra)).frame
+                      for label, extra in (("before", layers), ("after", [*layers, fitted]))}
             files.append(plots.time_history(frames, out / f"{stem_of(path)}_overlay.png", tuple(result.signals),
                                             measured=trace.frame, title=f"calibration: {stem_of(path)}"))
     return files

@@ -59,6 +59,7 @@ from cosim.common.files import atomic_path, sha256_of
 from cosim.fmu import pool as instance_pool
 from cosim.fmu.build import DEFAULT_OUT
 from cosim.fmu.hosting import ensure_built
+from cosim.harness.case import run_setup
 from cosim.harness.controllers import DAMPER_SETTINGS, SPRING_SETTINGS, make_controller
 from cosim.harness.master import simulate
 from cosim.harness.runner import body_transmissibility
@@ -318,10 +319,8 @@ def run_numbers(run: Run) -> dict:
         return numbers
     proto = named_protocol(run.protocol)
     try:
-        result = simulate(run.fmus, proto.motion, proto.t_end, H_STEP, mode=proto.mode,
-                          controller=make_controller(run.spring, run.damper),
-                          parameters=[{f"strut.{k}": v for k, v in proto.parameters.items()}, *run.parameters],
-                          preset=proto.preset)
+        result = simulate(run.fmus, run_setup(proto, h=H_STEP, layers=list(run.parameters),
+                                              controller=make_controller(run.spring, run.damper)))
     except Exception as exc:  # noqa: BLE001 - a parameter point the FMU refuses is a bad point, not a crash
         return {**numbers, "error": f"{type(exc).__name__}: {exc}"}
     if not result.ok:

@@ -14,9 +14,11 @@ from __future__ import annotations
 import math
 from dataclasses import MISSING, dataclass, fields
 
+from strut_physics.controller import ControllerParameters
 from strut_physics.parameters import StrutParameters
 from strut_physics.quarter_car import QuarterCarParameters
 from strut_physics.rig import RigParameters
+from strut_physics.vehicle import CORNERS, VehicleParameters
 
 TYPES = ("Real", "Integer", "Boolean", "String")
 
@@ -161,22 +163,65 @@ QUARTER_CAR_VARIABLES: tuple[Variable, ...] = (
     *_parameter_rows(QuarterCarParameters, overrides={"F_static": _QC_DEFAULTS.static_force}),
 )
 
-FMU_TABLES = (("HydroPneumaticStrut", STRUT_VARIABLES), ("SprungMassRig", RIG_VARIABLES),
-              ("QuarterCar", QUARTER_CAR_VARIABLES))
+
+_VEHICLE_DEFAULTS = VehicleParameters()
+_CORNER_WORDS = {"fl": "front left", "fr": "front right", "rl": "rear left", "rr": "rear right"}
+_VEHICLE_STRUT_FORCES = tuple(f"F_strut_{c}" for c in CORNERS)
+_VEHICLE_ROADS = tuple(f"{kind}_{c}" for kind in ("z_road", "v_road") for c in CORNERS)
+# the body's accelerations see the strut forces, and the lateral tyre forces (steer, tyre loads) through roll
+_VEHICLE_ALL_INPUTS = (*_VEHICLE_STRUT_FORCES, *_VEHICLE_ROADS, "steer")
 
 
-def variables_markdown() -> str:
-    """Every FMU's variables as Markdown tables (docs/fmu_variables.md)."""
-    lines = ["# FMU variables", "",
-             "Generated from `fmu_src/strut_fmi/table.py` by `strut_fmi.table.variables_markdown()`; a test keeps",
-             "this page in step with the code.",
-             "Value references are append-only: they never change between versions.", ""]
-    for title, table in FMU_TABLES:
-        lines += [f"## {title}", "", "| vr | name | causality | type | unit | start | meaning |",
-                  "|---|---|---|---|---|---|---|"]
-        for vr, var in enumerate(table):
-            start = "" if var.start is None else f"`{var.start!r}`" if isinstance(var.start, str) else repr(var.start)
-            lines.append(f"| {vr} | `{var.name}` | {var.causality} | {var.type} | {var.unit} | {start} "
-                         f"| {var.description} |")
-        lines.append("")
-    return "\n".join(lines)
+def _per_corner(name: str, causality: str, unit: str, description: str, start=None, depends_on=None) -> list:
+    return [_real(f"{name}_{c}", causality, unit, f"{description}, {_CORNER_WORDS[c]}", start,
+                  depends_on(c) if depends_on else ()) for c in CORNERS]
+
+
+VEHICLE_VARIABLES: tuple[Variable, ...] = (
+    *_per_corner("F_strut", "input", "N", "strut force between body and wheel, + pushes them apart",
+                 _VEHICLE_DEFAULTS.static_force),
+    *_per_corner("z_road", "input", "m", "road height under the wheel", 0.0),
+    *_per_corner("v_road", "input", "m/s", "rate of the road height under the wheel", 0.0),
+    _real("steer", "input", "rad", "front road-wheel steer angle, + = left", 0.0),
+    *_per_corner("x", "output", "m", "strut extension from its static length, + = rebound"),
+    *_per_corner("v", "output", "m/s", "strut extension rate"),
+    *_per_corner("a_body", "output", "m/s2", "vertical body acceleration at the strut mount",
+                 depends_on=lambda c: _VEHICLE_ALL_INPUTS),
+    _real("a_seat", "output", "m/s2", "vertical body acceleration at the driver seat (seat_x, seat_y)",
+          depends_on=_VEHICLE_ALL_INPUTS),
+    _real("z_cg", "output", "m", "heave of the centre of gravity from rest, + up"),
+    _real("phi", "output", "rad", "roll angle from rest, + = right side down"),
+    _real("theta", "output", "rad", "pitch angle from rest, + = nose down"),
+    _real("phi_rate", "output", "rad/s", "roll rate"),
+    _real("theta_rate", "output", "rad/s", "pitch rate"),
+    _real("yaw_rate", "output", "rad/s", "yaw rate, + = turning left"),
+    _real("a_y", "output", "m/s2", "lateral acceleration at the centre of gravity, + = left",
+          depends_on=(*_VEHICLE_ROADS, "steer")),
+    *_per_corner("F_tyre", "output", "N", "vertical tyre force, + up; never tensile (0 when the wheel lifts off)",
+                 depends_on=lambda c: (f"z_road_{c}", f"v_road_{c}")),
+    _real("ltr", "output", "1", "lateral load transfer ratio, (left - right) / total tyre load, -1..1",
+          depends_on=_VEHICLE_ROADS),
+    *_parameter_rows(VehicleParameters, overrides={"F_static": _VEHICLE_DEFAULTS.static_force}),
+)
+
+
+def _controller_corner_inputs(c: str) -> tuple[Variable, ...]:
+    return (_real(f"a_body_{c}", "input", "m/s2", f"vertical body acceleration at the strut mount {c} (accelerometer)",
+                  0.0),
+            _real(f"x_{c}", "input", "m", f"strut extension at {c} from its static length, + = rebound", 0.0),
+            _real(f"v_{c}", "input", "m/s", f"strut extension rate at {c}", 0.0))
+
+
+def _controller_corner_outputs(c: str) -> tuple[Variable, ...]:
+    return (_valve(f"spring_cmd_{c}", "output", f"spring valve command for corner {c}: 0 soft, 1 stiff"),
+            _valve(f"damper_cmd_{c}", "output", f"damper valve command for corner {c}: 0 soft, 1 hard"))
+
+
+CONTROLLER_VARIABLES: tuple[Variable, ...] = (
+    *(row for c in CORNERS for row in _controller_corner_inputs(c)),
+    _real("steer", "input", "rad", "front road-wheel steer angle, + = left", 0.0),
+    _real("a_y", "input", "m/s2", "lateral acceleration of the body", 0.0),
+    *(row for c in CORNERS for row in _controller_corner_outputs(c)),
+    Variable("mode", "Integer", "output", "0 = ride, 1 = handling (law combined)", min=0, max=1),
+    *_parameter_rows(ControllerParameters),
+)

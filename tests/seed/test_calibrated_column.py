@@ -36,7 +36,8 @@ def test_the_report_gets_the_column_beside_the_defaults(tmp_path, monkeypatch):
                                                                "runs": 1})
     text = write_report(tmp_path / "report.md", [finding], [], 1.0).read_text()
     assert "| result | seed | this model (defaults) | seed-calibrated (fitted on: 4 Belgian RMS, 2 step f_n) |" in text
-    rows = [line for line in text.splitlines() if line.startswith("| ") and not line.startswith("| result")]
+    table = text.split("## Notes and figures")[0]  # the results table, not the notes' tables
+    rows = [line for line in table.splitlines() if line.startswith("| ") and not line.startswith("| result")]
     assert rows and all(row.count(" | ") == 5 for row in rows)  # six cells
     monkeypatch.setattr(calibrated, "SUMMARY", tmp_path / "none.json")
     text = write_report(tmp_path / "report.md", [finding], [], 1.0).read_text()
