@@ -54,6 +54,9 @@ def fitted_on_words(summary: dict) -> str:
 def table_head(summary: dict) -> list[str]:
     """The report table's header with the column, fitted-on named."""
     state = "" if summary.get("success") else "; the fit stopped early: " + summary.get("message", "")
+    parameters = summary.get("parameters", {})
+    if parameters and not any(p.get("identifiable") for p in parameters.values()):
+        state += "; no parameter identified: the values are the fit's end point, presets/seed_calibrated.toml"
     return [f"| result | seed | this model (defaults) | seed-calibrated (fitted on: {fitted_on_words(summary)}"
             f"{state}) | criterion | verdict |", "|---|---|---|---|---|---|"]
 
