@@ -24,7 +24,7 @@ from cosim.common.files import atomic_path
 from cosim.common.machine import machine
 from cosim.fmu.build import DEFAULT_OUT
 from cosim.fmu.hosting import ensure_built
-from cosim.seed import polytropic, realisations, reproduce
+from cosim.seed import calibrated, polytropic, realisations, reproduce, trapped_oil
 from cosim.seed.realisations import Spread
 from cosim.seed.reported import by_id
 from cosim.seed.reproduce import Criterion, Finding
@@ -129,12 +129,18 @@ def write_report(path: Path, findings: list[Finding], errors: list[str], wall_s:
     path = Path(path)
     texts = [render(f) for f in findings]
     lines = _header_lines(findings, errors, wall_s)
+    summary = calibrated.load_summary()  # the seed-calibrated charge's column, fitted once and committed
+    if summary is not None:
+        lines[-2:] = calibrated.table_head(summary)
     for f, text in zip(findings, texts):
         cells = (text.title, text.seed, text.ours, text.criterion, _verdict(f))
+        if summary is not None:
+            cells = (*cells[:3], calibrated.cell(f.id, summary), *cells[3:])
         lines.append("| " + " | ".join(c.replace("|", "\\|") for c in cells) + " |")
     if errors:
         lines += ["", "## Stages that did not run", ""] + [f"- {e}" for e in errors]
-    lines += ["", "## Notes and figures", ""] + _notes_lines(findings, texts, path.parent) + _check_lines()
+    lines += ["", "## Notes and figures", ""] + _notes_lines(findings, texts, path.parent)
+    lines += trapped_oil.report_lines() + _check_lines()
     with atomic_path(path) as partial:
         partial.write_text("\n".join(lines) + "\n", encoding="utf-8")
     return path
@@ -624,6 +630,23 @@ def _study_contrast(f: Finding) -> Text:
                 + "\n".join(rows))
 
 
+def _study_soft(f: Finding) -> Text:
+    v = f.values
+    rows = ["| soft compression scale | soft rebound scale | Karnopp gain over damper hard |", "|---|---|---|"]
+    rows += [f"| {c:g} | {r:g} | {spread_pct(g)} |" for c, r, g in v["points"]]
+    needed = v["contrast_for_seed_gain"]
+    c, r = v["largest_gain_at"]
+    ours = (f"at most {_pct(v['largest_gain'])} (median; soft compression x {c:g}, rebound x {r:g}); with both sides "
+            f"scaled alike (contrast 1/s up to {v['diagonal_contrasts'][-1]:g}): "
+            + (f"the seed's {f.seed.value:g} % at a contrast of {needed:.2f}" if math.isfinite(needed)
+               else f"the seed's {f.seed.value:g} % is not reached at any contrast tried"))
+    return Text("Karnopp gain against the soft table's scale, measured valve delays, 25 km/h, spring soft",
+                f"{f.seed.value:g} % better than damper hard", ours, "reported",
+                "The soft table is scaled down (the strut's damper_scale_soft_compression and _rebound), the hard one "
+                "kept; valve delays as measured (the defaults); the same roads as the hard-curve study; gain = 1 - "
+                "RMS a_body with Karnopp / with the hard damper, road by road, median (range):\n\n" + "\n".join(rows))
+
+
 def _study_tau(f: Finding) -> Text:
     v, d = f.values, f.diagnostics
     rows = ["| tau_thermal [s] | f_n spring stiff [Hz] | f_n spring soft [Hz] |", "|---|---|---|"]
@@ -666,7 +689,7 @@ RENDERERS = {
     "ride_height_raise": _ride_height, "ride_height_raise_pressure": _ride_height,
     "belgian_roughness_unit": _roughness, "cpu_time": _speed, "study_ride_height": _study_ride_height,
     "study_karnopp_contrast": _study_contrast, "study_step_tau": _study_tau, "quarter_car_comparison": _quarter_car,
-    "polytropic_exponent_range": _exponent,
+    "polytropic_exponent_range": _exponent, "study_karnopp_soft": _study_soft,
     "thermal_hysteresis": _thermal, "anelastic_match": _anelastic,
 }
 

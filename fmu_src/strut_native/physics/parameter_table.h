@@ -61,6 +61,10 @@ typedef struct StrutParameters {
     double spring_valve_dp_rated;  /* Pa */
     double damper_annulus_area;  /* m2 */
     double p_vapour;  /* Pa */
+    double damper_scale_hard_compression;  /* 1 */
+    double damper_scale_hard_rebound;  /* 1 */
+    double damper_scale_soft_compression;  /* 1 */
+    double damper_scale_soft_rebound;  /* 1 */
 } StrutParameters;
 
 /* The rows of STRUT_PARAMETER_INFO: name, kind, offset, unit, min, max, low_open, description. */
@@ -116,7 +120,11 @@ typedef struct StrutParameters {
     {"spring_valve_Q_rated", PARAM_REAL, offsetof(StrutParameters, spring_valve_Q_rated), "m3/s", 0.0, 1.0, 1, "rated flow of the spring valve (seed 4.5.1: 1000 l/min)"}, \
     {"spring_valve_dp_rated", PARAM_REAL, offsetof(StrutParameters, spring_valve_dp_rated), "Pa", 0.0, 100000000.0, 0, "pressure drop of the open spring valve at its rated flow: dp = k Q|Q|, k = dp_rated / Q_rated^2 (assumed 5 bar; the seed gives none); 0: no drop"}, \
     {"damper_annulus_area", PARAM_REAL, offsetof(StrutParameters, damper_annulus_area), "m2", 0.0, 1.0, 0, "effective annulus area of the damper pack in rebound: rebound damping is at most (p_static - p_vapour) times it, where the oil would cavitate (seed 4.4.2; assumed: a 50 mm piston on a 25 mm rod); 0: no limit"}, \
-    {"p_vapour", PARAM_REAL, offsetof(StrutParameters, p_vapour), "Pa", 0.0, 1000000.0, 0, "oil vapour (air-release) pressure, absolute, of the rebound cavitation limit"},
+    {"p_vapour", PARAM_REAL, offsetof(StrutParameters, p_vapour), "Pa", 0.0, 1000000.0, 0, "oil vapour (air-release) pressure, absolute, of the rebound cavitation limit"}, \
+    {"damper_scale_hard_compression", PARAM_REAL, offsetof(StrutParameters, damper_scale_hard_compression), "1", 0.0, 100.0, 1, "factor on the hard (on) table's force in compression (v < 0)"}, \
+    {"damper_scale_hard_rebound", PARAM_REAL, offsetof(StrutParameters, damper_scale_hard_rebound), "1", 0.0, 100.0, 1, "factor on the hard (on) table's force in rebound (v > 0)"}, \
+    {"damper_scale_soft_compression", PARAM_REAL, offsetof(StrutParameters, damper_scale_soft_compression), "1", 0.0, 100.0, 1, "factor on the soft (off) table's force in compression (v < 0)"}, \
+    {"damper_scale_soft_rebound", PARAM_REAL, offsetof(StrutParameters, damper_scale_soft_rebound), "1", 0.0, 100.0, 1, "factor on the soft (off) table's force in rebound (v > 0)"},
 
 /* The choices of gas_model, NULL-terminated, and the tuple Python prints in its error. */
 #define STRUT_GAS_MODEL_CHOICES "bwr", "bwr_seed_cv", "ideal", "coolprop", "polytropic", "anelastic", NULL
@@ -177,6 +185,10 @@ typedef struct StrutParameters {
         (p)->spring_valve_dp_rated = 500000.0; \
         (p)->damper_annulus_area = 0.00147; \
         (p)->p_vapour = 1000.0; \
+        (p)->damper_scale_hard_compression = 1.0; \
+        (p)->damper_scale_hard_rebound = 1.0; \
+        (p)->damper_scale_soft_compression = 1.0; \
+        (p)->damper_scale_soft_rebound = 1.0; \
     } while (0)
 
 #define RIG_PARAMETER_DEFAULTS(p) \
