@@ -21,6 +21,7 @@ from cosim.fmu.hosting import ensure_built
 from cosim.inputs import signals
 from cosim.seed import realisations
 from cosim.seed.realisations import RoadCase, Spread
+from cosim.validation.validate import packaged_reference_data
 
 LAWS = ("ride-height", "ride-height-pressure", "ride-height-oil", "ride-height-pressure-as-written")
 STARTS = (0, 1)
@@ -85,7 +86,8 @@ def report_lines(path: Path | None = None) -> list[str]:
     """The report's section: the four laws' rise over the same 16 runs, with the default valve
     delays and with instant valves, from the committed results (none: no section)."""
     try:
-        table = json.loads(Path(path or RESULT).read_text(encoding="utf-8"))
+        # the copy shipped with the package (the clone's own folder in a source tree)
+        table = json.loads(Path(path or packaged_reference_data() / RESULT.name).read_text(encoding="utf-8"))
     except (OSError, ValueError):
         return []
     lines = ["### Ride height: four laws over the same 16 runs", "",
