@@ -25,6 +25,7 @@ import math
 from typing import Any
 
 from pythonfmu import Boolean, Fmi2Slave, Integer, Real, String
+from pythonfmu.default_experiment import DefaultExperiment
 from pythonfmu.enums import Fmi2Causality, Fmi2Initial, Fmi2Status, Fmi2Variability
 
 from .registry import INITIALISATION_FAILED
@@ -69,10 +70,23 @@ class ModelAdapter:
 
 
 class TableDrivenSlave(Fmi2Slave):
-    """Base class of the FMU slaves; subclasses set ``variables`` and ``adapter``."""
+    """Base class of the FMU slaves; subclasses set ``spec`` (their entry in ``registry.py``) and ``adapter``."""
 
     variables: tuple[Variable, ...] = ()
     adapter: type[ModelAdapter] = ModelAdapter
+
+    def __init_subclass__(cls, **kwargs):
+        # What pythonfmu writes into modelDescription.xml comes from the FMU's spec, declared once there.
+        super().__init_subclass__(**kwargs)
+        spec = getattr(cls, "spec", None)
+        if spec is None:
+            return
+        cls.description, cls.author, cls.license, cls.version = spec.description, spec.author, spec.license, \
+            spec.version
+        experiment = spec.default_experiment
+        cls.default_experiment = DefaultExperiment(start_time=experiment.start_time, stop_time=experiment.stop_time,
+                                                   step_size=experiment.step_size)
+        cls.variables = spec.variables
 
     def __init__(self, **kwargs):
         super().__init__(**kwargs)

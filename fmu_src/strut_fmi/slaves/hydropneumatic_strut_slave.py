@@ -8,8 +8,6 @@ in the FMU's resources and imported under private names (``strut_fmi/private_imp
 import runpy
 from pathlib import Path
 
-from pythonfmu.default_experiment import DefaultExperiment
-
 # pythonfmu runs this script again at each instantiation, in the namespace of the first run, whose
 # __file__ may be gone by then (another copy of the FMU, since freed): load the bootstrap once.
 if "_bootstrap" not in globals():
@@ -25,13 +23,5 @@ class HydroPneumaticStrut(Fmi2Slave):
     """Inputs x, v, spring_cmd, damper_cmd; outputs F and its parts, pressures, temperatures,
     volumes, flows and valve states; parameters as in docs/parameters.md."""
 
-    spec = _fmi.registry.STRUT  # description, author, version, default experiment: strut_fmi/registry.py
-    description = spec.description
-    author = spec.author
-    license = spec.license
-    version = spec.version
-    default_experiment = DefaultExperiment(start_time=spec.default_experiment.start_time,
-                                           stop_time=spec.default_experiment.stop_time,
-                                           step_size=spec.default_experiment.step_size)
-    variables = spec.variables
+    spec = _fmi.registry.STRUT  # its description, version, experiment, variables
     adapter = _fmi.strut_adapter.StrutAdapter

@@ -9,8 +9,6 @@ QuarterCar.F_strut. The embedded packages are imported under private names
 import runpy
 from pathlib import Path
 
-from pythonfmu.default_experiment import DefaultExperiment
-
 # pythonfmu runs this script again at each instantiation, in the namespace of the first run, whose
 # __file__ may be gone by then (another copy of the FMU, since freed): load the bootstrap once.
 if "_bootstrap" not in globals():
@@ -25,13 +23,5 @@ Fmi2Slave = _fmi.runtime.TableDrivenSlave
 class QuarterCar(Fmi2Slave):
     """Inputs F_strut, z_road, v_road; outputs z_body, v_body, a_body, z_wheel, v_wheel, x, v, F_tyre."""
 
-    spec = _fmi.registry.QUARTER_CAR  # description, author, version, default experiment: strut_fmi/registry.py
-    description = spec.description
-    author = spec.author
-    license = spec.license
-    version = spec.version
-    default_experiment = DefaultExperiment(start_time=spec.default_experiment.start_time,
-                                           stop_time=spec.default_experiment.stop_time,
-                                           step_size=spec.default_experiment.step_size)
-    variables = spec.variables
+    spec = _fmi.registry.QUARTER_CAR  # its description, version, experiment, variables
     adapter = _fmi.quarter_car_adapter.QuarterCarAdapter

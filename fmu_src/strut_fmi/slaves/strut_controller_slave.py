@@ -9,8 +9,6 @@ damper_cmd_c -> the strut at corner c. The embedded packages are imported under 
 import runpy
 from pathlib import Path
 
-from pythonfmu.default_experiment import DefaultExperiment
-
 # pythonfmu runs this script again at each instantiation, in the namespace of the first run, whose
 # __file__ may be gone by then (another copy of the FMU, since freed): load the bootstrap once.
 if "_bootstrap" not in globals():
@@ -25,13 +23,5 @@ Fmi2Slave = _fmi.runtime.TableDrivenSlave
 class StrutController(Fmi2Slave):
     """Inputs a_body_c, x_c, v_c (c = fl, fr, rl, rr), steer, a_y; outputs spring_cmd_c, damper_cmd_c, mode."""
 
-    spec = _fmi.registry.CONTROLLER  # description, author, version, default experiment: strut_fmi/registry.py
-    description = spec.description
-    author = spec.author
-    license = spec.license
-    version = spec.version
-    default_experiment = DefaultExperiment(start_time=spec.default_experiment.start_time,
-                                           stop_time=spec.default_experiment.stop_time,
-                                           step_size=spec.default_experiment.step_size)
-    variables = spec.variables
+    spec = _fmi.registry.CONTROLLER  # its description, version, experiment, variables
     adapter = _fmi.controller_adapter.ControllerAdapter

@@ -10,8 +10,6 @@ names (``strut_fmi/private_import.py``).
 import runpy
 from pathlib import Path
 
-from pythonfmu.default_experiment import DefaultExperiment
-
 # pythonfmu runs this script again at each instantiation, in the namespace of the first run, whose
 # __file__ may be gone by then (another copy of the FMU, since freed): load the bootstrap once.
 if "_bootstrap" not in globals():
@@ -27,13 +25,5 @@ class Vehicle4x4(Fmi2Slave):
     """Inputs F_strut_c, z_road_c, v_road_c, steer; outputs x_c, v_c, a_body_c, a_seat, z_cg, phi, theta,
     the body rates, a_y, F_tyre_c and ltr."""
 
-    spec = _fmi.registry.VEHICLE  # description, author, version, default experiment: strut_fmi/registry.py
-    description = spec.description
-    author = spec.author
-    license = spec.license
-    version = spec.version
-    default_experiment = DefaultExperiment(start_time=spec.default_experiment.start_time,
-                                           stop_time=spec.default_experiment.stop_time,
-                                           step_size=spec.default_experiment.step_size)
-    variables = spec.variables
+    spec = _fmi.registry.VEHICLE  # its description, version, experiment, variables
     adapter = _fmi.vehicle_adapter.VehicleAdapter
