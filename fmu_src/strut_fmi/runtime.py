@@ -164,8 +164,9 @@ class TableDrivenSlave(Fmi2Slave):
             self.model.step(current_time, step_size, self.values)
             self._fresh = set()
         except Exception as exc:  # noqa: BLE001
-            self._error(f"doStep from t = {current_time!r} s over h = {step_size!r} s failed, state kept "
-                        f"at t = {current_time!r} s: {type(exc).__name__}: {exc}")
+            # times as a person writes them (15 digits: 0.001, not 0.0010000000000000009), as the C flavour does
+            self._error(f"doStep from t = {current_time:.15g} s over h = {step_size:.15g} s failed, state kept "
+                        f"at t = {current_time:.15g} s: {type(exc).__name__}: {exc}")
             return False
         self._outputs_stale = True
         return True

@@ -54,6 +54,16 @@ def test_driving_the_strut_past_its_stroke_is_refused_by_name(either_fmus):
         assert all(math.isfinite(fmu.get(name)) for name in ("F", "p1", "p2", "T1", "V1", "Q1"))
 
 
+def test_a_failed_step_states_its_times_as_a_person_writes_them(either_fmus):
+    """A master's grid carries round-off (0.3 - 0.2 = 0.09999999999999998): the message says 0.1."""
+    with FmuInstance(either_fmus[STRUT]) as fmu:
+        fmu.initialize(0.0)
+        fmu.set(x=-0.2, v=0.0)
+        with pytest.raises(FmuError):
+            fmu.do_step(0.1 + 0.2, 0.3 - 0.2)
+        assert any("doStep from t = 0.3 s over h = 0.1 s failed, state kept at t = 0.3 s" in m for m in fmu.messages)
+
+
 def test_bottoming_is_refused_with_the_accumulator_named(either_fmus):
     with FmuInstance(either_fmus[STRUT]) as fmu:
         fmu.initialize(0.0, spring_cmd_start=1, V_floor_fraction=0.6)

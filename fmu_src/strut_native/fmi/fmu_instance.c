@@ -698,8 +698,10 @@ FmuStatus fmu_do_step(FmuInstance *inst, double t, double h, const char *call)
     }
     status = inst->binding->step(inst->model, t, h, inst->values, inst->msg);
     if (status != MODEL_OK) {
-        model_repr(ts, t);  /* formatted only when needed: it costs microseconds */
-        model_repr(hs, h);
+        /* Times as a person writes them (15 digits: 0.001, not 0.0010000000000000009), as the Python
+         * flavour does; formatted only when needed: it costs microseconds. */
+        snprintf(ts, sizeof ts, "%.15g", t);
+        snprintf(hs, sizeof hs, "%.15g", h);
         fmu_log(inst, FMU_STATUS_DISCARD, "doStep from t = %s s over h = %s s failed, state kept at t = %s s: %s: %s",
                 ts, hs, ts, model_status_name(status), inst->msg);
         return FMU_STATUS_DISCARD;
