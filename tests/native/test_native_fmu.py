@@ -40,10 +40,12 @@ def test_both_flavours_declare_the_same_variables(native_fmus, built_fmus, name)
                  v.initial, v.description) for v in md.modelVariables]
 
     def structure(md):
+        used = {v.unit for v in md.modelVariables if v.unit and not v.name.startswith(("state.", "der("))}
         return ([(u.variable.name, sorted(d.name for d in u.dependencies)) for u in md.outputs],
                 [u.variable.name for u in md.initialUnknowns  # not the native strut's Model Exchange states
                  if not u.variable.name.startswith(("state.", "der("))],
-                [(u.name, u.baseUnit.kg, u.baseUnit.m, u.baseUnit.s, u.baseUnit.K) for u in md.unitDefinitions])
+                [(u.name, u.baseUnit.kg, u.baseUnit.m, u.baseUnit.s, u.baseUnit.K) for u in md.unitDefinitions
+                 if u.name in used])  # not the units only the Model Exchange states and rates use
 
     native, python = _description(native_fmus[name]), _description(built_fmus[name])
     # the native strut's continuous states and derivatives (Model Exchange) follow the table's variables
