@@ -15,7 +15,8 @@ from pathlib import Path
 
 from cosim.validation.validate import packaged_reference_data
 
-SUMMARY = Path(__file__).resolve().parents[2] / "reference_data" / "seed_calibration.json"
+# the copy shipped with the package (the clone's own reference_data/ in a source tree)
+SUMMARY = packaged_reference_data() / "seed_calibration.json"
 
 # The report's findings and the seed_targets.toml targets that answer them, with a short label each.
 FINDING_TARGETS = {
@@ -41,8 +42,7 @@ SHORT = {"belgian_rms_spring_off_damper_on": "4 Belgian RMS", "step_fn_spring_on
 def load_summary(path: Path | None = None) -> dict | None:
     """The committed summary, or None when there is none (or it cannot be read: the report goes on)."""
     try:
-        # the copy shipped with the package (the clone's own folder in a source tree)
-        return json.loads(Path(path or packaged_reference_data() / SUMMARY.name).read_text(encoding="utf-8"))
+        return json.loads(Path(path or SUMMARY).read_text(encoding="utf-8"))
     except (OSError, ValueError):
         return None
 
