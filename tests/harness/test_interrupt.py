@@ -4,8 +4,8 @@ nothing ran), never a crash, never a part of a file, and no configuration after 
 The runs use the Python flavour of the FMUs: a Belgian-paving run takes seconds there. The moments
 are found from the child itself, not from a clock, so a loaded machine does not move them: start-up
 is once the command has loaded pandas and before it loads an FMU's binary (read from
-``/proc/<pid>/maps``), mid-run is a fraction of a second after the (n-th) strut FMU's binary is
-mapped, writing is while a results file exists under its temporary name. SIGINT goes to the child
+``/proc/<pid>/maps``), mid-run is a share of the run's measured length after the (n-th) strut FMU's
+binary is mapped, writing is while a results file exists under its temporary name. SIGINT goes to the child
 only, which gets the default SIGINT handler back first (a background shell starts its jobs with
 SIGINT ignored).
 """
@@ -59,6 +59,7 @@ def _wait(child: subprocess.Popen, ready, timeout: float = 240.0) -> None:
 
 
 def _interrupt(fmu_dir: Path, out: Path, moment: str, delay: float, several: bool) -> subprocess.CompletedProcess:
+    # delay: for mid-run, the seconds after the strut binary of the run meant is mapped
     """Start a run, send SIGINT at the moment named, return the finished process."""
     child = subprocess.Popen(_command(fmu_dir, out, several), stdout=subprocess.PIPE, stderr=subprocess.PIPE,
                              text=True, preexec_fn=_restore_sigint)
@@ -104,23 +105,47 @@ def _check(out: Path, run: subprocess.CompletedProcess, several: bool) -> list[s
     return stems
 
 
-# 20 interrupts: (moment, delay [s] after the FMU loads for mid-run, several configurations?). The
-# first step comes about 0.3 s after the strut's binary is mapped with two runs at a time (0.3 s
-# left 0.05 s of simulated time, and then none once the QuarterCar joined the packages): 0.4 s on.
-MOMENTS = ([("start-up", 0.0, False)] * 3 + [("mid-run", d, False) for d in (0.4, 0.5, 0.7, 0.9)]
+# 20 interrupts: (moment, when for mid-run, several configurations?). A mid-run moment is a fraction
+# of the time one configuration takes from its strut binary's mapping to its results file (measured
+# on this machine, two runs at a time, before the interrupts): the first step comes after the FMUs
+# are instantiated, a share of that time, and a loaded machine stretches both alike. With several
+# configurations the moment follows the second one's mapping, and the first one's results are there
+# already: early is safe, late can reach the third, as a later configuration runs faster than the first.
+MOMENTS = ([("start-up", 0.0, False)] * 3 + [("mid-run", f, False) for f in (0.45, 0.55, 0.65, 0.8)]
            + [("writing", 0.0, False)] * 3
-           + [("start-up", 0.0, True)] * 2 + [("mid-run", d, True) for d in (0.4, 0.45, 0.5, 0.7, 0.9)]
+           + [("start-up", 0.0, True)] * 2 + [("mid-run", f, True) for f in (0.02, 0.05, 0.1, 0.15, 0.2)]
            + [("writing", 0.0, True)] * 3)
+
+
+def _run_length(fmu_dir: Path, out: Path) -> float:
+    """Seconds from the strut binary's mapping to the results file, for one configuration run
+    uninterrupted beside another (as the interrupts run, two at a time)."""
+    def one(index: int) -> float:
+        folder = out / f"length-{index}"
+        folder.mkdir()
+        child = subprocess.Popen(_command(fmu_dir, folder, False), stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                                 text=True, preexec_fn=_restore_sigint)
+        _wait(child, lambda: bool(_strut_binaries(_mapped(child.pid))))
+        mapped = time.monotonic()
+        _wait(child, lambda: any(folder.glob(".*.part")) or any(folder.glob("*.csv")))
+        length = time.monotonic() - mapped
+        child.communicate(timeout=300)
+        assert child.returncode == 0, child.returncode
+        return length
+
+    with ThreadPoolExecutor(max_workers=2) as pool:
+        return min(pool.map(one, range(2)))
 
 
 def test_ctrl_c_at_twenty_moments_keeps_complete_files_and_exits_130(built_fmus, fmu_root, tmp_path):
     fmu_dir = fmu_root  # <root>/python/ holds the Python flavour the runs use
+    length = _run_length(fmu_dir, tmp_path)
 
     def one(index: int):
-        moment, delay, several = MOMENTS[index]
+        moment, fraction, several = MOMENTS[index]
         out = tmp_path / f"{index:02d}-{moment}"
         out.mkdir()
-        return index, out, _interrupt(fmu_dir, out, moment, delay, several)
+        return index, out, _interrupt(fmu_dir, out, moment, fraction * length, several)
 
     outcomes = {}
     with ThreadPoolExecutor(max_workers=2) as pool:  # two cores: two runs at a time
