@@ -383,23 +383,33 @@ def _uncertainty(result: Calibration, J: np.ndarray, r: np.ndarray, scale: np.nd
         result.correlations[names[i]] = {names[k]: float(cov[i, k] / math.sqrt(cov[i, i] * cov[k, k])) for k in ok}
 
 
-def _write(result: Calibration, traces, out: Path, fmus, fmu_dir, flavour, layers, plot) -> list[Path]:
-    files = []
+def write_fitted_parameters(result: Calibration, out: Path) -> tuple[dict[str, float], Path]:
+    """``calibrated_parameters.json``: the identified parameters only, as a ``--params`` layer."""
     fitted = {n: v for n, v in result.fitted.items() if v is not None}
     params = out / "calibrated_parameters.json"
     with atomic_path(params) as partial:
         partial.write_text(json.dumps(fitted, indent=2) + "\n", encoding="utf-8")
-    files.append(params)
+    return fitted, params
+
+
+def parameters_report(result: Calibration) -> dict[str, dict]:
+    """Each fitted parameter's start, estimate, uncertainty, verdict and bounds, for ``calibration.json``."""
+    return {f.name: {"start": result.start[f.name], "fitted": result.fitted.get(f.name),
+                     "standard_error": result.standard_error.get(f.name),
+                     "identifiable": result.identifiable.get(f.name, False),
+                     "reason": result.reason.get(f.name, ""),
+                     "optimiser_end_point": result.estimate.get(f.name),
+                     "low": None if math.isinf(f.low) else f.low,
+                     "high": None if math.isinf(f.high) else f.high} for f in result.fits}
+
+
+def _write(result: Calibration, traces, out: Path, fmus, fmu_dir, flavour, layers, plot) -> list[Path]:
+    fitted, params = write_fitted_parameters(result, out)
+    files = [params]
     report = {
         "traces": [str(p) for p in traces], "signals": result.signals,
         "weights": result.weights,
-        "parameters": {f.name: {"start": result.start[f.name], "fitted": result.fitted.get(f.name),
-                                "standard_error": result.standard_error.get(f.name),
-                                "identifiable": result.identifiable.get(f.name, False),
-                                "reason": result.reason.get(f.name, ""),
-                                "optimiser_end_point": result.estimate.get(f.name),
-                                "low": None if math.isinf(f.low) else f.low,
-                                "high": None if math.isinf(f.high) else f.high} for f in result.fits},
+        "parameters": parameters_report(result),
         "correlations": result.correlations,
         "cost_before": result.cost_before, "cost_after": result.cost_after, "runs": result.runs,
         "success": result.success, "message": result.message, "flavour": flavour,

@@ -67,7 +67,7 @@ from cosim.inputs import signals
 from cosim.inputs.protocols import PROTOCOLS, READING_SUFFIX, protocol as named_protocol
 from cosim.seed import realisations
 from cosim.seed.reproduce import MIN_COHERENCE, RESONANCE_SEARCH_HZ, second_overshoot
-from cosim.studies.calibrate import Calibration, Fit, parse_fit
+from cosim.studies.calibrate import Calibration, Fit, parameters_report, parse_fit, write_fitted_parameters
 
 METRICS = {
     "rms_a_body": "RMS body acceleration [m/s2] (any case)",
@@ -613,10 +613,7 @@ def _finite(value):
 def write_outputs(result: Calibration, tf: TargetFile, values: dict, out: Path, fmus: dict, flavour: str) -> list[Path]:
     """``calibration.json`` (parameters, targets before and after) and ``calibrated_parameters.json``."""
     out.mkdir(parents=True, exist_ok=True)
-    fitted = {n: v for n, v in result.fitted.items() if v is not None}
-    params = out / "calibrated_parameters.json"
-    with atomic_path(params) as partial:
-        partial.write_text(json.dumps(fitted, indent=2) + "\n", encoding="utf-8")
+    _, params = write_fitted_parameters(result, out)
     report = {
         "targets_file": str(tf.path),
         "targets": [{"name": t.name, "case": t.case, "over": t.over, "metric": t.metric, "value": t.value,
@@ -624,13 +621,7 @@ def write_outputs(result: Calibration, tf: TargetFile, values: dict, out: Path, 
                      "model_after": _finite(values["after"][t.name])} for t in tf.targets],
         "cases": {name: {"protocol": c.protocol, "spring": c.spring, "damper": c.damper,
                          "parameters": c.parameters, "realisations": c.realisations} for name, c in tf.cases.items()},
-        "parameters": {f.name: {"start": result.start[f.name], "fitted": result.fitted.get(f.name),
-                                "standard_error": result.standard_error.get(f.name),
-                                "identifiable": result.identifiable.get(f.name, False),
-                                "reason": result.reason.get(f.name, ""),
-                                "optimiser_end_point": result.estimate.get(f.name),
-                                "low": None if math.isinf(f.low) else f.low,
-                                "high": None if math.isinf(f.high) else f.high} for f in result.fits},
+        "parameters": parameters_report(result),
         "correlations": result.correlations, "cost_before": _finite(result.cost_before),
         "cost_after": _finite(result.cost_after), "runs": result.runs, "success": result.success,
         "message": result.message, "flavour": flavour, "fmus": {m: sha256_of(Path(p)) for m, p in fmus.items()},
