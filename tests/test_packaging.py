@@ -24,7 +24,11 @@ def test_every_package_folder_is_listed_for_the_wheel():
     for top, folder in folders.items():
         found |= {".".join((top, *init.parent.relative_to(folder).parts)) for init in folder.rglob("__init__.py")}
     assert found - set(PYPROJECT["packages"]) == set()
-    assert set(PYPROJECT["packages"]) - found == {"strut_reference_data"}  # data only: no __init__.py
+    # the others are data packages (no __init__.py): each an existing folder whose files package-data names
+    data_only = set(PYPROJECT["packages"]) - found
+    assert data_only == {"strut_native.fmi", "strut_native.physics", "strut_reference_data",
+                         "strut_reference_data.cases"}
+    assert data_only <= set(PYPROJECT["package-data"])
 
 
 def _run(command, cwd, timeout=1200, **kwargs):
