@@ -263,14 +263,14 @@ def test_param_values_are_typed():
 
 
 def test_out_that_cannot_be_written_fails_at_once_naming_out(tmp_path):
-    import time
-
+    """"At once": before any work, shown by an FMU folder that is never built into (a wall-clock bound
+    would depend on the machine's load)."""
     blocker = tmp_path / "afile"
     blocker.write_text("not a folder")
-    started = time.monotonic()
+    fmu_dir = tmp_path / "fmus"
     run = subprocess.run([sys.executable, "-m", "cosim.cli", "run", "--protocol", "belgian-25", "--out",
-                          str(blocker / "sub"), "--quiet"], capture_output=True, text=True)
-    assert time.monotonic() - started < 2.0
+                          str(blocker / "sub"), "--fmu-dir", str(fmu_dir), "--quiet"], capture_output=True, text=True)
+    assert not fmu_dir.exists()
     assert run.returncode == 1
     assert f"--out {blocker / 'sub'}: cannot write there" in run.stderr
 
