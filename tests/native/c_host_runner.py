@@ -119,3 +119,50 @@ def sanitized_fmu(fmu: Path, folder: Path) -> Path:
     shutil.copy2(fmu, copy)
     replace_in_zip(copy, f"binaries/linux64/{model}.so", binary.read_bytes())
     return copy
+
+
+ME_HOST_SOURCE = Path(__file__).resolve().parent / "me_host.c"
+
+
+def compile_me_host(folder: Path, sanitize: bool = False) -> Path:
+    """me_host.c: a Model Exchange master of its own (RK4 and event handling), optionally with the sanitizers."""
+    exe = Path(folder) / ("me_host_sanitized" if sanitize else "me_host")
+    flags = ("-O1", *SANITIZE) if sanitize else ("-O2",)
+    subprocess.run([shutil.which("cc"), "-std=c99", *flags, "-Wall", "-Wextra", "-Werror", f"-I{fmi_include_dir()}",
+                    str(ME_HOST_SOURCE), "-o", str(exe), "-ldl", "-lm"], check=True, capture_output=True, text=True)
+    return exe
+
+
+def run_me_host(exe: Path, fmu: Path, reals: dict[str, np.ndarray], integers: dict[str, np.ndarray],
+                outputs: list[str], h: float, substeps: int, work: Path, rates: dict[str, str] | None = None
+                ) -> tuple[dict, dict[str, np.ndarray]]:
+    """Run the ME host on input columns sampled at t_k = k h (``rates``: input -> the column that is its
+    rate, carried over each step); returns its RESULT and the output columns at t_k."""
+    from fmpy import read_model_description
+
+    md = read_model_description(str(fmu))
+    vr = {v.name: v.valueReference for v in md.modelVariables}
+    rates = rates or {}
+    names = list(reals)
+    n = len(next(iter(reals.values()))) - 1
+    folder, guid = extract(fmu, work / fmu.stem)
+    types = {v.name: v.type for v in md.modelVariables}
+    real_out = [o for o in outputs if types[o] == "Real"]
+    int_out = [o for o in outputs if types[o] != "Real"]
+    lines = ["reals %d %s" % (len(names), " ".join(f"{vr[r]} {names.index(rates[r]) if r in rates else -1}"
+                                                   for r in names)),
+             "integers %d %s" % (len(integers), " ".join(str(vr[i]) for i in integers)),
+             "outputs %d %s" % (len(real_out), " ".join(str(vr[o]) for o in real_out)),
+             "int_outputs %d %s" % (len(int_out), " ".join(str(vr[o]) for o in int_out))]
+    for k in range(n + 1):
+        lines.append(" ".join([repr(float(reals[r][k])) for r in names] + [str(int(integers[i][k])) for i in integers]))
+    input_file, out_file = work / "me_input.txt", work / "me_out.txt"
+    input_file.write_text("\n".join(lines) + "\n")
+    run = subprocess.run([str(exe), str(folder), md.modelExchange.modelIdentifier, guid, str(input_file), str(out_file),
+                          repr(h), str(n), str(substeps), str(md.numberOfContinuousStates),
+                          str(md.numberOfEventIndicators)], capture_output=True, text=True, timeout=600)
+    if run.returncode != 0:
+        raise RuntimeError(f"me_host failed ({run.returncode}): {run.stderr[-2000:]}")
+    result = json.loads(next(line for line in run.stdout.splitlines() if line.startswith("RESULT "))[7:])
+    data = np.loadtxt(out_file, ndmin=2)
+    return result, {name: data[:, i] for i, name in enumerate(["time", *real_out, *int_out])}

@@ -1,5 +1,6 @@
-"""AddressSanitizer and UBSan see nothing wrong while the suite's C host (no Python in the loop)
-runs the native FMUs rebuilt from their shipped sources with the sanitizers.
+"""AddressSanitizer and UBSan see nothing wrong while the suite's C hosts (no Python in the loop:
+c_host.c over co-simulation, me_host.c over Model Exchange) run the native FMUs rebuilt from their
+shipped sources with the sanitizers.
 
 Marked ``sanitize`` (a few minutes: every FMU compiled again): ``pytest -m sanitize``."""
 
@@ -15,7 +16,7 @@ from cosim.inputs.signals import actuator_step, sine
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
-from c_host_runner import compile_sanitized_host, run_host, sanitized_fmu  # noqa: E402
+from c_host_runner import compile_me_host, compile_sanitized_host, run_host, run_me_host, sanitized_fmu  # noqa: E402
 
 pytestmark = [pytest.mark.sanitize,
               pytest.mark.skipif(shutil.which("cc") is None, reason="no C compiler 'cc'")]
@@ -39,3 +40,21 @@ def test_the_c_host_over_the_co_simulation_interface_is_clean(sanitized, tmp_pat
     # run_host raises on a non-zero exit, which a sanitizer report causes (halt_on_error, no recover)
     result, rows = run_host(exe, fmus, road, 1.0, 1e-3, spring, damper, tmp_path)
     assert result["steps"] == 1000 and abs(rows["F"]).max() > 1e4
+
+
+def test_the_me_host_over_the_model_exchange_interface_is_clean(sanitized, tmp_path, monkeypatch):
+    """Time events (a delayed valve switch), state events (the end stops) and step events, sanitized."""
+    import numpy as np
+
+    _, fmus = sanitized
+    exe = compile_me_host(tmp_path, sanitize=True)
+    monkeypatch.setenv("ASAN_OPTIONS", "detect_leaks=1:halt_on_error=1")
+    monkeypatch.setenv("UBSAN_OPTIONS", "print_stacktrace=1:halt_on_error=1")
+    t = np.arange(0.0, 1.0 + 5e-4, 1e-3)
+    w = 2 * np.pi * 1.5
+    reals = {"x": 0.101 * np.sin(w * t), "v": 0.101 * w * np.cos(w * t)}
+    integers = {"spring_cmd": (t >= 0.9).astype(int), "damper_cmd": (t >= 0.5).astype(int)}  # stiff late: T < 600 K
+    # run_me_host raises on a non-zero exit, which a sanitizer report causes (halt_on_error, no recover)
+    result, rows = run_me_host(exe, fmus["HydroPneumaticStrut"], reals, integers, ["F"], 1e-3, 1, tmp_path,
+                               rates={"x": "v"})
+    assert result["state_events"] > 0 and result["time_events"] > 0 and abs(rows["F"]).max() > 1e4

@@ -1,0 +1,114 @@
+"""The native strut's FMI 2.0 Model Exchange interface in a master of the suite's own
+(tests/native/me_host.c: C, no Python in the loop, fixed-step RK4 with time, state and step events),
+against the co-simulation interface and against fmpy's CVode.
+
+Measured (docs/native.md, "Model Exchange"): with the displacement carried along its rate over each
+1 ms step, as a co-simulation step carries it, the ME host's RK4 reproduces co-simulation to
+round-off (2e-11 N of 30 kN) wherever the velocity is constant; where the velocity jumps, the two
+report different forces at that one instant: co-simulation's output is taken before the step splits
+the jump between the branches, Model Exchange's after it. On a sine the velocity jumps at every
+step, so there the two differ by up to 2 % of the force range at 1 ms (0.4 % at 0.1 ms), while the
+ME host at 1 ms is within 4e-5 of the range of CVode at 1e-6."""
+
+from __future__ import annotations
+
+import shutil
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+from fmpy import simulate_fmu
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+
+from c_host_runner import compile_me_host, run_me_host  # noqa: E402
+
+pytestmark = pytest.mark.skipif(shutil.which("cc") is None, reason="no C compiler 'cc'")
+
+H = 1e-3
+OUTPUTS = ["F", "spring_state", "damper_state"]
+
+
+@pytest.fixture(scope="module")
+def me_host(tmp_path_factory):
+    return compile_me_host(tmp_path_factory.mktemp("me_host"))
+
+
+def _inputs(t, x, v, spring=None, damper=None):
+    sig = np.zeros(len(t), dtype=[("time", float), ("x", float), ("v", float), ("spring_cmd", np.int32),
+                                  ("damper_cmd", np.int32)])
+    sig["time"], sig["x"], sig["v"] = t, x, v
+    sig["spring_cmd"] = 0 if spring is None else spring
+    sig["damper_cmd"] = 0 if damper is None else damper
+    return sig
+
+
+def _run_both(me_host, fmu, sig, work):
+    result, me = run_me_host(me_host, fmu, {"x": sig["x"], "v": sig["v"]},
+                             {"spring_cmd": sig["spring_cmd"], "damper_cmd": sig["damper_cmd"]}, OUTPUTS, H, 1, work,
+                             rates={"x": "v"})
+    cs = simulate_fmu(str(fmu), stop_time=sig["time"][-1], output_interval=H, input=sig, output=OUTPUTS)
+    return result, me, cs
+
+
+def _triangle(t_end=2.0):
+    """+-0.2 m/s in quarter seconds, then at rest: the velocity jumps at 0.25, 0.5, 0.75 and 1 s only."""
+    t = np.arange(0.0, t_end + H / 2, H)
+    v = np.where((t // 0.25) % 2 == 0, 0.2, -0.2)
+    v[t >= 1.0] = 0.0
+    x = np.concatenate([[0.0], np.cumsum(v[:-1] * H)])
+    return _inputs(t, x, v), t[1:][np.diff(v) != 0]
+
+
+def test_model_exchange_in_the_suite_s_own_master_reproduces_co_simulation_where_the_velocity_holds(
+        me_host, native_fmus, tmp_path):
+    sig, jumps = _triangle()
+    result, me, cs = _run_both(me_host, native_fmus["HydroPneumaticStrut"], sig, tmp_path)
+    assert result["steps"] == len(sig) - 1 and result["rk4_steps"] == result["steps"]
+    at_jump = np.isin(np.round(me["time"] / H).astype(int), np.round(jumps / H).astype(int))
+    assert len(jumps) == 4 and at_jump.sum() == 4
+    deviation = np.abs(me["F"] - cs["F"])
+    assert deviation[~at_jump].max() < 1e-6 * np.abs(cs["F"]).max()  # round-off: 2e-11 N measured
+    # at a jump only the reported instant differs: Model Exchange's force is the one the next step continues
+    after = np.nonzero(at_jump)[0] + 1
+    assert np.abs(me["F"][after - 1] - me["F"][after]).max() < np.abs(cs["F"][after - 1] - cs["F"][after]).max()
+
+
+def test_model_exchange_on_a_sine_lands_its_valve_switches_where_co_simulation_does(me_host, native_fmus, tmp_path):
+    t = np.arange(0.0, 2.0 + H / 2, H)
+    w = 2 * np.pi * 1.5
+    sig = _inputs(t, 0.05 * np.sin(w * t), 0.05 * w * np.cos(w * t), spring=t >= 0.5, damper=t >= 1.2)
+    result, me, cs = _run_both(me_host, native_fmus["HydroPneumaticStrut"], sig, tmp_path)
+    for name in ("spring_state", "damper_state"):
+        t_cs = cs["time"][1:][np.diff(cs[name]) != 0]
+        t_me = me["time"][1:][np.diff(me[name]) != 0]
+        assert len(t_cs) == 1 and t_me.tolist() == t_cs.tolist(), name
+    assert result["time_events"] >= 2  # each delayed switch is landed on as a time event
+    deviation = np.abs(me["F"] - cs["F"])
+    assert deviation.max() < 0.025 * np.ptp(cs["F"])  # the output instant at each velocity jump: 2.0 % measured
+
+
+def test_model_exchange_at_1_ms_agrees_with_cvode(me_host, native_fmus, tmp_path):
+    t = np.arange(0.0, 2.0 + H / 2, H)
+    w = 2 * np.pi * 1.5
+    sig = _inputs(t, 0.05 * np.sin(w * t), 0.05 * w * np.cos(w * t))
+    fmu = native_fmus["HydroPneumaticStrut"]
+    _, me = run_me_host(me_host, fmu, {"x": sig["x"], "v": sig["v"]},
+                        {"spring_cmd": sig["spring_cmd"], "damper_cmd": sig["damper_cmd"]}, ["F"], H, 1, tmp_path,
+                        rates={"x": "v"})
+    cvode = simulate_fmu(str(fmu), fmi_type="ModelExchange", stop_time=2.0, output_interval=H, input=sig,
+                         output=["F"], relative_tolerance=1e-6)
+    deviation = np.abs(np.interp(me["time"], cvode["time"], cvode["F"]) - me["F"])
+    assert deviation.max() < 2e-4 * np.ptp(me["F"])  # 5e-5 measured (fmpy interpolates x between samples)
+
+
+def test_the_end_stops_are_state_events_located_in_the_step(me_host, native_fmus, tmp_path):
+    """A 101 mm sine passes the 100 mm end stops twice a half period: each passage is an event."""
+    t = np.arange(0.0, 2.0 + H / 2, H)
+    w = 2 * np.pi * 1.5
+    sig = _inputs(t, 0.101 * np.sin(w * t), 0.101 * w * np.cos(w * t))
+    result, me, cs = _run_both(me_host, native_fmus["HydroPneumaticStrut"], sig, tmp_path)
+    assert result["state_events"] == 12  # three periods, past each stop and back
+    assert result["rk4_steps"] > result["steps"]  # the steps cut at the crossings
+    assert np.abs(me["F"] - cs["F"]).max() < 0.025 * np.ptp(cs["F"])
