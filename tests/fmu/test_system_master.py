@@ -1,0 +1,74 @@
+"""The harness's system master (``cosim.harness.system.run_system``) against the same Jacobi scheme
+written plainly: every input set and every output read by name through fmpy, one variable a call,
+every input at every step. The master batches its calls, gathers its inputs by index and sets an
+Integer input only when it changes; none of that may change a bit of the results."""
+
+import numpy as np
+import pytest
+
+from cosim.fmu.hosting import FmuInstance
+from cosim.fmu.ssp import build_system, read_ssp
+from cosim.harness.system import protocol_drive, run_system
+from strut_fmi import registry
+
+SYSTEMS = ["rig"] + (["vehicle"] if "Vehicle4x4" in {s.model_identifier for s in registry.FMUS} else [])
+KINDS = ("Real", "Integer")
+
+
+def _outputs(loaded, name: str) -> list[str]:
+    return [v for kind in KINDS for v, var in loaded.variables[name].items()
+            if var.causality == "output" and var.type == kind]
+
+
+def _start(loaded, drive, fmus: dict) -> None:
+    for name, fmu in fmus.items():
+        values = dict(loaded.system.component(name).parameters)
+        values.update({k.split(".", 1)[1]: v for k, v in drive.parameters.items() if k.split(".", 1)[0] == name})
+        values.update({v: drive.value(v, 0.0) for v in loaded.driven_inputs()[name] if drive.value(v, 0.0) is not None})
+        fmu.initialize(0.0, **values)
+
+
+def plain_run(ssp, drive, t_end: float, folder) -> dict[str, np.ndarray]:
+    """Jacobi on ``t_k = k h``: the outputs at t_k recorded, then every input set from them (and from
+    the drive at t_k), then every FMU steps from t_k."""
+    loaded = read_ssp(ssp, folder / "ssp")
+    h = loaded.system.step_size
+    fmus = {c.name: FmuInstance(loaded.fmus[c.name], c.name, unzip_dir=folder / "fmu" / c.name)
+            for c in loaded.system.components}
+    rows = []
+    try:
+        _start(loaded, drive, fmus)
+        for k in range(int(round(t_end / h)) + 1):
+            t = k * h
+            values = {name: {v: fmu.get(v) for v in _outputs(loaded, name)} for name, fmu in fmus.items()}
+            rows.append({f"{name}.{v}": x for name, out in values.items() for v, x in out.items()})
+            for name, inputs in loaded.driven_inputs().items():
+                fmus[name].set(**{v: drive.value(v, t) for v in inputs if drive.value(v, t) is not None})
+            for c in loaded.system.connections:
+                fmus[c.end[0]].set(**{c.end[1]: values[c.start[0]][c.start[1]]})
+            if k < round(t_end / h):
+                for fmu in fmus.values():
+                    fmu.do_step(t, h)
+    finally:
+        for fmu in fmus.values():
+            fmu.free()
+    return {name: np.array([row[name] for row in rows], dtype=float) for name in rows[0]}
+
+
+@pytest.fixture(scope="module", params=SYSTEMS)
+def system_ssp(request, tmp_path_factory):
+    return build_system(request.param, tmp_path_factory.mktemp(f"ssp_{request.param}"), "native")
+
+
+def test_the_master_equals_the_plain_scheme_bit_for_bit(system_ssp, tmp_path):
+    protocol = "belgian-25" if "Vehicle4x4" in system_ssp.name else "step-30"
+    drive, _ = protocol_drive(read_ssp(system_ssp, tmp_path / "drive"), protocol)
+    ours, plain = run_system(system_ssp, drive, 0.3), plain_run(system_ssp, drive, 0.3, tmp_path)
+    assert list(ours.channels) == list(plain)
+    assert np.array_equal(ours.time, 1e-3 * np.arange(301))
+    moved = [name for name, x in plain.items() if np.ptp(x) > 0]
+    assert len(moved) > len(plain) // 3  # the run moved most outputs: the comparison compares something
+    for name, expected in plain.items():
+        np.testing.assert_array_equal(ours.channels[name], expected, err_msg=name)
+    if "controller.damper_cmd_fl" in plain:  # the valve commands switch, so Integer inputs change in the run
+        assert np.count_nonzero(np.diff(plain["controller.damper_cmd_fl"])) > 0
