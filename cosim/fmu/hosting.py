@@ -86,6 +86,12 @@ def ensure_built(folder: Path = DEFAULT_OUT, flavour: str = "native") -> dict[st
     return paths
 
 
+def extract_fmu(fmu_path: Path, folder: Path) -> Path:
+    """Extract an FMU into ``folder`` (for :class:`FmuInstance`'s ``extracted``: several instances of
+    one FMU can share it)."""
+    return Path(extract(str(fmu_path), unzipdir=str(folder)))
+
+
 class FmuInstance:
     """One instance of a co-simulation FMU, addressed by variable name."""
 

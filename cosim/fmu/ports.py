@@ -98,6 +98,36 @@ class CallSequence:
                 port._fail(call, status)
 
 
+class TableCalls:
+    """Port calls made together at every step ``k``, each on memory at ``base + k * stride`` (a row
+    of a table, or with stride 0 a fixed buffer): a master's exchange over preallocated tables."""
+
+    def __init__(self, calls: list[tuple[Port, str, int, int]]):
+        """``calls``: ``(port, "get" or "set", base address, stride in bytes)``, in the order to make them."""
+        self.calls = [(port._get if direction == "get" else port._set, port.component, port.vr, port.n, base, stride,
+                       port, f"{direction}{port.kind}") for port, direction, base, stride in calls]
+
+    def __call__(self, k: int) -> None:
+        for function, component, vr, n, base, stride, port, call in self.calls:
+            status = function(component, vr, n, base + k * stride)
+            if status > _WARNING:
+                port._fail(call, status)
+
+
+class Steppers:
+    """``fmi2DoStep`` of several instances from the same time, called directly in order."""
+
+    def __init__(self, instances: list[FmuInstance]):
+        self.calls = [(_function(i.fmu.dll, "fmi2DoStep", _DO_STEP), _pointer(i.fmu.component), i) for i in instances]
+
+    def __call__(self, t: float, h: float) -> None:
+        for do_step, component, instance in self.calls:
+            status = do_step(component, t, h, 1)
+            if status > _WARNING:
+                instance.t = t
+                raise FmuError(instance.name, "doStep", t, list(instance.messages), status)
+
+
 class Stepper:
     """``fmi2DoStep`` of one instance, called directly."""
 

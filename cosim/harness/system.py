@@ -10,6 +10,7 @@ drive through its override manipulator, as a second, independent master.
 
 from __future__ import annotations
 
+import ctypes
 import re
 import tempfile
 import time as clock
@@ -19,9 +20,9 @@ from pathlib import Path
 import numpy as np
 
 from cosim.common.files import atomic_path
-from cosim.fmu.hosting import FmuInstance
+from cosim.fmu.hosting import FmuInstance, extract_fmu
 from cosim.fmu.libcosim import LibcosimError
-from cosim.fmu.ports import Port, Stepper
+from cosim.fmu.ports import Port, Steppers, TableCalls
 from cosim.fmu.ssp import LoadedSystem, read_ssp
 from cosim.inputs import protocols
 from cosim.inputs.roads import four_wheel_roads
@@ -58,7 +59,8 @@ class Drive:
 class SystemRun:
     time: np.ndarray
     channels: dict[str, np.ndarray]  # "component.output" -> values at t_k
-    wall_time: float
+    wall_time: float  # s, of the stepping (after initialisation)
+    cpu_time: float = float("nan")  # s of this process's CPU, of the same
 
 
 def _motion_signal(motion) -> Signal:
@@ -90,60 +92,159 @@ def protocol_drive(loaded: LoadedSystem, name: str) -> tuple[Drive, float]:
     return Drive(four_wheel_roads(left, right, value("wheelbase"), value("speed")), parameters=parameters), made.t_end
 
 
-class _Member:
-    """One component in the harness's master: its instance, ports and where its inputs come from."""
+KINDS = ("Real", "Integer")
+_DTYPE = {"Real": np.float64, "Integer": np.intc}  # fmi2Real, fmi2Integer (a C int)
 
-    def __init__(self, loaded: LoadedSystem, name: str, unzip: Path):
+
+class _Member:
+    """One component in the harness's master: its instance, its outputs and where its inputs come from."""
+
+    def __init__(self, loaded: LoadedSystem, name: str, extracted: Path):
         self.name = name
-        self.fmu = FmuInstance(loaded.fmus[name], name, unzip_dir=unzip / name)
+        self.fmu = FmuInstance(loaded.fmus[name], name, extracted=extracted)
         variables = loaded.variables[name]
         self.outputs = {kind: [v for v, var in variables.items() if var.causality == "output" and var.type == kind]
-                        for kind in ("Real", "Integer")}
-        self.out_ports = {kind: Port(self.fmu, names, kind) for kind, names in self.outputs.items() if names}
-        self.sources = {kind: [] for kind in ("Real", "Integer")}  # (input, source member, kind, index)
-        self.stepper = None
+                        for kind in KINDS}
+        self.sources: dict[str, list] = {kind: [] for kind in KINDS}  # (input, (component, output))
+        self.driven: list = []  # (input, (signal, element)) from the drive
 
-    def wire(self, connections, members: dict) -> None:
+    def wire(self, connections) -> None:
         for c in connections:
             if c.end[0] == self.name:
-                source = members[c.start[0]]
-                kind = self.fmu.variables[c.end[1]].type
-                self.sources[kind].append((c.end[1], source, kind, source.outputs[kind].index(c.start[1])))
-        self.in_ports = {kind: Port(self.fmu, [s[0] for s in sources], kind)
-                         for kind, sources in self.sources.items() if sources}
-
-    def read(self) -> None:
-        self.values = {kind: port.get() for kind, port in self.out_ports.items()}
-
-    def transfer(self) -> None:
-        for kind, port in self.in_ports.items():
-            port.set(*(source.values[k][i] for _, source, k, i in self.sources[kind]))
+                self.sources[self.fmu.variables[c.end[1]].type].append((c.end[1], c.start))
 
 
-def _initialise(members: dict, loaded: LoadedSystem, drive: Drive, t0: float) -> list:
-    """Parameters (.ssv, then the drive's), the driven inputs at t0, initialisation. Returns per
-    component with driven inputs a port over them and their (signal, element) sources."""
-    driven = []
+def _initialise(members: dict, loaded: LoadedSystem, drive: Drive, t0: float) -> None:
+    """Parameters (.ssv, then the drive's), the driven inputs at t0, initialisation; each member's
+    driven inputs and their (signal, element) sources."""
     for name, member in members.items():
         values = dict(loaded.system.component(name).parameters)
         values.update({k.split(".", 1)[1]: v for k, v in drive.parameters.items() if k.split(".", 1)[0] == name})
         inputs = [v for v in loaded.driven_inputs()[name] if drive.source(v) is not None]
         values.update({v: drive.value(v, t0) for v in inputs})
         member.fmu.initialize(t0, **values)
-        if inputs:
-            driven.append((Port(member.fmu, inputs), [drive.source(v) for v in inputs]))
-    return driven
+        member.driven = [(v, drive.source(v)) for v in inputs]
 
 
-def _drive_at(driven: list, t: float) -> None:
-    samples: dict = {}  # each signal evaluated once per step
-    for port, sources in driven:
-        values = []
-        for signal, i in sources:
-            if id(signal) not in samples:
-                samples[id(signal)] = signal(t)
-            values.append(samples[id(signal)][i])
-        port.set(*values)
+def _samples(signal: Signal, n: int, h: float) -> np.ndarray:
+    """A signal at t_k = k h, k = 0 .. n: at all at once if it can be (``at_times``, bit for bit the
+    numbers of a call at each), else called at each."""
+    at_times = getattr(signal, "at_times", None)
+    if at_times is not None:
+        return np.asarray(at_times(h * np.arange(n + 1)), dtype=float)
+    return np.array([signal(k * h) for k in range(n + 1)], dtype=float)
+
+
+def _drive_samples(members: list[_Member], n: int, h: float) -> np.ndarray:
+    """Every driven input at each t_k (a row per t_k, the members' columns side by side), each
+    signal evaluated once per t_k."""
+    signals = {id(signal): signal for m in members for _, (signal, _) in m.driven}
+    samples = {key: _samples(signal, n, h) for key, signal in signals.items()}
+    columns = [samples[id(signal)][:, i] for m in members for _, (signal, i) in m.driven]
+    return np.column_stack(columns) if columns else np.zeros((n + 1, 0))
+
+
+class _Tables:
+    """The run's memory. Per type a table with a row per t_k: every output of every member (the
+    members' columns side by side), the Real one followed by the drive's values. Per type the
+    inputs of one step (:func:`_sources`), the members' side by side, gathered from a row of its
+    table by ``index`` into ``into``."""
+
+    def __init__(self, members: list[_Member], n: int, h: float):
+        self.columns = {}  # (component, output or driven input) -> its column in the table of its type
+        width = dict.fromkeys(KINDS, 0)
+        for m in members:
+            for kind in KINDS:
+                for v in m.outputs[kind]:
+                    self.columns[m.name, v], width[kind] = width[kind], width[kind] + 1
+        outputs = width["Real"]
+        for m in members:  # the drive's columns, after the outputs, in the order of _drive_samples
+            for v, _ in m.driven:
+                self.columns[m.name, v], width["Real"] = width["Real"], width["Real"] + 1
+        self.out = {kind: np.zeros((n + 1, width[kind]), _DTYPE[kind]) for kind in KINDS}
+        self.out["Real"][:, outputs:] = _drive_samples(members, n, h)
+        sources = {kind: [self.columns[s] for m in members for _, s in _sources(m, kind)] for kind in KINDS}
+        self.index = {kind: np.array(sources[kind], dtype=np.intp) for kind in KINDS}
+        self.into = {kind: np.zeros(len(sources[kind]), _DTYPE[kind]) for kind in KINDS}
+
+    def channels(self, members: list[_Member]) -> dict[str, np.ndarray]:
+        """Every output as floats, by ``component.output``, members in order and Real before Integer."""
+        tables = {kind: table.astype(float, copy=False) for kind, table in self.out.items()}
+        return {f"{m.name}.{v}": tables[kind][:, self.columns[m.name, v]]
+                for m in members for kind in KINDS for v in m.outputs[kind]}
+
+
+def _sources(m: _Member, kind: str) -> list[tuple[str, tuple[str, str]]]:
+    """A member's inputs of a type and the columns they come from: the connected ones (from the
+    source's output), then for Real the driven ones (from the drive's column, ``(member, input)``)."""
+    driven = [(v, (m.name, v)) for v, _ in m.driven] if kind == "Real" else []
+    return m.sources[kind] + driven
+
+
+def _at(array: np.ndarray, element: int) -> int:
+    """The address of an element of a C-contiguous array (a row's first element for 2-D)."""
+    return array.ctypes.data + element * array.itemsize
+
+
+def _calls(members: list[_Member], tables: _Tables) -> tuple[TableCalls, TableCalls, TableCalls]:
+    """The calls of a step: per member one set of its Real inputs, one of its Integer inputs (made
+    when they change) from the gathered inputs, and after the step one get per type of its outputs,
+    into row k + 1 for step k."""
+    sets = {kind: [] for kind in KINDS}
+    gets = []
+    at = dict.fromkeys(KINDS, 0)
+    for m in members:
+        for kind in KINDS:
+            inputs = [v for v, _ in _sources(m, kind)]
+            if inputs:
+                sets[kind].append((Port(m.fmu, inputs, kind), "set", _at(tables.into[kind], at[kind]), 0))
+                at[kind] += len(inputs)
+            if m.outputs[kind]:
+                table = tables.out[kind]
+                first = tables.columns[m.name, m.outputs[kind][0]]
+                gets.append((Port(m.fmu, m.outputs[kind], kind), "get", _at(table, first), table.strides[0]))
+    return TableCalls(sets["Real"]), TableCalls(sets["Integer"]), TableCalls(gets)
+
+
+def _steps(tables: _Tables, calls: tuple, steppers: Steppers, n: int, h: float) -> None:
+    """The outputs at t0 into row 0, then per step k: the inputs from row k, every FMU from t_k, the
+    outputs at t_k+1 into row k + 1. The Integer inputs (valve commands) are gathered and set when
+    a column they come from changed (``changed``), and at the first step."""
+    real_sets, integer_sets, gets = calls
+    real, integer = tables.out["Real"], tables.out["Integer"]
+    real_index, integer_index = tables.index["Real"], tables.index["Integer"]
+    real_in, integer_in = tables.into["Real"], tables.into["Integer"]
+    changed = _Changes(integer, integer_index)
+    gets(0)
+    for k in range(n):
+        real[k].take(real_index, out=real_in)
+        real_sets(0)
+        if changed(k):
+            integer[k].take(integer_index, out=integer_in)
+            integer_sets(0)
+        steppers(k * h, h)
+        gets(k + 1)
+
+
+class _Changes:
+    """Whether the columns of ``index`` in row k of a table differ from row k - 1 (the bytes of the
+    span from the first to the last of them are compared: a superset, never a change missed)."""
+
+    def __init__(self, table: np.ndarray, index: np.ndarray):
+        self.any = index.size > 0
+        first, last = (int(index.min()), int(index.max())) if self.any else (0, -1)
+        self.base, self.stride = _at(table, first), table.strides[0]
+        self.size = (last - first + 1) * table.itemsize
+        self.held = b""
+
+    def __call__(self, k: int) -> bool:
+        if not self.any:
+            return False
+        now = ctypes.string_at(self.base + k * self.stride, self.size)
+        if now == self.held:
+            return False
+        self.held = now
+        return True
 
 
 def run_system(path: Path, drive: Drive, t_end: float | None = None, h: float | None = None) -> SystemRun:
@@ -152,7 +253,9 @@ def run_system(path: Path, drive: Drive, t_end: float | None = None, h: float | 
         loaded = read_ssp(path, Path(tmp) / "ssp")
         h = h or loaded.system.step_size
         n = int(round((t_end if t_end is not None else loaded.system.stop_time) / h))
-        members = {c.name: _Member(loaded, c.name, Path(tmp) / "fmu") for c in loaded.system.components}
+        # Each FMU file extracted once: the four struts of a vehicle share one folder (and library).
+        folders = {fmu: extract_fmu(fmu, Path(tmp) / "fmu" / fmu.stem) for fmu in dict.fromkeys(loaded.fmus.values())}
+        members = {c.name: _Member(loaded, c.name, folders[loaded.fmus[c.name]]) for c in loaded.system.components}
         try:
             return _loop(loaded, members, drive, n, h)
         finally:
@@ -162,29 +265,14 @@ def run_system(path: Path, drive: Drive, t_end: float | None = None, h: float | 
 
 def _loop(loaded: LoadedSystem, members: dict, drive: Drive, n: int, h: float) -> SystemRun:
     for member in members.values():
-        member.wire(loaded.system.connections, members)
-    driven = _initialise(members, loaded, drive, 0.0)
-    steppers = [Stepper(m.fmu) for m in members.values()]
-    rows = []
-    started = clock.perf_counter()
-    for member in members.values():
-        member.read()
-    for k in range(n + 1):
-        t = k * h
-        _drive_at(driven, t)
-        for member in members.values():
-            member.transfer()
-        rows.append([v for member in members.values() for kind in ("Real", "Integer")
-                     for v in member.values.get(kind, ())])
-        if k == n:
-            break
-        for step in steppers:
-            step(t, h)
-        for member in members.values():
-            member.read()
-    names = [f"{m.name}.{v}" for m in members.values() for kind in ("Real", "Integer") for v in m.outputs[kind]]
-    table = np.array(rows, dtype=float)
-    return SystemRun(h * np.arange(n + 1), dict(zip(names, table.T)), clock.perf_counter() - started)
+        member.wire(loaded.system.connections)
+    _initialise(members, loaded, drive, 0.0)
+    order = list(members.values())
+    started, cpu = clock.perf_counter(), clock.process_time()
+    tables = _Tables(order, n, h)
+    _steps(tables, _calls(order, tables), Steppers([m.fmu for m in order]), n, h)
+    return SystemRun(h * np.arange(n + 1), tables.channels(order), clock.perf_counter() - started,
+                     clock.process_time() - cpu)
 
 
 # -- the same file in libcosim --------------------------------------------------------------------------
@@ -228,7 +316,7 @@ def run_system_libcosim(path: Path, drive: Drive, t_end: float | None = None) ->
     outputs = {c: [v for v, var in variables.items() if var.causality == "output" and var.type == "Real"]
                for c, variables in loaded.variables.items()}
     table = np.full((n + 1, sum(len(v) for v in outputs.values())), np.nan)
-    started = clock.perf_counter()
+    started, cpu = clock.perf_counter(), clock.process_time()
     for k in range(n + 1):
         t = k * h
         for slave, ref, name in driven:
@@ -241,7 +329,8 @@ def run_system_libcosim(path: Path, drive: Drive, t_end: float | None = None) ->
         if not execution.step():
             raise LibcosimError(f"{path}: libcosim step from t = {t:.6g} s failed")
     names = [f"{c}.{v}" for c, vs in outputs.items() for v in vs]
-    return SystemRun(h * np.arange(n + 1), dict(zip(names, table.T)), clock.perf_counter() - started)
+    return SystemRun(h * np.arange(n + 1), dict(zip(names, table.T)), clock.perf_counter() - started,
+                     clock.process_time() - cpu)
 
 
 def run_system_case(path: Path, protocol: str, out: Path, t_end: float | None = None, libcosim: bool = False) -> Path:

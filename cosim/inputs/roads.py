@@ -9,6 +9,8 @@ tracks, and the longer waves, where they are coherent, excite heave and pitch al
 
 from __future__ import annotations
 
+import numpy as np
+
 from cosim.common.checks import finite, positive
 from cosim.inputs.signals import Signal, random_road
 
@@ -28,6 +30,13 @@ def delayed(signal: Signal, delay: float) -> Signal:
     duration = getattr(signal, "duration", None)
     if duration is not None:
         later.duration = duration + delay
+    at_times = getattr(signal, "at_times", None)
+    if at_times is not None:  # at many times at once, as the signal is (bit for bit the calls' numbers)
+        def later_at_times(t) -> np.ndarray:
+            t = np.asarray(t, dtype=float)
+            return np.where((t >= delay)[:, None], at_times(t - delay), np.array([z0, 0.0, 0.0]))
+
+        later.at_times = later_at_times
     return later
 
 

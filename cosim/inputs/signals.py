@@ -372,6 +372,21 @@ class SampledSignal:
         return (self._z[i] + f * (self._z[i + 1] - self._z[i]), self._v[i] + f * (self._v[i + 1] - self._v[i]),
                 self._a[i] + f * (self._a[i + 1] - self._a[i]))
 
+    def at_times(self, t: np.ndarray) -> np.ndarray:
+        """The signal at each of the times ``t``, a row ``(displacement, velocity, acceleration)`` per
+        time: the numbers a call at each time gives, bit for bit (the same operations, elementwise)."""
+        u = np.asarray(t, dtype=float) / self.dt
+        i = u.astype(np.int64)  # towards zero, as int()
+        f = u - i
+        last = len(self.z) - 1
+        at = np.clip(i, 0, last - 1)
+        rows = []
+        for samples in (self.z, self.v, self.a):
+            between = samples[at] + f * (samples[at + 1] - samples[at])
+            on = np.where(f < 1e-9, samples[np.clip(i, 0, last)], between)
+            rows.append(np.where(i < 0, samples[0], np.where(i >= last, samples[last], on)))
+        return np.column_stack(rows)
+
 
 def iso8608_coefficient(road_class: str, w: float = 2.0) -> float:
     """The coefficient C of ``S(n) = C n^-w`` [m^3 for w = 2] for an ISO 8608 road class.

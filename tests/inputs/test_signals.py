@@ -45,6 +45,20 @@ def test_sampled_signal_interpolates_and_holds_its_ends():
         SampledSignal(0.1, [0.0, 1.0], [0.0])
 
 
+def test_a_sampled_signal_at_many_times_gives_the_numbers_of_a_call_at_each():
+    """``at_times`` (the system master samples the drive with it) against the scalar call, bit for bit:
+    on the grid, between its points (a sample of another grid), before the start and past the end."""
+    from cosim.inputs.roads import delayed
+
+    road = random_road(25.0, 10.0, seed=3)
+    t = np.concatenate([np.arange(-5, 1500) * 1e-3, np.arange(1000) * 0.7e-3, [1.44, 1.4405, 1.5, 9.0]])
+    for signal in (road, delayed(road, 0.5184)):
+        expected = np.array([signal(x) for x in t])
+        assert np.array_equal(signal.at_times(t), expected)
+        assert np.ptp(expected[:, 0]) > 0.0 and len(np.unique(expected[:, 1])) > 1000  # a moving road, compared
+    assert np.array_equal(delayed(road, 0.5).at_times(np.array([0.2]))[0], (road(0.0)[0], 0.0, 0.0))
+
+
 @pytest.mark.parametrize("name, kwargs", [("speed_kmh", {"speed_kmh": 0.0}), ("C", {"C": -1.0}),
                                           ("n_max", {"n_max": 0.001})])
 def test_random_road_refuses_bad_settings_by_name(name, kwargs):
