@@ -446,9 +446,10 @@ def random_road(speed_kmh: float = 25.0, length: float = 100.0, C: float | None 
     t = np.arange(int(math.floor(duration / dt)) + 1) * dt
     omega = 2.0 * np.pi * n * speed  # rad/s of each line at this speed
     arg = np.outer(t, omega) + phase
-    z = np.cos(arg) @ amplitude
+    cos = np.cos(arg)  # once for z and a
+    z = cos @ amplitude
     v = -np.sin(arg) @ (amplitude * omega)
-    a = -np.cos(arg) @ (amplitude * omega**2)
+    a = -cos @ (amplitude * omega**2)
     return SampledSignal(dt, z - z[0], v, a)
 
 
