@@ -92,10 +92,10 @@ def _run_system(args: argparse.Namespace) -> int:
 
 
 def _run(args: argparse.Namespace) -> int:
+    if args.system:  # before the runner's imports (pandas, plots), which a system run does not need
+        return _run_system(args)
     from cosim.harness.runner import format_summary, run_case, run_configurations  # noqa: PLC0415 - pandas, fmpy
 
-    if args.system:
-        return _run_system(args)
     writable_folder(args.out)
     settings = dict(mode=args.mode, h=args.step, t_end=args.t_end, parameters=[*_params_file(args), dict(args.param)],
                     fmt=args.format,
