@@ -297,6 +297,19 @@ def _libcosim_execution(path: Path, loaded: LoadedSystem, drive: Drive):
     return execution, slaves, refs
 
 
+def _libcosim_drive(loaded: LoadedSystem, drive: Drive, slaves: dict, refs: dict, n: int, h: float) -> list:
+    """Per slave with driven inputs: its index, their references and their values at each t_k (a row
+    per t_k), for one override call per slave and step."""
+    driven = []
+    for c, inputs in loaded.driven_inputs().items():
+        sources = [(v, drive.source(v)) for v in inputs if drive.source(v) is not None]
+        if sources:
+            samples = {id(signal): _samples(signal, n, h) for _, (signal, _) in sources}
+            values = np.column_stack([samples[id(signal)][:, i] for _, (signal, i) in sources])
+            driven.append((slaves[c], [refs[c][v] for v, _ in sources], values))
+    return driven
+
+
 def run_system_libcosim(path: Path, drive: Drive, t_end: float | None = None) -> SystemRun:
     """The ``.ssp`` in libcosim: the Real outputs of every component at each t_k (NaN at t0, before
     libcosim has initialised the FMUs in its first step)."""
@@ -311,16 +324,15 @@ def run_system_libcosim(path: Path, drive: Drive, t_end: float | None = None) ->
     manipulator, observer = CosimManipulator.create_override(), CosimObserver.create_last_value()
     execution.add_manipulator(manipulator)
     execution.add_observer(observer)
-    driven = [(slaves[c], refs[c][v], v) for c, inputs in loaded.driven_inputs().items() for v in inputs
-              if drive.value(v, 0.0) is not None]
+    driven = _libcosim_drive(loaded, drive, slaves, refs, n, h)
     outputs = {c: [v for v, var in variables.items() if var.causality == "output" and var.type == "Real"]
                for c, variables in loaded.variables.items()}
     table = np.full((n + 1, sum(len(v) for v in outputs.values())), np.nan)
     started, cpu = clock.perf_counter(), clock.process_time()
     for k in range(n + 1):
         t = k * h
-        for slave, ref, name in driven:
-            manipulator.slave_real_values(slave, [ref], [drive.value(name, t)])
+        for slave, references, values in driven:
+            manipulator.slave_real_values(slave, references, values[k].tolist())
         if k > 0:
             table[k] = [x for c, names in outputs.items()
                         for x in observer.last_real_values(slaves[c], [refs[c][v] for v in names])]
