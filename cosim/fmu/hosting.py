@@ -96,14 +96,16 @@ class FmuInstance:
     """One instance of a co-simulation FMU, addressed by variable name."""
 
     def __init__(self, fmu_path: Path, instance_name: str | None = None, unzip_dir: Path | None = None,
-                 extracted: Path | None = None):
+                 extracted: Path | None = None, model_description=None):
         """``extracted``: a folder the FMU is already extracted to (kept on :meth:`free`), so that
-        a pool of instances (:mod:`cosim.fmu.pool`) extracts each FMU once per process."""
+        a pool of instances (:mod:`cosim.fmu.pool`) extracts each FMU once per process;
+        ``model_description``: its fmpy model description if already read (with ``extracted``)."""
         self.path = Path(fmu_path)
         if not self.path.exists():
             raise FileNotFoundError(f"FMU {self.path} not found: build it with `strut-cosim build`")
         if extracted is not None:
-            self.md = read_model_description(str(Path(extracted) / "modelDescription.xml"))
+            self.md = (read_model_description(str(Path(extracted) / "modelDescription.xml"))
+                       if model_description is None else model_description)
             self._own_dir = False
             self.unzip_dir = Path(extracted)
         else:

@@ -264,6 +264,7 @@ class LoadedSystem:
     system: System
     fmus: dict[str, Path]        # component -> FMU file
     variables: dict[str, dict]   # component -> {name: fmpy ScalarVariable}
+    descriptions: dict[str, object] = field(default_factory=dict)  # component -> fmpy ModelDescription
 
     def driven_inputs(self) -> dict[str, list[str]]:
         """Per component, the inputs no connection feeds (the master drives or leaves them)."""
@@ -287,13 +288,17 @@ def _ssd_root(path: Path, folder: Path):
         raise SspError(f"{path}!/{SSD_NAME}", "the XML", str(exc)) from None
 
 
-def _read_component(where: str, node, folder: Path) -> tuple[Component, Path, dict]:
+def _read_component(where: str, node, folder: Path, descriptions: dict) -> tuple[Component, Path, dict]:
+    """One component, checked; ``descriptions``: the model descriptions read so far, by FMU file
+    (components of one FMU share one)."""
     name, source = node.get("name"), node.get("source", "")
     element = f"<ssd:Component name={name!r}>"
     fmu = folder / source
     if not source or not fmu.is_file():
         raise SspError(where, element, f"source {source!r}: no such FMU in the archive")
-    md = read_model_description(str(fmu))
+    if fmu not in descriptions:
+        descriptions[fmu] = read_model_description(str(fmu))
+    md = descriptions[fmu]
     variables = {v.name: v for v in md.modelVariables}
     for connector in node.iterfind("ssd:Connectors/ssd:Connector", NS):
         _check_connector(where, element, connector, variables)
@@ -382,9 +387,9 @@ def read_ssp(path: Path, folder: Path) -> LoadedSystem:
     top = root.find("ssd:System", NS)
     if top is None:
         raise SspError(where, "<ssd:SystemStructureDescription>", "no <ssd:System>")
-    components, fmus, variables = [], {}, {}
+    components, fmus, variables, descriptions = [], {}, {}, {}
     for node in top.iterfind("ssd:Elements/ssd:Component", NS):
-        comp, fmus[comp.name], variables[comp.name] = _read_component(where, node, Path(folder))
+        comp, fmus[comp.name], variables[comp.name] = _read_component(where, node, Path(folder), descriptions)
         components.append(comp)
     connections = tuple(_read_connection(where, node, variables)
                         for node in top.iterfind("ssd:Connections/ssd:Connection", NS))
@@ -392,4 +397,4 @@ def read_ssp(path: Path, folder: Path) -> LoadedSystem:
     stop = float(experiment.get("stopTime", 10.0)) if experiment is not None else 10.0
     sys_ = System(top.get("name", ""), top.get("description", ""), tuple(components), connections,
                   _fixed_step(where, root), stop)
-    return LoadedSystem(path, Path(folder), sys_, fmus, variables)
+    return LoadedSystem(path, Path(folder), sys_, fmus, variables, {c: descriptions[f] for c, f in fmus.items()})

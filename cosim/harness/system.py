@@ -101,7 +101,8 @@ class _Member:
 
     def __init__(self, loaded: LoadedSystem, name: str, extracted: Path):
         self.name = name
-        self.fmu = FmuInstance(loaded.fmus[name], name, extracted=extracted)
+        self.fmu = FmuInstance(loaded.fmus[name], name, extracted=extracted,
+                               model_description=loaded.descriptions.get(name))
         variables = loaded.variables[name]
         self.outputs = {kind: [v for v, var in variables.items() if var.causality == "output" and var.type == kind]
                         for kind in KINDS}
