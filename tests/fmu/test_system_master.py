@@ -6,9 +6,9 @@ Integer input only when it changes; none of that may change a bit of the results
 import numpy as np
 import pytest
 
-from cosim.fmu.hosting import FmuInstance
+from cosim.fmu.hosting import FmuError, FmuInstance
 from cosim.fmu.ssp import build_system, read_ssp
-from cosim.harness.system import protocol_drive, run_system
+from cosim.harness.system import Drive, protocol_drive, run_system
 from strut_fmi import registry
 
 SYSTEMS = ["rig"] + (["vehicle"] if "Vehicle4x4" in {s.model_identifier for s in registry.FMUS} else [])
@@ -72,3 +72,15 @@ def test_the_master_equals_the_plain_scheme_bit_for_bit(system_ssp, tmp_path):
         np.testing.assert_array_equal(ours.channels[name], expected, err_msg=name)
     if "controller.damper_cmd_fl" in plain:  # the valve commands switch, so Integer inputs change in the run
         assert np.count_nonzero(np.diff(plain["controller.damper_cmd_fl"])) > 0
+
+
+def test_a_failing_fmu_stops_the_run_with_its_name_the_call_and_the_time(system_ssp):
+    """A road that rises at 20 m/s from t = 0.05 s drives the struts past their stroke: the run stops at
+    the first failed step with the instance's name, the call and the time, and the FMU's reason."""
+    def lifting(t):
+        return (0.0, 0.0, 0.0) if t < 0.05 else ((t - 0.05) * 20.0, 20.0, 0.0)
+
+    drive = Drive({corner: lifting for corner in ("", "fl", "fr", "rl", "rr")})
+    with pytest.raises(FmuError, match=r"^strut\w*: doStep failed with fmi2\w+ at t = 0\.\d+ s: .*stroke") as caught:
+        run_system(system_ssp, drive, 0.5)
+    assert 0.05 < caught.value.t < 0.5
