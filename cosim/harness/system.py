@@ -4,6 +4,9 @@
 scheme libcosim's ``FixedStepAlgorithm`` uses (Jacobi): on the grid ``t_k = t0 + k h`` every FMU
 steps from the same inputs, then every connection carries the outputs at ``t_{k+1}`` to the inputs.
 Inputs no connection feeds are driven (:class:`Drive`): the road under each wheel, the steer angle.
+A step is a fixed list of FMI calls on preallocated tables (:class:`_Tables`): per component one
+set of its inputs per type, gathered from the outputs' row by index arrays, its doStep, and one get
+of its outputs per type straight into the next row (``docs/ssp.md``, "Speed").
 :func:`run_system_libcosim` runs the same file in libcosim (``CosimExecution.from_ssp_file``), the
 drive through its override manipulator, as a second, independent master.
 """
@@ -228,8 +231,9 @@ def _steps(tables: _Tables, calls: tuple, steppers: Steppers, n: int, h: float) 
 
 
 class _Changes:
-    """Whether the columns of ``index`` in row k of a table differ from row k - 1 (the bytes of the
-    span from the first to the last of them are compared: a superset, never a change missed)."""
+    """Whether the columns of ``index`` in row k of a table differ from the row they were last set
+    from (true at the first call). The bytes of the span from the first to the last of them are
+    compared: a superset of the columns, so a change is never missed."""
 
     def __init__(self, table: np.ndarray, index: np.ndarray):
         self.any = index.size > 0
