@@ -2,13 +2,13 @@
 (tests/native/me_host.c: C, no Python in the loop, fixed-step RK4 with time, state and step events),
 against the co-simulation interface and against fmpy's CVode.
 
-Measured (docs/native.md, "Model Exchange"): with the displacement carried along its rate over each
-1 ms step, as a co-simulation step carries it, the ME host's RK4 reproduces co-simulation to
-round-off (2e-11 N of 30 kN) wherever the velocity is constant; where the velocity jumps, the two
-report different forces at that one instant: co-simulation's output is taken before the step splits
-the jump between the branches, Model Exchange's after it. On a sine the velocity jumps at every
-step, so there the two differ by up to 2 % of the force range at 1 ms (0.4 % at 0.1 ms), while the
-ME host at 1 ms is within 4e-5 of the range of CVode at 1e-6."""
+Measured (docs/native.md, "A second Model Exchange master"): with the displacement carried along
+its rate over each 1 ms step, as a co-simulation step carries it, the ME host's RK4 reproduces a
+co-simulation loop that sets each step's inputs before it reads the force: to round-off (2e-11 N of
+30 kN) where the velocity holds, within 0.7 N where it jumps by 0.4 m/s, within 1.8e-6 of the
+force range on a sine past the end stops (12 state events), and within 0.25 % of it across two
+delayed valve switches, which land on the same sample. The ME host at 1 ms is within 5e-5 of the
+range of CVode at 1e-6."""
 
 from __future__ import annotations
 
@@ -44,12 +44,37 @@ def _inputs(t, x, v, spring=None, damper=None):
     return sig
 
 
+def _co_simulation(fmu, sig) -> dict[str, np.ndarray]:
+    """Co-simulation as the harness's master and c_host.c run it: the inputs of t_k set, the outputs
+    read, then the step (fmpy's simulate_fmu reads them after the step, before the next inputs)."""
+    from fmpy import extract, read_model_description
+    from fmpy.fmi2 import FMU2Slave
+
+    md = read_model_description(str(fmu))
+    vr = {v.name: v.valueReference for v in md.modelVariables}
+    slave = FMU2Slave(guid=md.guid, unzipDirectory=extract(str(fmu)), modelIdentifier=md.coSimulation.modelIdentifier)
+    slave.instantiate()
+    slave.setupExperiment(startTime=0.0)
+    slave.enterInitializationMode()
+    rows = []
+    for k, t in enumerate(sig["time"]):
+        slave.setReal([vr["x"], vr["v"]], [float(sig["x"][k]), float(sig["v"][k])])
+        slave.setInteger([vr["spring_cmd"], vr["damper_cmd"]], [int(sig["spring_cmd"][k]), int(sig["damper_cmd"][k])])
+        if k == 0:
+            slave.exitInitializationMode()  # the first inputs set in initialisation, as the ME host does
+        rows.append((t, slave.getReal([vr["F"]])[0], *slave.getInteger([vr["spring_state"], vr["damper_state"]])))
+        if k < len(sig) - 1:
+            slave.doStep(t, H)
+    slave.terminate()
+    slave.freeInstance()
+    return dict(zip(["time", *OUTPUTS], np.array(rows).T))
+
+
 def _run_both(me_host, fmu, sig, work):
     result, me = run_me_host(me_host, fmu, {"x": sig["x"], "v": sig["v"]},
                              {"spring_cmd": sig["spring_cmd"], "damper_cmd": sig["damper_cmd"]}, OUTPUTS, H, 1, work,
                              rates={"x": "v"})
-    cs = simulate_fmu(str(fmu), stop_time=sig["time"][-1], output_interval=H, input=sig, output=OUTPUTS)
-    return result, me, cs
+    return result, me, _co_simulation(fmu, sig)
 
 
 def _triangle(t_end=2.0):
@@ -69,10 +94,8 @@ def test_model_exchange_in_the_suite_s_own_master_reproduces_co_simulation_where
     at_jump = np.isin(np.round(me["time"] / H).astype(int), np.round(jumps / H).astype(int))
     assert len(jumps) == 4 and at_jump.sum() == 4
     deviation = np.abs(me["F"] - cs["F"])
-    assert deviation[~at_jump].max() < 1e-6 * np.abs(cs["F"]).max()  # round-off: 2e-11 N measured
-    # at a jump only the reported instant differs: Model Exchange's force is the one the next step continues
-    after = np.nonzero(at_jump)[0] + 1
-    assert np.abs(me["F"][after - 1] - me["F"][after]).max() < np.abs(cs["F"][after - 1] - cs["F"][after]).max()
+    assert deviation[~at_jump].max() < 1e-9 * np.abs(cs["F"]).max()  # round-off: 2e-11 N measured
+    assert deviation[at_jump].max() < 2.0  # N: 0.7 N measured where v reverses by 0.4 m/s
 
 
 def test_model_exchange_on_a_sine_lands_its_valve_switches_where_co_simulation_does(me_host, native_fmus, tmp_path):
@@ -86,7 +109,7 @@ def test_model_exchange_on_a_sine_lands_its_valve_switches_where_co_simulation_d
         assert len(t_cs) == 1 and t_me.tolist() == t_cs.tolist(), name
     assert result["time_events"] >= 2  # each delayed switch is landed on as a time event
     deviation = np.abs(me["F"] - cs["F"])
-    assert deviation.max() < 0.025 * np.ptp(cs["F"])  # the output instant at each velocity jump: 2.0 % measured
+    assert deviation.max() < 0.005 * np.ptp(cs["F"])  # 0.25 % measured: a switch inside a step, not at its end
 
 
 def test_model_exchange_at_1_ms_agrees_with_cvode(me_host, native_fmus, tmp_path):
@@ -111,4 +134,4 @@ def test_the_end_stops_are_state_events_located_in_the_step(me_host, native_fmus
     result, me, cs = _run_both(me_host, native_fmus["HydroPneumaticStrut"], sig, tmp_path)
     assert result["state_events"] == 12  # three periods, past each stop and back
     assert result["rk4_steps"] > result["steps"]  # the steps cut at the crossings
-    assert np.abs(me["F"] - cs["F"]).max() < 0.025 * np.ptp(cs["F"])
+    assert np.abs(me["F"] - cs["F"]).max() < 1e-5 * np.ptp(cs["F"])  # 1.8e-6 measured
