@@ -233,3 +233,26 @@ def sensitivity_bars(rows, path: Path | str, title: str = "") -> Path:
     if title:
         fig.suptitle(title, fontsize=10)
     return save(fig, path)
+
+
+def tradeoff(points: dict[str, tuple[float, float]], path: Path | str, xlabel: str, ylabel: str,
+             title: str = "", groups: dict[str, str] | None = None) -> Path:
+    """One labelled point per setting (``points``: label -> (x, y)), lower-left best on both axes;
+    ``groups`` (label -> group name) gives points of one group one marker and a legend entry."""
+    plt = pyplot()
+    fig, ax = plt.subplots(figsize=(6.5, 5.0))
+    markers = dict(zip(dict.fromkeys((groups or {}).values()), "osD^v<>"))
+    shown = set()
+    for label, (x, y) in points.items():
+        group = (groups or {}).get(label, "")
+        ax.plot([x], [y], markers.get(group, "o"), ms=8, label=group if group and group not in shown else None)
+        shown.add(group)
+        ax.annotate(label, (x, y), textcoords="offset points", xytext=(6, 4), fontsize=8)
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel(ylabel)
+    ax.grid(True, alpha=0.3)
+    if shown - {""}:
+        ax.legend(fontsize=8)
+    if title:
+        ax.set_title(_title(title, 6.5), fontsize=10)
+    return save(fig, path)
