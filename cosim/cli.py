@@ -30,10 +30,27 @@ def _demo(args: argparse.Namespace) -> int:
                                         progress=not args.quiet and sys.stderr.isatty(), flavour=_flavour(args),
                                         studies=studies)
     print(f"{summary_line(findings, errors)}. Wrote {report}")
+    if args.vehicle and not interrupt.requested():
+        errors = errors + _demo_vehicle(args)
     if interrupt.requested():
         print("strut-cosim demo: interrupted: the report covers the stages that ran", file=sys.stderr)
         return interrupt.EXIT_CODE
     return exit_status(findings, errors, strict=args.strict)
+
+
+def _demo_vehicle(args: argparse.Namespace) -> list[str]:
+    """``demo --vehicle``: the vehicle studies under <out>/vehicle/; the error, if they fail to run."""
+    from cosim.studies.vehicle_report import claim_line, run_vehicle_studies  # noqa: PLC0415 - scipy, fmpy
+
+    print("vehicle studies: ride and handling of the Vehicle4x4 system, every valve setting ...")
+    try:
+        path, data = run_vehicle_studies(Path(args.out), Path(args.fmu_dir), _flavour(args), args.jobs,
+                                         progress=not args.quiet and sys.stderr.isatty())
+    except (StrutModelError, OSError, ValueError, RuntimeError) as exc:
+        print(f"strut-cosim demo --vehicle: {type(exc).__name__}: {exc}", file=sys.stderr)
+        return [f"vehicle studies: {exc}"]
+    print(f"{claim_line(data)}. Wrote {path} ({data['wall_s']:.0f} s)")
+    return []
 
 
 def _polytropic(args: argparse.Namespace) -> int:
@@ -443,7 +460,12 @@ def _add_demo(sub) -> None:
                       help="also the seed's questions at scale (several minutes): the ride-height raise over 50 roads, "
                            "the Karnopp gain against the damper contrast, the step frequency against tau_thermal; "
                            "results under <out>/studies/ (a re-run reuses finished cases)")
-    demo.add_argument("--jobs", type=int, default=2, help="worker processes for --studies (default 2)")
+    demo.add_argument("--vehicle", action="store_true",
+                      help="also the vehicle studies (about 2-3 minutes on 2 cores): ride on Belgian paving and ISO "
+                           "8608 C and D roads, the ISO 3888-1 double lane change at 30-60 km/h, for the four valve "
+                           "states, ride-mode control and the combined strategy; the seed's claim checked; results "
+                           "under <out>/vehicle/")
+    demo.add_argument("--jobs", type=int, default=2, help="worker processes for --studies and --vehicle (default 2)")
     demo.set_defaults(func=_demo)
 
 
