@@ -148,7 +148,13 @@ def ride_metrics(time: np.ndarray, channels: dict, lead_in: float = RIDE_LEAD_IN
             "pitch_rate_rms": rms(channels["vehicle.theta_rate"][keep]),
             "roll_rate_rms": rms(channels["vehicle.phi_rate"][keep]),
             "stroke_max": float(max(np.max(np.abs(channels[f"vehicle.x_{c}"][keep])) for c in CORNERS)),
-            "lift_off": bool(np.any(tyres <= LIFT_OFF_N))}
+            "lift_off": bool(np.any(tyres <= LIFT_OFF_N)), "handling_share": _handling_share(channels, keep)}
+
+
+def _handling_share(channels: dict, keep=slice(None)) -> float:
+    """The share of the time the controller spent in handling mode (0 without a mode output)."""
+    mode = channels.get("controller.mode")
+    return 0.0 if mode is None else float(np.mean(mode[keep]))
 
 
 def path_deviation(time: np.ndarray, a_y: np.ndarray, yaw_rate: np.ndarray, speed: float,
@@ -185,7 +191,7 @@ def handling_metrics(time: np.ndarray, channels: dict, speed: float) -> dict:
             "lift_off_time": float(time[np.argmax(lifted)]) if np.any(lifted) else None,
             "rollover": bool(end < len(time)),
             "deviation": path_deviation(time[:end], ch["vehicle.a_y"], ch["vehicle.yaw_rate"], speed),
-            "handling_share": float(np.mean(ch["controller.mode"])) if "controller.mode" in ch else 0.0}
+            "handling_share": _handling_share(ch)}
 
 
 # -- running ------------------------------------------------------------------------------------------
@@ -253,8 +259,8 @@ def _setting_summary(results: list[CaseResult], setting: str) -> dict:
             "ltr_mean": float(np.mean([1.0 if r.error else min(r.metrics["ltr_peak"], 1.0) for r in dlc])) if dlc
             else math.nan,
             "lift_off_free_kmh": without, "lift_off_kmh": first,
-            "failed": [f"{r.kind} {r.case.get('road', '')} {r.case['speed_kmh']:g} km/h: {r.error}".replace("  ", " ")
-                       for r in ride + dlc if r.error]}
+            "failed": [f"{setting}, {r.kind} {r.case.get('road', '')} {r.case['speed_kmh']:g} km/h: {r.error}"
+                       .replace("  ", " ") for r in ride + dlc if r.error]}
 
 
 def _share(values: dict, setting: str, key: str) -> float:
@@ -295,6 +301,10 @@ def claims(summary: dict) -> dict:
         ride_share, handling_share = _share(both, "combined", "a_w"), _share(both, "combined", "ltr_mean")
         out["combined"] = {"ride_share": ride_share, "handling_share": handling_share,
                            "holds": ride_share <= NEAR and handling_share <= NEAR}
+        if {"ride mode", "stiff/hard"} <= set(summary):  # against the two settings it switches between
+            out["combined"]["a_w_over_ride_mode"] = summary["combined"]["a_w"] / summary["ride mode"]["a_w"] - 1.0
+            out["combined"]["ltr_over_stiff_hard"] = (summary["combined"]["ltr_mean"]
+                                                      / summary["stiff/hard"]["ltr_mean"] - 1.0)
     return out
 
 

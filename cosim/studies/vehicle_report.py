@@ -118,8 +118,32 @@ def _claim_lines(data: dict) -> list[str]:
         ride, handling = (_f(_share(c["combined"][k])) for k in ("ride_share", "handling_share"))
         lines.append(f"- The combined strategy near both: it lies at {ride} of the others' range from the best a_w "
                      f"and at {handling} from the best mean |LTR| (near: at most {NEAR:g} on both). "
-                     f"{verdict[c['combined']['holds']]}.")
+                     f"{verdict[c['combined']['holds']]}." + _switch_words(c["combined"]))
     return lines
+
+
+def _switch_words(combined: dict) -> str:
+    if "a_w_over_ride_mode" not in combined:
+        return ""
+    return (f" Against the two settings it switches between: its a_w differs from the ride mode's by "
+            f"{_signed(combined['a_w_over_ride_mode'])}, its mean |LTR| from stiff/hard's by "
+            f"{_signed(combined['ltr_over_stiff_hard'])}.")
+
+
+def _mode_words(data: dict) -> str:
+    """How long the combined strategy held handling mode on the roads and in the lane changes."""
+    shares = {kind: [r["metrics"].get("handling_share") for r in data["cases"] if r["kind"] == kind
+                     and r["case"]["setting"] == "combined" and not r["error"]] for kind in ("ride", "handling")}
+    if not shares["ride"] or None in shares["ride"] or not shares["handling"]:
+        return ""
+    roads = ("never entered handling mode on the roads" if max(shares["ride"]) == 0.0 else
+             f"held handling mode for at most {_pct(max(shares['ride']))} of the time on any road")
+    return (f"The combined strategy {roads}, and held it for {_pct(min(shares['handling']))} to "
+            f"{_pct(max(shares['handling']))} of each lane change.")
+
+
+def _signed(share: float) -> str:
+    return f"{100.0 * share + 0.0:+.1f} %"
 
 
 def _share(value: float) -> float:
@@ -205,7 +229,7 @@ def markdown(data: dict, figure: str) -> str:
              f"![ride against handling]({figure})", "",
              "Ride per case, a_w [m/s²] / VDV [m/s^1.75] at the seat:", "", *_ride_lines(data), "",
              "Double lane change per speed, peak roll / peak |LTR| (up to a rollover, where |LTR| reaches 1):",
-             "", *_handling_lines(data), "", _deviation_words(data)]
+             "", *_handling_lines(data), "", _deviation_words(data), "", _mode_words(data)]
     if failed:
         parts += ["", "Runs that failed:", "", *(f"- {f}" for f in failed)]
     return "\n".join(parts) + "\n"
