@@ -461,7 +461,7 @@ def _add_demo(sub) -> None:
                            "the Karnopp gain against the damper contrast, the step frequency against tau_thermal; "
                            "results under <out>/studies/ (a re-run reuses finished cases)")
     demo.add_argument("--vehicle", action="store_true",
-                      help="also the vehicle studies (about 2-3 minutes on 2 cores): ride on Belgian paving and ISO "
+                      help="also the vehicle studies (96 runs, about 2 minutes of CPU): ride on Belgian paving and ISO "
                            "8608 C and D roads, the ISO 3888-1 double lane change at 30-60 km/h, for the four valve "
                            "states, ride-mode control and the combined strategy; the seed's claim checked; results "
                            "under <out>/vehicle/")
