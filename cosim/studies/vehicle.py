@@ -258,7 +258,7 @@ def _setting_summary(results: list[CaseResult], setting: str) -> dict:
             # a failed lane change counts as a full load transfer
             "ltr_mean": float(np.mean([1.0 if r.error else min(r.metrics["ltr_peak"], 1.0) for r in dlc])) if dlc
             else math.nan,
-            "lift_off_free_kmh": without, "lift_off_kmh": first,
+            "lift_off_free_kmh": without, "lift_off_kmh": first, "handling_ran": sum(not r.error for r in dlc),
             "failed": [f"{setting}, {r.kind} {r.case.get('road', '')} {r.case['speed_kmh']:g} km/h: {r.error}"
                        .replace("  ", " ") for r in ride + dlc if r.error]}
 
@@ -267,6 +267,8 @@ def _share(values: dict, setting: str, key: str) -> float:
     """Where a setting lies between the best (0) and the worst (1) of the others on one metric
     (below 0: better than all of them)."""
     column = [v[key] for s, v in values.items() if s != setting and math.isfinite(v[key])]
+    if not column:
+        return math.nan
     low, high = min(column), max(column)
     return 0.0 if high == low else (values[setting][key] - low) / (high - low)
 
@@ -292,6 +294,11 @@ def claims(summary: dict) -> dict:
     out = {"ride": {"best": ride_best, "holds": ride_best == "ride mode"},
            "handling": {"best": handling_best, "holds": handling_best == "stiff/hard" and all(
                _lift_rank(candidates, handling_best) >= _lift_rank(candidates, s) for s in candidates)}}
+    # not judged (None) on settings whose runs failed: no a_w, or no lane change that ran
+    if not all(math.isfinite(v["a_w"]) for v in candidates.values()):
+        out["ride"]["holds"] = None
+    if not all(v.get("handling_ran", 1) for v in candidates.values()):
+        out["handling"]["holds"] = None
     if {"ride mode", "soft/hard", "stiff/hard"} <= set(summary):
         a_w = {s: summary[s]["a_w"] for s in ("ride mode", "soft/hard", "stiff/hard")}
         out["ride"]["semi_active_gain"] = 1.0 - a_w["ride mode"] / a_w["soft/hard"]
@@ -301,6 +308,8 @@ def claims(summary: dict) -> dict:
         ride_share, handling_share = _share(both, "combined", "a_w"), _share(both, "combined", "ltr_mean")
         out["combined"] = {"ride_share": ride_share, "handling_share": handling_share,
                            "holds": ride_share <= NEAR and handling_share <= NEAR}
+        if None in (out["ride"]["holds"], out["handling"]["holds"]) or not math.isfinite(ride_share):
+            out["combined"]["holds"] = None
         if {"ride mode", "stiff/hard"} <= set(summary):  # against the two settings it switches between
             out["combined"]["a_w_over_ride_mode"] = summary["combined"]["a_w"] / summary["ride mode"]["a_w"] - 1.0
             out["combined"]["ltr_over_stiff_hard"] = (summary["combined"]["ltr_mean"]

@@ -106,7 +106,7 @@ def _summary_lines(data: dict) -> list[str]:
 
 def _claim_lines(data: dict) -> list[str]:
     c, s = data["claims"], data["settings"]
-    verdict = {True: "**holds**", False: "**does not hold**"}
+    verdict = {True: "**holds**", False: "**does not hold**", None: "**not judged** (runs failed, below)"}
     lines = [f"- Ride: soft spring and semi-active damper best. Lowest a_w: {c['ride']['best']} "
              f"({_f(s[c['ride']['best']]['a_w'], 3)} m/s²)" +
              (f"; ride mode {_f(s['ride mode']['a_w'], 3)} m/s²" if "ride mode" in s else "") +
@@ -240,7 +240,8 @@ def claim_line(data: dict) -> str:
     c = summary(data)["claims"]
     words = {"ride": "soft spring + semi-active damper best for ride", "handling": "both hard best for handling",
              "combined": "the combined strategy near both"}
-    return "; ".join(f"{words[k]}: {'holds' if v['holds'] else 'does not hold'}" for k, v in c.items())
+    verdicts = {True: "holds", False: "does not hold", None: "not judged (runs failed)"}
+    return "; ".join(f"{words[k]}: {verdicts[v['holds']]}" for k, v in c.items())
 
 
 # -- the docs -------------------------------------------------------------------------------------------

@@ -156,6 +156,14 @@ def test_the_claims_hold_on_numbers_that_say_so_and_fail_on_numbers_that_do_not(
     assert not c["handling"]["holds"]  # stiff/hard has the lowest |ltr| but lifts at a lower speed
 
 
+def test_settings_whose_runs_failed_are_not_judged():
+    ride = [CaseResult("ride", {"setting": s, "road": "C", "speed_kmh": 40.0}, error="lost: boom")
+            for s in ("stiff/hard", "ride mode", "combined")]
+    dlc = [_handling(s, 60.0, 0, False, "lost: boom") for s in ("stiff/hard", "ride mode", "combined")]
+    c = vehicle.summarise(ride + dlc)["claims"]
+    assert c["ride"]["holds"] is None and c["handling"]["holds"] is None and c["combined"]["holds"] is None
+
+
 # -- short runs on the real system ------------------------------------------------------------------------
 @pytest.fixture(scope="module")
 def vehicle_ssp(native_fmus, fmu_root, tmp_path_factory):
