@@ -78,12 +78,33 @@ class LaneChangePath:
         _, slope, second = self.shape(x)
         return second / (1.0 + slope * slope) ** 1.5
 
-    def at_distance(self, s) -> tuple[np.ndarray, np.ndarray]:
-        """``x`` and the curvature at the distances ``s`` [m] travelled along the line."""
+    def gate_margin(self, x, vehicle_width: float) -> np.ndarray:
+        """How far [m] a vehicle ``vehicle_width`` wide may stray from the centre line at ``x`` and stay
+        inside the lane: half the lane's width less half the vehicle's in sections 1, 3, 5 and 6;
+        infinite in the lane changes (sections 2 and 4, no gates) and beyond the layout."""
+        x = np.asarray(x, dtype=float)
+        edges = np.cumsum((0.0, *self.sections))
+        entry, side, exit_ = iso3888_lane_widths(vehicle_width)
+        margin = np.full(x.shape, np.inf)
+        for (lo, hi), width in (((0, 1), entry), ((2, 3), side), ((4, 6), exit_)):
+            margin[(x >= edges[lo]) & (x <= edges[hi])] = 0.5 * (width - vehicle_width)
+        return margin
+
+    def _arc(self) -> tuple[np.ndarray, np.ndarray]:
+        """``x`` on a 5 cm grid and the distance along the line to each (trapezoidal)."""
         x = np.linspace(0.0, self.length, int(self.length * 20) + 1)
         _, slope, _ = self.shape(x)
         ds = np.sqrt(1.0 + slope * slope)
-        arc = np.concatenate(([0.0], np.cumsum(0.5 * (ds[1:] + ds[:-1]) * np.diff(x))))
+        return x, np.concatenate(([0.0], np.cumsum(0.5 * (ds[1:] + ds[:-1]) * np.diff(x))))
+
+    @property
+    def arc_length(self) -> float:
+        """The length [m] of the line itself, longer than the layout by its lane changes' slopes."""
+        return float(self._arc()[1][-1])
+
+    def at_distance(self, s) -> tuple[np.ndarray, np.ndarray]:
+        """``x`` and the curvature at the distances ``s`` [m] travelled along the line."""
+        x, arc = self._arc()
         xs = np.interp(s, arc, x, right=np.nan)
         xs = np.where(np.isnan(xs), x[-1] + (np.asarray(s) - arc[-1]), xs)
         return xs, self.curvature(xs)

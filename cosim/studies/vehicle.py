@@ -124,8 +124,8 @@ def single_track(vehicle: VehicleParameters = VEHICLE) -> SingleTrack:
 
 
 def dlc_duration(speed_kmh: float, path: LaneChangePath = DLC) -> float:
-    """The time to cover the whole layout at the speed."""
-    return path.length / (speed_kmh / 3.6)
+    """The time to cover the whole layout at the speed, along its centre line."""
+    return path.arc_length / (speed_kmh / 3.6)
 
 
 def handling_drive(case: HandlingCase, vehicle: VehicleParameters = VEHICLE) -> Drive:
@@ -157,10 +157,11 @@ def _handling_share(channels: dict, keep=slice(None)) -> float:
     return 0.0 if mode is None else float(np.mean(mode[keep]))
 
 
-def path_deviation(time: np.ndarray, a_y: np.ndarray, yaw_rate: np.ndarray, speed: float,
-                   path: LaneChangePath = DLC) -> float:
-    """Largest distance [m] across the centre line over the run: the path from the body-frame lateral
-    acceleration ``a_y = dv_y/dt + U r`` and the yaw rate, integrated (trapezoidal) from the line's start."""
+def path_offsets(time: np.ndarray, a_y: np.ndarray, yaw_rate: np.ndarray, speed: float,
+                 path: LaneChangePath = DLC) -> tuple[np.ndarray, np.ndarray]:
+    """Where the vehicle went: the distance ``x`` [m] along the layout and the offset [m] from the
+    centre line there, from the body-frame lateral acceleration ``a_y = dv_y/dt + U r`` and the yaw
+    rate, integrated (trapezoidal) from the line's start."""
     def integral(y):
         return np.concatenate(([0.0], np.cumsum(0.5 * (y[1:] + y[:-1]) * np.diff(time))))
 
@@ -168,7 +169,13 @@ def path_deviation(time: np.ndarray, a_y: np.ndarray, yaw_rate: np.ndarray, spee
     v_y = integral(a_y - speed * yaw_rate)
     x = integral(speed * np.cos(heading) - v_y * np.sin(heading))
     y = integral(speed * np.sin(heading) + v_y * np.cos(heading))
-    return float(np.max(np.abs(y - path.shape(x)[0])))
+    return x, y - path.shape(x)[0]
+
+
+def path_deviation(time: np.ndarray, a_y: np.ndarray, yaw_rate: np.ndarray, speed: float,
+                   path: LaneChangePath = DLC) -> float:
+    """Largest distance [m] across the centre line over the run (:func:`path_offsets`)."""
+    return float(np.max(np.abs(path_offsets(time, a_y, yaw_rate, speed, path)[1])))
 
 
 def rollover_index(ltr: np.ndarray) -> int:
@@ -176,6 +183,13 @@ def rollover_index(ltr: np.ndarray) -> int:
     model describes (past it the small-angle body rolls on); the last sample if that never happens."""
     over = np.abs(ltr) >= 1.0 - 1e-12
     return int(np.argmax(over)) if np.any(over) else len(ltr) - 1
+
+
+def _path_metrics(time: np.ndarray, channels: dict, speed: float) -> dict:
+    """The largest offset from the centre line, and whether the vehicle (``VEHICLE_WIDTH``) stayed in the lanes."""
+    x, offset = path_offsets(time, channels["vehicle.a_y"], channels["vehicle.yaw_rate"], speed)
+    return {"deviation": float(np.max(np.abs(offset))),
+            "in_lanes": bool(np.all(np.abs(offset) <= DLC.gate_margin(x, VEHICLE_WIDTH)))}
 
 
 def handling_metrics(time: np.ndarray, channels: dict, speed: float) -> dict:
@@ -190,7 +204,7 @@ def handling_metrics(time: np.ndarray, channels: dict, speed: float) -> dict:
             "lift_off": bool(np.any(lifted)),
             "lift_off_time": float(time[np.argmax(lifted)]) if np.any(lifted) else None,
             "rollover": bool(end < len(time)),
-            "deviation": path_deviation(time[:end], ch["vehicle.a_y"], ch["vehicle.yaw_rate"], speed),
+            **_path_metrics(time[:end], ch, speed),
             "handling_share": _handling_share(ch)}
 
 

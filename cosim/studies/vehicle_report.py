@@ -26,7 +26,7 @@ from cosim.fmu.hosting import ensure_built
 from cosim.fmu.ssp import vehicle_system, write_ssp
 from cosim.seed.reported import by_id
 from cosim.studies import vehicle
-from cosim.studies.vehicle import FIXED, GRID, NEAR, RIDE_LEAD_IN, Grid
+from cosim.studies.vehicle import FIXED, GRID, NEAR, RIDE_LEAD_IN, VEHICLE_WIDTH, Grid
 
 BEGIN, END = "<!-- vehicle-studies:begin (generated) -->", "<!-- vehicle-studies:end -->"
 FIGURE = "vehicle_tradeoff.png"
@@ -174,8 +174,12 @@ def _deviation_words(data: dict) -> str:
             if r["kind"] == "handling" and not r["error"] and not r["metrics"]["rollover"]]
     if not kept:
         return ""
+    inside = sum(r["metrics"].get("in_lanes", False) for r in data["cases"]
+                 if r["kind"] == "handling" and not r["error"] and not r["metrics"]["rollover"])
     return (f"The steer is open loop (the inverse of the linear single-track model): where no rollover ends "
-            f"the run, the vehicle leaves the centre line by {_f(min(kept))} to {_f(max(kept))} m.")
+            f"the run, the vehicle leaves the centre line by {_f(min(kept))} to {_f(max(kept))} m, and {inside} of "
+            f"these {len(kept)} runs stay inside the lanes (a vehicle {VEHICLE_WIDTH:g} m wide, the ISO 3888-1 "
+            f"lane widths).")
 
 
 def _ride_lines(data: dict) -> list[str]:

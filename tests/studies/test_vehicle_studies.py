@@ -60,6 +60,11 @@ def test_the_lane_change_path_has_the_iso_3888_1_layout_and_smooth_joins():
     path = LaneChangePath()
     edges = np.cumsum((0.0, *ISO3888_SECTIONS))
     assert path.length == pytest.approx(125.0)
+    # each cycloid's arc, integrated finely, against the 5 cm trapezoid the path uses
+    fine = np.linspace(0.0, path.length, 2_000_001)
+    ds = np.sqrt(1.0 + path.shape(fine)[1] ** 2)
+    assert path.arc_length == pytest.approx(np.sum(0.5 * (ds[1:] + ds[:-1]) * np.diff(fine)), rel=1e-7)
+    assert path.length < path.arc_length < path.length + 1.0
     y, slope, second = path.shape(np.array([0.0, edges[1], edges[2], 57.5, edges[3], edges[4], edges[6]]))
     np.testing.assert_allclose(y, [0.0, 0.0, ISO3888_OFFSET, ISO3888_OFFSET, ISO3888_OFFSET, 0.0, 0.0], atol=1e-12)
     np.testing.assert_allclose(slope, 0.0, atol=1e-12)
@@ -74,6 +79,8 @@ def test_the_lane_change_path_has_the_iso_3888_1_layout_and_smooth_joins():
         assert np.max(np.abs(second[inside])) == pytest.approx(
             2 * np.pi * ISO3888_OFFSET / ISO3888_SECTIONS[section] ** 2, rel=1e-6)
     assert iso3888_lane_widths(2.5) == pytest.approx((3.0, 3.5, 3.5))
+    margin = path.gate_margin([7.0, 30.0, 57.5, 82.5, 110.0, 200.0], 2.5)
+    np.testing.assert_allclose(margin, [0.25, np.inf, 0.5, np.inf, 0.5, np.inf])
 
 
 def test_the_lane_change_refuses_a_wrong_layout():
@@ -99,13 +106,16 @@ def test_the_steer_takes_the_single_track_model_along_the_centre_line(speed_kmh)
     speed = speed_kmh / 3.6
     model = vehicle.single_track()
     path = LaneChangePath()
-    steer = path_steer(path, model, speed, path.length / speed)
+    steer = path_steer(path, model, speed, path.arc_length / speed)
     t = np.arange(len(steer.z)) * steer.dt
     a_y, v_y, r = _forward(model, speed, t, steer.z)
     _, kappa = path.at_distance(speed * t)
     assert np.max(np.abs(a_y - speed ** 2 * kappa)) < 1e-3 * np.max(speed ** 2 * kappa)
     deviation = vehicle.path_deviation(t, a_y, r, speed, path)
     assert deviation < 0.01  # metres off the line, over 125 m with a 3.5 m offset
+    x, offset = vehicle.path_offsets(t, a_y, r, speed, path)
+    assert x[-1] == pytest.approx(path.length, abs=0.05)
+    assert np.all(np.abs(offset) <= path.gate_margin(x, vehicle.VEHICLE_WIDTH))
     # straight before the first change, to the left first, straight at the end
     assert np.max(np.abs(steer.z[t < ISO3888_SECTIONS[0] / speed - 0.2])) < 1e-9
     assert steer.z[np.argmax(np.abs(steer.z) > 0.1 * np.max(np.abs(steer.z)))] > 0.0
