@@ -52,3 +52,13 @@ model_status body_check_road(const BodyInputs *in, char *msg)
     }
     return MODEL_OK;
 }
+
+model_status body_check_inputs(const BodyInputs *in, char *msg)
+{
+    char r[32];
+    model_status status = body_check_road(in, msg);
+    if (status == MODEL_OK && !isfinite(in->F_strut)) {
+        status = model_fail(msg, MODEL_INVALID_INPUT, "input F_strut = %s N is not finite", model_repr(r, in->F_strut));
+    }
+    return status;
+}

@@ -33,4 +33,7 @@ FMU_INTERNAL BodyInputs body_held_inputs(const BodyInputs *in, const unsigned ch
 /* The road must be finite (named with its value otherwise). */
 FMU_INTERNAL model_status body_check_road(const BodyInputs *in, char *msg);
 
+/* Model Exchange: the road and the strut force must be finite (named with their values otherwise). */
+FMU_INTERNAL model_status body_check_inputs(const BodyInputs *in, char *msg);
+
 #endif

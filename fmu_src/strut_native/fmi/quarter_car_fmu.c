@@ -139,12 +139,7 @@ static model_status me_derivatives(const void *model, const void *values, double
 {
     const QuarterCarModel *m = model;
     const QuarterCarValues *v = values;
-    char r[32];
-    model_status status = body_check_road(&v->in, msg);
-    if (status == MODEL_OK && !isfinite(v->in.F_strut)) {
-        status = model_fail(msg, MODEL_INVALID_INPUT, "input F_strut = %s N is not finite",
-                            model_repr(r, v->in.F_strut));
-    }
+    model_status status = body_check_inputs(&v->in, msg);
     if (status == MODEL_OK) {
         quarter_car_derivatives(&m->car, m->car.state, v->in.F_strut, v->in.z_road, v->in.v_road, dx);
     }

@@ -146,17 +146,17 @@ static void me_nominals(const void *model, double nominal[])
     nominal[2] = 0.01;
 }
 
+/* The actuator limit stops the run here as it refuses the co-simulation step. */
 static model_status me_derivatives(const void *model, const void *values, double dx[], char *msg)
 {
+    const RigModel *m = model;
     const RigValues *v = values;
-    char r[32];
-    model_status status = body_check_road(&v->in, msg);
-    if (status == MODEL_OK && !isfinite(v->in.F_strut)) {
-        status = model_fail(msg, MODEL_INVALID_INPUT, "input F_strut = %s N is not finite",
-                            model_repr(r, v->in.F_strut));
+    model_status status = body_check_inputs(&v->in, msg);
+    if (status == MODEL_OK) {
+        status = rig_actuator_limit(&m->rig, v->in.F_strut, msg);
     }
     if (status == MODEL_OK) {
-        rig_me_derivatives(&((const RigModel *)model)->rig, v->in.F_strut, v->in.z_road, dx);
+        rig_me_derivatives(&m->rig, v->in.F_strut, v->in.z_road, dx);
     }
     return status;
 }

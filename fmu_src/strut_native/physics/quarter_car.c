@@ -71,10 +71,16 @@ void quarter_car_reset(QuarterCar *c)
     c->F_end = 0.0;
 }
 
-double quarter_car_tyre_force(const QuarterCar *c, double z_wheel, double v_wheel, double z_road, double v_road)
+/* The tyre's force before it is clipped at 0 (the tyre never pulls): where it crosses 0 the wheel lifts off. */
+static double tyre_force_unclipped(const QuarterCar *c, double z_wheel, double v_wheel, double z_road, double v_road)
 {
     const QuarterCarParameters *p = &c->params;
-    double f = c->F_tyre0 + p->k_tyre * (z_road - z_wheel) + p->c_tyre * (v_road - v_wheel);
+    return c->F_tyre0 + p->k_tyre * (z_road - z_wheel) + p->c_tyre * (v_road - v_wheel);
+}
+
+double quarter_car_tyre_force(const QuarterCar *c, double z_wheel, double v_wheel, double z_road, double v_road)
+{
+    double f = tyre_force_unclipped(c, z_wheel, v_wheel, z_road, v_road);
     return f > 0.0 ? f : 0.0;
 }
 
@@ -166,9 +172,8 @@ void quarter_car_outputs(const QuarterCar *c, double F_strut, double z_road, dou
     out->F_tyre = quarter_car_tyre_force(c, c->state[2], c->state[3], z_road, v_road);
 }
 
-/* The tyre's force before it is clipped at 0: the surface where the wheel lifts off. */
+/* The switching surface of the tyre's clip, at the car's state: positive while the wheel is on the road. */
 double quarter_car_lift_off_indicator(const QuarterCar *c, double z_road, double v_road)
 {
-    const QuarterCarParameters *p = &c->params;
-    return c->F_tyre0 + p->k_tyre * (z_road - c->state[2]) + p->c_tyre * (v_road - c->state[3]);
+    return tyre_force_unclipped(c, c->state[2], c->state[3], z_road, v_road);
 }

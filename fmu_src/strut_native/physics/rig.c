@@ -110,9 +110,20 @@ void rig_step_actuator(SprungMass *r, double h, double z_road, double v_road)
     r->has_z_act = 1;
 }
 
-model_status rig_step(SprungMass *r, double t, double h, double F_strut, char *msg)
+model_status rig_actuator_limit(const SprungMass *r, double F_strut, char *msg)
 {
     char s[32], l[32];
+    if (r->params.F_actuator_max > 0.0 && fabs(F_strut) > r->params.F_actuator_max) {
+        return model_fail(msg, MODEL_ACTUATOR_LIMIT, "actuator force |F_strut| = %s N exceeds the actuator's limit "
+                          "F_actuator_max = %s N: the rig stops here, as the seed's sweep aborted",
+                          model_repr(s, fabs(F_strut)), model_repr(l, r->params.F_actuator_max));
+    }
+    return MODEL_OK;
+}
+
+model_status rig_step(SprungMass *r, double t, double h, double F_strut, char *msg)
+{
+    char s[32];
     double slope = 0.0, z, vz, F_mid, a1, a2, a3, a4;
     if (!isfinite(F_strut)) {
         return model_fail(msg, MODEL_INVALID_INPUT, "input F_strut = %s N is not finite", model_repr(s, F_strut));
@@ -121,10 +132,8 @@ model_status rig_step(SprungMass *r, double t, double h, double F_strut, char *m
         return model_fail(msg, MODEL_INVALID_INPUT, "communication step h = %s s must be finite and > 0",
                           model_repr(s, h));
     }
-    if (r->params.F_actuator_max > 0.0 && fabs(F_strut) > r->params.F_actuator_max) {
-        return model_fail(msg, MODEL_ACTUATOR_LIMIT, "actuator force |F_strut| = %s N exceeds the actuator's limit "
-                          "F_actuator_max = %s N: the rig stops here, as the seed's sweep aborted",
-                          model_repr(s, fabs(F_strut)), model_repr(l, r->params.F_actuator_max));
+    if (rig_actuator_limit(r, F_strut, msg) != MODEL_OK) {
+        return MODEL_ACTUATOR_LIMIT;
     }
     if (r->extrapolate_force && r->has_F_prev) {
         slope = (F_strut - r->F_prev) / r->h_prev;
@@ -195,8 +204,9 @@ void rig_me_set_states(SprungMass *r, const double x[RIG_STATE_COUNT])
 
 void rig_me_derivatives(const SprungMass *r, double F_strut, double z_road, double d[RIG_STATE_COUNT])
 {
-    double tau = r->params.tau_actuator;
+    double z_act, v_act;
+    rig_actuator(r, z_road, 0.0, &z_act, &v_act);  /* the lag's rate (v_road is read only without a lag) */
     d[0] = r->vz;
     d[1] = rig_acceleration(r, F_strut, r->vz);
-    d[2] = tau == 0.0 ? 0.0 : (z_road - (r->has_z_act ? r->z_act : z_road)) / tau;
+    d[2] = r->params.tau_actuator == 0.0 ? 0.0 : v_act;
 }

@@ -29,6 +29,8 @@ typedef struct SprungMass {
 model_status rig_init(SprungMass *r, const RigParameters *p, int extrapolate_force, char *msg);
 void rig_reset(SprungMass *r, double z0, double v0);
 model_status rig_step(SprungMass *r, double t, double h, double F_strut, char *msg);
+/* MODEL_ACTUATOR_LIMIT (with the message) if |F_strut| exceeds F_actuator_max (0: no limit). */
+model_status rig_actuator_limit(const SprungMass *r, double F_strut, char *msg);
 double rig_acceleration(const SprungMass *r, double F_strut, double v_body);
 /* The actuator's position and rate for the road commanded now; its exact lag over a step. */
 void rig_actuator(const SprungMass *r, double z_road, double v_road, double *z_act, double *v_act);
@@ -43,7 +45,9 @@ double rig_F_end(const SprungMass *r);
 double rig_h_prev(const SprungMass *r);
 
 /* Model Exchange: states (z_body, v_body, z_act), the last the actuator's lag (its rate is 0
- * and it is not read with tau_actuator = 0, where the actuator is the road); no switching surface. */
+ * and it is not read with tau_actuator = 0, where the actuator is the road); their rates are those
+ * rig_step integrates (rig_acceleration, the lag of rig_actuator). No switching surface: the
+ * bearing's friction is tanh-smoothed; the actuator limit stops the run (rig_actuator_limit). */
 #define RIG_STATE_COUNT 3
 void rig_me_states(const SprungMass *r, double z_road, double x[RIG_STATE_COUNT]);
 void rig_me_set_states(SprungMass *r, const double x[RIG_STATE_COUNT]);
