@@ -46,11 +46,20 @@ CONTINUOUS_STATES: dict[str, tuple[tuple[str, str, str], ...]] = {
                                       "(Q2 itself while the spring valve is closed)"),
         ("state.y", "m", "state: displacement of the anelastic series damper"),
     ),
+    "SprungMassRig": (
+        ("state.z_body", "m", "state: body position"),
+        ("state.v_body", "m/s", "state: body velocity"),
+        ("state.z_actuator", "m", "state: the lagged actuator's position (constant, and not read, with "
+                                  "tau_actuator = 0: the actuator is the road)"),
+    ),
+    "QuarterCar": (
+        ("state.z_body", "m", "state: body position"),
+        ("state.v_body", "m/s", "state: body velocity"),
+        ("state.z_wheel", "m", "state: wheel position"),
+        ("state.v_wheel", "m/s", "state: wheel velocity"),
+    ),
 }
-EVENT_INDICATORS = {"HydroPneumaticStrut": 2}
-# The rig's and the quarter car's bindings carry Model Exchange hooks too (rig_me_*, the tyre's
-# lift-off indicator), but they offer co-simulation only until a comparison with their
-# co-simulation passes: the quarter car's first one did not (docs/native.md).
+EVENT_INDICATORS = {"HydroPneumaticStrut": 2, "QuarterCar": 1}
 
 
 class BuildError(RuntimeError):
