@@ -187,25 +187,34 @@ def test_a_body_at_rest_stays_exactly_at_rest_in_model_exchange(native_fmus, nam
 
 @pytest.mark.parametrize("name", [RIG, QUARTER_CAR])
 def test_a_body_s_model_exchange_state_restores_and_serialises(native_fmus, tmp_path, name):
-    inst = MeInstance(native_fmus[name], tmp_path, {"tau_actuator": 0.01} if name == RIG else {})
-    fmu, n = inst.fmu, inst.md.numberOfContinuousStates
+    """Into the instance it was taken from, and, serialised, into another one of the same parameters."""
+    start_values = {"tau_actuator": 0.01} if name == RIG else {}
+    instances = [MeInstance(native_fmus[name], tmp_path / str(i), start_values) for i in range(2)]
+    n = instances[0].md.numberOfContinuousStates
+    vector = lambda values=(): (ctypes.c_double * n)(*values)  # noqa: E731
     try:
-        chosen = (ctypes.c_double * n)(*[0.01 * (i + 1) for i in range(n)])
+        fmu = instances[0].fmu
+        chosen = vector([0.01 * (i + 1) for i in range(n)])
         fmu.setContinuousStates(chosen, n)
-        derivatives = (ctypes.c_double * n)()
+        derivatives = vector()
         fmu.getDerivatives(derivatives, n)
         blob = fmu.serializeFMUstate(saved := fmu.getFMUState())
         fmu.setTime(0.5)
-        fmu.setContinuousStates((ctypes.c_double * n)(), n)
-        fmu.setFMUState(fmu.deSerializeFMUstate(blob))
-        states, after = (ctypes.c_double * n)(), (ctypes.c_double * n)()
-        fmu.getContinuousStates(states, n)
-        fmu.getDerivatives(after, n)
-        assert list(states) == list(chosen) and list(after) == list(derivatives)
-        assert inst.get("z_body", "v_body") == [0.01, 0.02]
+        fmu.setContinuousStates(vector(), n)
+        fmu.setFMUState(saved)
         fmu.freeFMUState(saved)
+        for inst in instances:
+            if inst is not instances[0]:
+                inst.fmu.setFMUState(restored := inst.fmu.deSerializeFMUstate(blob))
+                inst.fmu.freeFMUState(restored)
+            states, after = vector(), vector()
+            inst.fmu.getContinuousStates(states, n)
+            inst.fmu.getDerivatives(after, n)
+            assert list(states) == list(chosen) and list(after) == list(derivatives)
+            assert inst.get("z_body", "v_body") == [0.01, 0.02]
     finally:
-        inst.free()
+        for inst in instances:
+            inst.free()
 
 
 def test_the_rig_s_actuator_limit_stops_model_exchange_as_it_refuses_a_step(native_fmus, tmp_path):

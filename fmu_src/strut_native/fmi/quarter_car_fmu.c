@@ -25,6 +25,7 @@ static model_status create(void **out, const void *values, const FmuContext *con
     QuarterCarModel *m;
     model_status status;
     *out = NULL;
+    memset(&p, 0, sizeof p);  /* padding too: set_state compares the parameters byte for byte */
     quarter_car_parameters_default(&p);
     p.m_body = v->par.m_body;
     p.m_wheel = v->par.m_wheel;

@@ -26,6 +26,7 @@ static model_status create(void **out, const void *values, const FmuContext *con
     model_status status;
     char r[32];
     *out = NULL;
+    memset(&p, 0, sizeof p);  /* padding too: set_state compares the parameters byte for byte */
     rig_parameters_default(&p);
     p.m = v->par.m;
     p.g = v->par.g;
