@@ -111,12 +111,16 @@ def _state_variables(scalars, variables, states) -> None:
 
 def _model_structure(structure, variables, states) -> None:
     index = {v.name: i + 1 for i, v in enumerate(variables)}  # ModelStructure counts from 1
+    # The continuous states are knowns too (FMI 2.0, ModelStructure): an output may depend on any of
+    # them, the table's inputs as it says. Without the states, "" would tell an ME importer an
+    # output such as z_body depended on nothing.
+    state_indices = [len(variables) + i + 1 for i in range(len(states))]
     outputs = ET.SubElement(structure, "Outputs")
     initial_unknowns = []
     for var in variables:
         if var.causality == "output":
-            ET.SubElement(outputs, "Unknown", index=str(index[var.name]),
-                          dependencies=" ".join(str(index[name]) for name in var.depends_on))
+            ET.SubElement(outputs, "Unknown", index=str(index[var.name]), dependencies=" ".join(
+                str(position) for position in [index[name] for name in var.depends_on] + state_indices))
             initial_unknowns.append(index[var.name])
     if states:
         derivatives = ET.SubElement(structure, "Derivatives")

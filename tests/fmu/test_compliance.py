@@ -73,14 +73,21 @@ def test_the_build_checks_catch_a_broken_model_description(either_fmus, tmp_path
 def test_output_dependencies_say_which_outputs_feed_through(either_fmus):
     from fmpy import read_model_description
 
+    def inputs(md):
+        return {u.variable.name: sorted(d.name for d in u.dependencies if d.causality == "input") for u in md.outputs}
+
     strut = read_model_description(str(either_fmus[STRUT]))
-    deps = {u.variable.name: sorted(d.name for d in u.dependencies) for u in strut.outputs}
+    deps = inputs(strut)
     assert deps["F"] == ["v", "x"] and deps["F_damper"] == ["v"] and deps["p2"] == []
     rig = read_model_description(str(either_fmus[RIG]))
-    deps = {u.variable.name: sorted(d.name for d in u.dependencies) for u in rig.outputs}
+    deps = inputs(rig)
     # No rig output that the strut reads depends on the strut force: no algebraic loop.
     assert deps["x"] == ["z_road"] and deps["v"] == ["v_road"] and deps["a_body"] == ["F_strut"]
     assert deps["z_body"] == [] and deps["v_body"] == []
+    # With Model Exchange (native) the continuous states are knowns too: every output may depend on them.
+    for md in (strut, rig):
+        states = sorted(v.name for v in md.modelVariables if v.name.startswith("state."))
+        assert all(sorted(d.name for d in u.dependencies if d.causality != "input") == states for u in md.outputs)
 
 
 # The contract of docs/interface.md, section 2, written out independently of strut_fmi.table.

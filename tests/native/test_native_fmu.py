@@ -41,7 +41,8 @@ def test_both_flavours_declare_the_same_variables(native_fmus, built_fmus, name)
 
     def structure(md):
         used = {v.unit for v in md.modelVariables if v.unit and not v.name.startswith(("state.", "der("))}
-        return ([(u.variable.name, sorted(d.name for d in u.dependencies)) for u in md.outputs],
+        return ([(u.variable.name, sorted(d.name for d in u.dependencies if not d.name.startswith("state.")))
+                 for u in md.outputs],  # not the Model Exchange states, knowns the native outputs depend on
                 [u.variable.name for u in md.initialUnknowns  # not the native strut's Model Exchange states
                  if not u.variable.name.startswith(("state.", "der("))],
                 [(u.name, u.baseUnit.kg, u.baseUnit.m, u.baseUnit.s, u.baseUnit.K) for u in md.unitDefinitions
