@@ -227,3 +227,21 @@ def test_the_rig_s_actuator_limit_stops_model_exchange_as_it_refuses_a_step(nati
         assert "|F_strut| = 120000.0 N exceeds the actuator's limit F_actuator_max = 100000.0 N" in inst.messages[-1]
     finally:
         inst.free()
+
+
+@pytest.mark.parametrize("name", [RIG, QUARTER_CAR])
+def test_an_input_that_jumps_at_an_event_asks_the_solver_to_restart(native_fmus, tmp_path, name):
+    """valuesOfContinuousStatesChanged where an input jumped (a master that restarts its solver on
+    that flag only, as Reference-FMUs' fmusim, would integrate on across the jump), not otherwise."""
+    inst = MeInstance(native_fmus[name], tmp_path)
+    try:
+        fmu, z_road = inst.fmu, inst.references["z_road"]
+        flags = []
+        for value in (0.0, 0.01, 0.01):
+            fmu.enterEventMode()
+            fmu.setReal([z_road], [value])
+            flags.append(fmu.newDiscreteStates()[3])  # valuesOfContinuousStatesChanged
+            fmu.enterContinuousTimeMode()
+        assert flags == [False, True, False]
+    finally:
+        inst.free()

@@ -129,8 +129,26 @@ FmuStatus fmu_me_enter_continuous_mode(FmuInstance *inst, const char *call)
     return FMU_STATUS_OK;
 }
 
+/* Whether an input differs from its value at the last completed step or event: the derivatives
+ * jump with it, so the solver must restart from the event even where no state changed. */
+static int inputs_jumped(const FmuInstance *inst)
+{
+    size_t i;
+    for (i = 0; i < inst->table->count; i++) {
+        const FmuVariable *v = &inst->table->variables[i];
+        size_t size = v->type == FMU_REAL ? sizeof(double) : sizeof(int);
+        if (v->causality == FMU_INPUT && v->type != FMU_STRING &&
+            memcmp(inst->values + v->offset, inst->before + v->offset, size) != 0) {
+            return 1;
+        }
+    }
+    return 0;
+}
+
 /* One event iteration: the model takes the discrete inputs and the jumps; the states it changed
- * are the solver's from now on. On failure the model is as before and the call is an Error. */
+ * are the solver's from now on. On failure the model is as before and the call is an Error.
+ * valuesOfContinuousStatesChanged is set where an input jumped too: a master that restarts its
+ * solver only on that flag (Reference-FMUs' fmusim) would integrate on across the jump. */
 FmuStatus fmu_me_new_discrete_states(FmuInstance *inst, FmuEventInfo *info, const char *call)
 {
     double next = INFINITY;
@@ -149,6 +167,7 @@ FmuStatus fmu_me_new_discrete_states(FmuInstance *inst, FmuEventInfo *info, cons
         }
     }
     inst->binding->me_get_states(inst->model, inst->values, inst->dx);  /* dx: scratch for the new states */
+    info->values_changed = inputs_jumped(inst);
     for (i = 0; i < FMU_CONTINUOUS_STATES; i++) {
         info->values_changed |= memcmp(&inst->dx[i], &inst->x[i], sizeof(double)) != 0;
         inst->x[i] = inst->dx[i];
