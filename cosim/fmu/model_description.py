@@ -46,11 +46,20 @@ CONTINUOUS_STATES: dict[str, tuple[tuple[str, str, str], ...]] = {
                                       "(Q2 itself while the spring valve is closed)"),
         ("state.y", "m", "state: displacement of the anelastic series damper"),
     ),
+    "SprungMassRig": (
+        ("state.z_body", "m", "state: body position"),
+        ("state.v_body", "m/s", "state: body velocity"),
+        ("state.z_actuator", "m", "state: the lagged actuator's position (constant, and not read, with "
+                                  "tau_actuator = 0: the actuator is the road)"),
+    ),
+    "QuarterCar": (
+        ("state.z_body", "m", "state: body position"),
+        ("state.v_body", "m/s", "state: body velocity"),
+        ("state.z_wheel", "m", "state: wheel position"),
+        ("state.v_wheel", "m/s", "state: wheel velocity"),
+    ),
 }
-EVENT_INDICATORS = {"HydroPneumaticStrut": 2}
-# The rig's and the quarter car's bindings carry Model Exchange hooks too (rig_me_*, the tyre's
-# lift-off indicator), but they offer co-simulation only until a comparison with their
-# co-simulation passes: the quarter car's first one did not (docs/native.md).
+EVENT_INDICATORS = {"HydroPneumaticStrut": 2, "QuarterCar": 1}
 
 
 class BuildError(RuntimeError):
@@ -102,12 +111,16 @@ def _state_variables(scalars, variables, states) -> None:
 
 def _model_structure(structure, variables, states) -> None:
     index = {v.name: i + 1 for i, v in enumerate(variables)}  # ModelStructure counts from 1
+    # The continuous states are knowns too (FMI 2.0, ModelStructure): an output may depend on any of
+    # them, the table's inputs as it says. Without the states, "" would tell an ME importer an
+    # output such as z_body depended on nothing.
+    state_indices = [len(variables) + i + 1 for i in range(len(states))]
     outputs = ET.SubElement(structure, "Outputs")
     initial_unknowns = []
     for var in variables:
         if var.causality == "output":
-            ET.SubElement(outputs, "Unknown", index=str(index[var.name]),
-                          dependencies=" ".join(str(index[name]) for name in var.depends_on))
+            ET.SubElement(outputs, "Unknown", index=str(index[var.name]), dependencies=" ".join(
+                str(position) for position in [index[name] for name in var.depends_on] + state_indices))
             initial_unknowns.append(index[var.name])
     if states:
         derivatives = ET.SubElement(structure, "Derivatives")

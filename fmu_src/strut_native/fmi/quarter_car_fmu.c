@@ -25,6 +25,7 @@ static model_status create(void **out, const void *values, const FmuContext *con
     QuarterCarModel *m;
     model_status status;
     *out = NULL;
+    memset(&p, 0, sizeof p);  /* padding too: set_state compares the parameters byte for byte */
     quarter_car_parameters_default(&p);
     p.m_body = v->par.m_body;
     p.m_wheel = v->par.m_wheel;
@@ -139,12 +140,7 @@ static model_status me_derivatives(const void *model, const void *values, double
 {
     const QuarterCarModel *m = model;
     const QuarterCarValues *v = values;
-    char r[32];
-    model_status status = body_check_road(&v->in, msg);
-    if (status == MODEL_OK && !isfinite(v->in.F_strut)) {
-        status = model_fail(msg, MODEL_INVALID_INPUT, "input F_strut = %s N is not finite",
-                            model_repr(r, v->in.F_strut));
-    }
+    model_status status = body_check_inputs(&v->in, msg);
     if (status == MODEL_OK) {
         quarter_car_derivatives(&m->car, m->car.state, v->in.F_strut, v->in.z_road, v->in.v_road, dx);
     }

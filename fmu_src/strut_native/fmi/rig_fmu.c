@@ -26,6 +26,7 @@ static model_status create(void **out, const void *values, const FmuContext *con
     model_status status;
     char r[32];
     *out = NULL;
+    memset(&p, 0, sizeof p);  /* padding too: set_state compares the parameters byte for byte */
     rig_parameters_default(&p);
     p.m = v->par.m;
     p.g = v->par.g;
@@ -146,17 +147,17 @@ static void me_nominals(const void *model, double nominal[])
     nominal[2] = 0.01;
 }
 
+/* The actuator limit stops the run here as it refuses the co-simulation step. */
 static model_status me_derivatives(const void *model, const void *values, double dx[], char *msg)
 {
+    const RigModel *m = model;
     const RigValues *v = values;
-    char r[32];
-    model_status status = body_check_road(&v->in, msg);
-    if (status == MODEL_OK && !isfinite(v->in.F_strut)) {
-        status = model_fail(msg, MODEL_INVALID_INPUT, "input F_strut = %s N is not finite",
-                            model_repr(r, v->in.F_strut));
+    model_status status = body_check_inputs(&v->in, msg);
+    if (status == MODEL_OK) {
+        status = rig_actuator_limit(&m->rig, v->in.F_strut, msg);
     }
     if (status == MODEL_OK) {
-        rig_me_derivatives(&((const RigModel *)model)->rig, v->in.F_strut, v->in.z_road, dx);
+        rig_me_derivatives(&m->rig, v->in.F_strut, v->in.z_road, dx);
     }
     return status;
 }
