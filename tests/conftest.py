@@ -57,8 +57,14 @@ def native_fmus(fmu_root):
 
 
 @pytest.fixture(scope="session")
-def fmu_dir(built_fmus, fmu_root):
-    """The folder of the session's FMUs, for the functions that take an FMU folder."""
+def fmu_dir(built_fmus, fmu_root, request):
+    """The folder of the session's FMUs, for the functions that take an FMU folder: the Python
+    flavour, and the native one where a C compiler is (built once for the session by its fixture,
+    not a second time by a command that finds it missing)."""
+    from cosim.fmu.native_build import c_compiler
+
+    if c_compiler() is not None:
+        request.getfixturevalue("native_fmus")
     return fmu_root
 
 

@@ -72,12 +72,14 @@ def test_console_script_help_lists_only_working_subcommands():
 def test_build_subcommand_and_build_script_write_both_fmus(tmp_path, capsys):
     assert main(["build", "--out", str(tmp_path / "cli")]) == 0
     assert "fmpy validate, fmutool -check: no problems" in capsys.readouterr().out
-    script = subprocess.run([sys.executable, "build_fmu.py", "--out", str(tmp_path / "script")],
+    # the script passes its arguments to the same function: one flavour shows it (the CLI built both)
+    script = subprocess.run([sys.executable, "build_fmu.py", "--out", str(tmp_path / "script"), "--flavour", "native"],
                             capture_output=True, text=True, cwd=ROOT)
     assert script.returncode == 0, script.stderr
-    for folder in ("cli", "script"):
-        for name in ("HydroPneumaticStrut", "SprungMassRig", "QuarterCar"):
-            assert (tmp_path / folder / "python" / f"{name}.fmu").stat().st_size > 100_000
+    assert not (tmp_path / "script" / "python").exists()
+    for name in ("HydroPneumaticStrut", "SprungMassRig", "QuarterCar"):
+        assert (tmp_path / "cli" / "python" / f"{name}.fmu").stat().st_size > 100_000
+        for folder in ("cli", "script"):
             assert (tmp_path / folder / "native" / f"{name}.fmu").stat().st_size > 20_000
 
 
@@ -88,8 +90,8 @@ def test_console_script_passes_on_the_exit_code_and_all_its_output(tmp_path):
     failed = subprocess.run([sys.executable, "-m", "cosim.cli", "validate", str(tmp_path / "empty"), "--quiet"],
                             capture_output=True, text=True)
     assert failed.returncode == 1 and "strut-cosim validate: error: no cases in" in failed.stderr
-    built = subprocess.run([sys.executable, "-m", "cosim.cli", "build", "--out", str(tmp_path / "fmu")],
-                           capture_output=True, text=True)
+    built = subprocess.run([sys.executable, "-m", "cosim.cli", "build", "--out", str(tmp_path / "fmu"), "--flavour",
+                            "native"], capture_output=True, text=True)  # one flavour: its output is what counts
     assert built.returncode == 0, built.stderr
     assert "fmpy validate, fmutool -check: no problems" in built.stdout
 

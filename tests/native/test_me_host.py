@@ -113,14 +113,14 @@ def test_model_exchange_on_a_sine_lands_its_valve_switches_where_co_simulation_d
 
 
 def test_model_exchange_at_1_ms_agrees_with_cvode(me_host, native_fmus, tmp_path):
-    t = np.arange(0.0, 2.0 + H / 2, H)
+    t = np.arange(0.0, 1.0 + H / 2, H)  # fmpy's CVode calls back into Python: one period and a half
     w = 2 * np.pi * 1.5
     sig = _inputs(t, 0.05 * np.sin(w * t), 0.05 * w * np.cos(w * t))
     fmu = native_fmus["HydroPneumaticStrut"]
     _, me = run_me_host(me_host, fmu, {"x": sig["x"], "v": sig["v"]},
                         {"spring_cmd": sig["spring_cmd"], "damper_cmd": sig["damper_cmd"]}, ["F"], H, 1, tmp_path,
                         rates={"x": "v"})
-    cvode = simulate_fmu(str(fmu), fmi_type="ModelExchange", stop_time=2.0, output_interval=H, input=sig,
+    cvode = simulate_fmu(str(fmu), fmi_type="ModelExchange", stop_time=1.0, output_interval=H, input=sig,
                          output=["F"], relative_tolerance=1e-6)
     deviation = np.abs(np.interp(me["time"], cvode["time"], cvode["F"]) - me["F"])
     assert deviation.max() < 2e-4 * np.ptp(me["F"])  # 5e-5 measured (fmpy interpolates x between samples)
