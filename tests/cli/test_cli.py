@@ -72,28 +72,29 @@ def test_console_script_help_lists_only_working_subcommands():
 def test_build_subcommand_and_build_script_write_both_fmus(tmp_path, capsys):
     assert main(["build", "--out", str(tmp_path / "cli")]) == 0
     assert "fmpy validate, fmutool -check: no problems" in capsys.readouterr().out
-    # the script passes its arguments to the same function: one flavour shows it (the CLI built both)
-    script = subprocess.run([sys.executable, "build_fmu.py", "--out", str(tmp_path / "script"), "--flavour", "native"],
-                            capture_output=True, text=True, cwd=ROOT)
-    assert script.returncode == 0, script.stderr
-    assert not (tmp_path / "script" / "python").exists()
     for name in ("HydroPneumaticStrut", "SprungMassRig", "QuarterCar"):
         assert (tmp_path / "cli" / "python" / f"{name}.fmu").stat().st_size > 100_000
-        for folder in ("cli", "script"):
-            assert (tmp_path / folder / "native" / f"{name}.fmu").stat().st_size > 20_000
+        assert (tmp_path / "cli" / "native" / f"{name}.fmu").stat().st_size > 20_000
+    # the script hands its arguments to the same command: an unknown platform is refused by it, naming it,
+    # before anything is built (a build through the script is the command's, tested above)
+    script = subprocess.run([sys.executable, "build_fmu.py", "--out", str(tmp_path / "script"), "--flavour", "native",
+                             "--platforms", "vax"], capture_output=True, text=True, cwd=ROOT)
+    assert script.returncode == 1 and "vax" in script.stderr
+    assert not (tmp_path / "script" / "native").exists()
 
 
-def test_console_script_passes_on_the_exit_code_and_all_its_output(tmp_path):
+def test_console_script_passes_on_the_exit_code_and_all_its_output(tmp_path, fmu_dir):
     # The console script leaves with os._exit after flushing (see cosim.cli.entry_point): the exit
     # code and everything printed must still arrive.
     (tmp_path / "empty").mkdir()
     failed = subprocess.run([sys.executable, "-m", "cosim.cli", "validate", str(tmp_path / "empty"), "--quiet"],
                             capture_output=True, text=True)
     assert failed.returncode == 1 and "strut-cosim validate: error: no cases in" in failed.stderr
-    built = subprocess.run([sys.executable, "-m", "cosim.cli", "build", "--out", str(tmp_path / "fmu"), "--flavour",
-                            "native"], capture_output=True, text=True)  # one flavour: its output is what counts
-    assert built.returncode == 0, built.stderr
-    assert "fmpy validate, fmutool -check: no problems" in built.stdout
+    ran = subprocess.run([sys.executable, "-m", "cosim.cli", "run", "--protocol", "step-30", "--t-end", "0.2", "--out",
+                          str(tmp_path / "run"), "--fmu-dir", str(fmu_dir), "--no-plot", "--quiet"],
+                         capture_output=True, text=True)
+    assert ran.returncode == 0, ran.stderr
+    assert ran.stdout.rstrip().endswith(f"wrote {tmp_path / 'run' / 'step-30.csv'}")  # the last line arrived
 
 
 def test_unknown_subcommand_fails():
