@@ -91,6 +91,21 @@ def _run_system(args: argparse.Namespace) -> int:
     return 0
 
 
+def _interface(args: argparse.Namespace) -> dict:
+    """The hosting options of run and validate: --interface, --fmi, --rtol."""
+    return {"interface": args.interface, "fmi": args.fmi, "rtol": args.rtol}
+
+
+def _interfaces_said(info) -> str:
+    """Which interface each FMU ran, when one is not co-simulation (nothing is silent)."""
+    if set(info.interfaces.values()) <= {"cs"}:
+        return ""
+    said = [f"{role} Model Exchange (fmpy's CVode, rtol {info.rtol:g}, events at the valve switches)" if how == "me"
+            else f"{role} co-simulation (a body FMU runs co-simulation under --interface me)"
+            for role, how in info.interfaces.items()]
+    return "; " + ", ".join(said)
+
+
 def _run(args: argparse.Namespace) -> int:
     from cosim.harness.runner import format_summary, run_case, run_configurations  # noqa: PLC0415 - pandas, fmpy
 
@@ -100,7 +115,7 @@ def _run(args: argparse.Namespace) -> int:
     settings = dict(mode=args.mode, h=args.step, t_end=args.t_end, parameters=[*_params_file(args), dict(args.param)],
                     fmt=args.format,
                     progress=not args.quiet and sys.stderr.isatty(), fmu_dir=Path(args.fmu_dir),
-                    flavour=_flavour(args))
+                    flavour=_flavour(args), **_interface(args))
     springs, dampers = args.spring or [None], args.damper or [None]
     if len(springs) * len(dampers) > 1:
         pairs = [(s or "off", d or "off") for s, d in itertools.product(springs, dampers)]
@@ -118,7 +133,7 @@ def _run(args: argparse.Namespace) -> int:
         result = outcome.result
         info = result.info
         print(f"{info.mode} run, {info.description}{': ' + label if label else ''}: {len(result.frame)} points "
-              f"at h = {info.h:g} s")
+              f"at h = {info.h:g} s" + _interfaces_said(info))
         for message in info.warnings:
             print(f"strut-cosim run: warning: {message}", file=sys.stderr)
         print(format_summary(outcome))
@@ -169,7 +184,7 @@ def _validate(args: argparse.Namespace) -> int:
     results, found = validate.validate_folder(folder, Path(args.fmu_dir), out, jobs=args.jobs,
                                               progress=not args.quiet and sys.stderr.isatty(), keep=args.keep,
                                               include_simulated=args.include_simulated, flavour=_flavour(args),
-                                              executor=executor, parameters=params)
+                                              executor=executor, parameters=params, **_interface(args))
     simulated = [p for p, why in found.skipped if "simulated" in why]
     if simulated:
         print(f"strut-cosim validate: skipped {len(simulated)} trace(s) of simulated results (provenance.kind "
@@ -183,8 +198,10 @@ def _validate(args: argparse.Namespace) -> int:
     print(validate.format_table(results))
     junit = validate.write_junit(results, out / "junit.xml")
     summary = validate.write_markdown(results, out / "validation.md", folder, found.skipped)
-    failing = validate.failing_cases(results)
-    print(f"{len(results)} cases: {len(results) - failing} pass, {failing} fail. Wrote {junit}, {summary}"
+    failing, absent = validate.failing_cases(results), validate.not_applicable(results)
+    print(validate.met_summary(results))
+    print(f"{len(results)} cases: {len(results) - failing - absent} pass, {failing} fail"
+          + (f", {absent} not applicable" if absent else "") + f". Wrote {junit}, {summary}"
           + (f" and the failing cases' results in {out / 'runs'}" if failing else ""))
     if interrupt.requested():
         print(f"strut-cosim validate: interrupted after {len(results)} of {len(found.cases)} cases", file=sys.stderr)
@@ -315,6 +332,18 @@ def _add_fmu_options(parser: argparse.ArgumentParser) -> None:
                              "python (pythonfmu; needed for gas_model=coolprop)")
 
 
+def _add_interface_options(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--interface", choices=["cs", "me"], default="cs",
+                        help="the strut FMU's FMI interface: cs (co-simulation, its RK4; default) or me (Model "
+                        "Exchange, integrated by fmpy's CVode; valve commands switched in event mode). A body FMU "
+                        "(SDOF, quarter car) runs co-simulation either way, and the run says so")
+    parser.add_argument("--fmi", type=int, choices=[2, 3], default=2,
+                        help="FMI version of the FMU files: 2 (default, <fmu-dir>/native/) or 3 "
+                        "(<fmu-dir>/native-fmi3/; build them with strut-cosim build)")
+    parser.add_argument("--rtol", type=float, help="CVode's relative tolerance under --interface me (default 1e-6; "
+                        "the absolute one is rtol times each state's nominal)")
+
+
 def _flavour(args: argparse.Namespace) -> str:
     from cosim.fmu.hosting import resolve_flavour  # noqa: PLC0415 - fmpy loads only for a command that runs
 
@@ -352,6 +381,7 @@ def _add_run(sub) -> None:
     run.add_argument("--name", help="file stem of the results (default: the protocol or the trace's stem + _sim)")
     run.add_argument("--format", choices=["csv", "parquet"], default="csv", help="results file format")
     _add_fmu_options(run)
+    _add_interface_options(run)
     run.add_argument("--no-plot", action="store_true", help="skip the figure")
     run.add_argument("--quiet", action="store_true", help="no progress bar")
     run.set_defaults(func=_run)
@@ -369,6 +399,7 @@ def _add_validate(sub) -> None:
     _add_executor_options(check)
     _add_params_file(check)
     _add_fmu_options(check)
+    _add_interface_options(check)
     check.add_argument("--keep", action="store_true", help="write every case's simulated results, not only the "
                        "failing ones'")
     check.add_argument("--include-simulated", action="store_true", help="also run traces whose sidecar says "

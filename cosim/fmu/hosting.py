@@ -45,11 +45,22 @@ class FmuError(RuntimeError):
         super().__init__(f"{instance}: {call} failed{label}{when}: {detail}")
 
 
-def fmu_paths(folder: Path = DEFAULT_OUT, flavour: str = "native") -> dict[str, Path]:
-    """Where the FMUs of a flavour are: ``<folder>/<flavour>/<Model>.fmu``, for each FMU of the registry."""
+def fmu_folder(folder: Path = DEFAULT_OUT, flavour: str = "native", fmi: int = 2) -> Path:
+    """The one place that names where a flavour's FMUs of an FMI version are: ``<folder>/<flavour>/``
+    for FMI 2.0, ``<folder>/<flavour>-fmi3/`` for FMI 3.0 (native only: pythonfmu writes FMI 2.0)."""
     if flavour not in FLAVOURS:
         raise ValueError(f"flavour {flavour!r} not in {FLAVOURS}")
-    return {spec.model_identifier: Path(folder) / flavour / f"{spec.model_identifier}.fmu" for spec in registry.FMUS}
+    if fmi not in (2, 3) or isinstance(fmi, bool):
+        raise ValueError(f"fmi = {fmi!r}: choose FMI version 2 or 3")
+    if fmi == 3 and flavour != "native":
+        raise ValueError(f"the {flavour} flavour is FMI 2.0 only (pythonfmu writes no FMI 3.0): use the native one")
+    return Path(folder) / (flavour if fmi == 2 else f"{flavour}-fmi3")
+
+
+def fmu_paths(folder: Path = DEFAULT_OUT, flavour: str = "native", fmi: int = 2) -> dict[str, Path]:
+    """Where the FMUs of a flavour and FMI version are (:func:`fmu_folder`), for each FMU of the registry."""
+    where = fmu_folder(folder, flavour, fmi)
+    return {spec.model_identifier: where / f"{spec.model_identifier}.fmu" for spec in registry.FMUS}
 
 
 def resolve_flavour(option: str | None = None) -> str:
@@ -66,11 +77,17 @@ def resolve_flavour(option: str | None = None) -> str:
     return flavour
 
 
-def ensure_built(folder: Path = DEFAULT_OUT, flavour: str = "native") -> dict[str, Path]:
+def ensure_built(folder: Path = DEFAULT_OUT, flavour: str = "native", fmi: int = 2) -> dict[str, Path]:
     """The FMU paths of a flavour, building them first if any is missing (native without a C
-    compiler: the Python flavour, with a note on stderr)."""
+    compiler: the Python flavour, with a note on stderr). FMI 3.0 FMUs are not built here: a
+    missing strut is an error that says how to build it (as is any other FMU a run opens)."""
     if flavour not in FLAVOURS:
         raise ValueError(f"flavour {flavour!r} not in {FLAVOURS}")
+    if fmi != 2:
+        paths = fmu_paths(folder, flavour, fmi)
+        if not paths[STRUT].exists():
+            raise FileNotFoundError(f"FMI {fmi} FMU {paths[STRUT]} not found: build it with `strut-cosim build`")
+        return paths
     paths = fmu_paths(folder, flavour)
     if all(p.exists() for p in paths.values()):
         return paths
@@ -87,7 +104,10 @@ def ensure_built(folder: Path = DEFAULT_OUT, flavour: str = "native") -> dict[st
 
 
 class FmuInstance:
-    """One instance of a co-simulation FMU, addressed by variable name."""
+    """One instance of a co-simulation FMU, addressed by variable name (Model Exchange:
+    :class:`cosim.fmu.model_exchange.MeInstance`)."""
+
+    interface = "cs"
 
     def __init__(self, fmu_path: Path, instance_name: str | None = None, unzip_dir: Path | None = None,
                  extracted: Path | None = None):
@@ -104,7 +124,7 @@ class FmuInstance:
             self.md = read_model_description(str(self.path))
             self._own_dir = unzip_dir is None
             self.unzip_dir = Path(extract(str(self.path), unzipdir=None if unzip_dir is None else str(unzip_dir)))
-        self.name = instance_name or self.md.coSimulation.modelIdentifier
+        self.name = instance_name or self._model_identifier()
         self.variables = {v.name: v for v in self.md.modelVariables}
         self.messages: list[str] = []
 
@@ -118,8 +138,7 @@ class FmuInstance:
         callbacks.logger = fmi2CallbackLoggerTYPE(log)
         callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
         callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
-        self.fmu = FMU2Slave(guid=self.md.guid, unzipDirectory=str(self.unzip_dir),
-                             modelIdentifier=self.md.coSimulation.modelIdentifier, instanceName=self.name)
+        self.fmu = self._slave()
         self._setters = {"Real": self.fmu.setReal, "Integer": self.fmu.setInteger,
                          "Boolean": self.fmu.setBoolean, "String": self.fmu.setString}
         self._getters = {"Real": self.fmu.getReal, "Integer": self.fmu.getInteger,
@@ -131,6 +150,17 @@ class FmuInstance:
             self.fmu.freeLibrary()
             raise FmuError(self.name, "instantiate", None, list(self.messages)) from exc
         self.t: float | None = None
+
+    def _model_identifier(self) -> str:
+        if self.md.coSimulation is None:
+            raise ValueError(f"FMU {self.path} offers no co-simulation interface")
+        return self.md.coSimulation.modelIdentifier
+
+    def _slave(self):
+        """The fmpy object of the interface this class hosts (here FMI 2.0 co-simulation)."""
+        check_hosted_version(self.path, self.md.fmiVersion)
+        return FMU2Slave(guid=self.md.guid, unzipDirectory=str(self.unzip_dir),
+                         modelIdentifier=self._model_identifier(), instanceName=self.name)
 
     def vr(self, name: str) -> int:
         try:
@@ -211,6 +241,16 @@ class FmuInstance:
 
     def __exit__(self, *exc):
         self.free()
+
+
+def check_hosted_version(path: Path, version: str) -> None:
+    """The harness hosts FMI 2.0: its ports and steppers (:mod:`cosim.fmu.ports`) call the fmi2
+    functions by address. FMI 3.0 differs where they call it: ``fmi3GetFloat64``/``fmi3SetFloat64``
+    take the number of values besides the references, ``fmi3DoStep`` returns event, terminate,
+    early-return and last-time outputs, and the valves are ``Int32``/``Enumeration``."""
+    if not version.startswith("2."):
+        raise NotImplementedError(f"FMU {path} is FMI {version}: the harness's master hosts FMI 2.0 only so far "
+                                  f"(cosim.fmu.ports calls fmi2GetReal and fmi2DoStep); run it with --fmi 2")
 
 
 def _as_fmi(kind: str, name: str, value):

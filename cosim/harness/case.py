@@ -14,13 +14,15 @@ from pathlib import Path
 
 from cosim.common.checks import number
 from cosim.harness.controllers import Controller
-from cosim.harness.coupling import VALVES
+from cosim.fmu.model_exchange import DEFAULT_RTOL
+from cosim.harness.coupling import INTERFACES, VALVES
 from cosim.harness.traces import Trace
 from cosim.inputs.motion import CommandSchedule, Mode, Motion, SampledMotion
 from cosim.inputs.presets import DEFAULT_PRESET, preset as preset_values
 from cosim.inputs.protocols import Protocol
 
 DEFAULT_H = 1e-3  # s: the communication step of a case that names none
+FMI_VERSIONS = (2, 3)
 
 
 def parameter_layers(parameters: dict | list[dict] | tuple[dict, ...] | None) -> tuple[dict, ...]:
@@ -37,7 +39,9 @@ class RunSetup:
     """Everything one run is made of but the FMU files: what drives it (``mode``, ``motion``, the
     valve ``commands`` and ``controller``), its grid (``t0`` to ``t_end`` every ``h``), the strut's
     charge (``preset``, for the record) and the ``parameters`` (layers, later ones winning; see
-    :func:`cosim.harness.parameters.route_parameters`), and which FMUs (``flavour``).
+    :func:`cosim.harness.parameters.route_parameters`), and which FMUs (``flavour``, the FMI
+    version ``fmi``) through which interface (``interface``: ``cs``, or ``me`` for the strut
+    through Model Exchange, integrated by CVode to the relative tolerance ``rtol``).
 
     ``step_time`` (when a step input starts, for the step response) and ``trace`` (the file the
     case replays: its measured channels, checksum and sidecar) are for the summary, not for the
@@ -54,6 +58,9 @@ class RunSetup:
     preset: str | None = None
     description: str = ""
     flavour: str = "native"
+    interface: str = "cs"
+    fmi: int = 2
+    rtol: float = DEFAULT_RTOL
     step_time: float | None = None
     trace: Trace | None = field(default=None, repr=False, compare=False)
 
@@ -74,23 +81,41 @@ class RunSetup:
 def run_setup(source: Trace | Protocol, *, mode: Mode | str | None = None, h: float | None = None,
               duration: float | None = None, layers: dict | list[dict] | None = None,
               controller: Controller | None = None, description: str | None = None,
-              flavour: str = "native") -> RunSetup:
+              flavour: str = "native", interface: str = "cs", fmi: int = 2,
+              rtol: float | None = None) -> RunSetup:
     """The case ``source`` describes (a loaded trace or a protocol), as the master takes it.
 
     ``mode`` overrides the trace's (``rig.mode``, else by its columns) or the protocol's (a road
     protocol may drive the quarter car instead of the rig); ``h`` defaults to the trace's
     ``rig.h``, else 1 ms; ``duration`` cuts the run to at most that long from its start (a trace
     still ends with its record); ``layers`` go above the trace's sidecar or the protocol's
-    charge. The description defaults to the trace's name and provenance, or the protocol's."""
+    charge. The description defaults to the trace's name and provenance, or the protocol's.
+    ``interface``, ``fmi`` and ``rtol``: see :class:`RunSetup` (checked here, by value)."""
+    hosting = hosting_choice(flavour, interface, fmi, rtol)
     if isinstance(source, Protocol):
         setup = _protocol_setup(source, mode, DEFAULT_H if h is None else h)
         t_end = setup.t_end if duration is None else setup.t0 + duration
     else:
         setup = _trace_setup(source, mode, _trace_step(source) if h is None else h)
         t_end = setup.t_end if duration is None else min(setup.t_end, setup.t0 + duration)
-    return setup.but(t_end=t_end, controller=controller, flavour=flavour,
+    return setup.but(t_end=t_end, controller=controller, **hosting,
                      description=setup.description if description is None else description,
                      parameters=(*setup.parameters, *parameter_layers(layers)))
+
+
+def hosting_choice(flavour: str, interface: str, fmi: int, rtol: float | None) -> dict:
+    """The checked fields that say how the FMUs are hosted: flavour, interface, FMI version, rtol."""
+    if interface not in INTERFACES:
+        raise ValueError(f"interface = {interface!r}: choose one of {', '.join(INTERFACES)}")
+    if isinstance(fmi, bool) or fmi not in FMI_VERSIONS:
+        raise ValueError(f"fmi = {fmi!r}: choose FMI version 2 or 3")
+    if flavour == "python" and (interface != "cs" or fmi != 2):
+        raise ValueError(f"the python flavour is FMI 2.0 co-simulation only (pythonfmu has no Model Exchange and "
+                         f"no FMI 3.0), not interface {interface!r} with FMI {fmi}: use the native flavour")
+    rtol = DEFAULT_RTOL if rtol is None else rtol
+    if isinstance(rtol, bool) or not isinstance(rtol, (int, float)) or not 0.0 < rtol < 1.0:
+        raise ValueError(f"rtol = {rtol!r} must be a number in (0, 1)")
+    return {"flavour": flavour, "interface": interface, "fmi": int(fmi), "rtol": float(rtol)}
 
 
 def _protocol_setup(protocol: Protocol, mode: Mode | str | None, h: float) -> RunSetup:

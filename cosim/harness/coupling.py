@@ -33,6 +33,7 @@ from strut_fmi.table import QUARTER_CAR_VARIABLES, RIG_VARIABLES, STRUT_VARIABLE
 
 from cosim.fmu import pool as instance_pool
 from cosim.fmu.hosting import FmuInstance
+from cosim.fmu.model_exchange import DEFAULT_RTOL, MeInstance
 from cosim.fmu.ports import CallSequence, Port, Stepper
 from cosim.harness.parameters import ParameterSet, route_parameters
 from cosim.inputs.motion import Mode
@@ -49,6 +50,8 @@ BODY_SIGNALS = tuple(v.name for v in RIG_VARIABLES
 QUARTER_CAR_SIGNALS = tuple(v.name for v in QUARTER_CAR_VARIABLES
                             if v.causality == "output" and v.name not in ("x", "v"))
 
+INTERFACES = ("cs", "me")  # FMI 2.0 co-simulation, Model Exchange (the strut's; a body runs co-simulation)
+
 # A strut force this far from the body's static force (relative) moves the body off x = 0.
 EQUILIBRIUM_TOLERANCE = 0.005
 
@@ -63,10 +66,20 @@ class Coupling:
     # The FMU (model identifier, strut_fmi/registry.py) of each role.
     models: dict[str, str] = {"strut": registry.STRUT.model_identifier, "rig": registry.RIG.model_identifier}
 
-    def __init__(self, fmus: dict[str, Path]):
+    def __init__(self, fmus: dict[str, Path], interface: str = "cs", rtol: float = DEFAULT_RTOL):
+        """``interface``: the strut's, ``cs`` or ``me`` (Model Exchange, integrated by fmpy's CVode to
+        ``rtol`` between communication points); a body FMU runs co-simulation either way."""
+        if interface not in INTERFACES:
+            raise ValueError(f"interface = {interface!r}: choose one of {', '.join(INTERFACES)}")
         self.paths = {role: Path(fmus[self.model_of(role)]) for role in self.roles}
+        self.interface, self.rtol = interface, rtol
         self.instances: dict[str, FmuInstance] = {}
         self._pool: instance_pool.InstancePool | None = None
+
+    @property
+    def interfaces(self) -> dict[str, str]:
+        """The FMI interface each role runs: the strut's as asked, a body's co-simulation."""
+        return {role: self.interface if role == "strut" else "cs" for role in self.roles}
 
     @classmethod
     def model_of(cls, role: str) -> str:
@@ -91,12 +104,16 @@ class Coupling:
         # In a process with an instance pool (a study's worker), borrow reset instances from it.
         self._pool = instance_pool.active()
         for role in self.roles:
-            self.instances[role] = (self._pool.borrow(self.paths[role], role) if self._pool is not None
-                                    else FmuInstance(self.paths[role], role))
+            if self.interfaces[role] == "me":  # not pooled: a pool holds co-simulation instances
+                self.instances[role] = MeInstance(self.paths[role], role, hold=(("x", "v"),), rtol=self.rtol)
+            elif self._pool is not None:
+                self.instances[role] = self._pool.borrow(self.paths[role], role)
+            else:
+                self.instances[role] = FmuInstance(self.paths[role], role)
 
     def close(self) -> None:
         for instance in self.instances.values():
-            if self._pool is not None:
+            if self._pool is not None and instance.interface == "cs":
                 self._pool.give_back(instance)  # reset for the next run, or dropped if it will not
                 continue
             try:
@@ -121,10 +138,15 @@ class Coupling:
         self.strut_out = Port(strut, STRUT_SIGNALS)
         self.strut_states = Port(strut, STRUT_STATES, "Integer")
         self.strut_cmd = {name: Port(strut, (name,), "Integer") for name in VALVES}
-        self.steppers = [Stepper(self.instances[role]) for role in self.roles]
+        self.steppers = [instance.advance if isinstance(instance, MeInstance) else Stepper(instance)
+                         for instance in (self.instances[role] for role in self.roles)]
 
     def set_command(self, name: str, value: int) -> None:
-        self.strut_cmd[name].set(value)
+        strut = self.instances["strut"]
+        if isinstance(strut, MeInstance):  # a discrete input: changed in event mode
+            strut.switch(self.strut_cmd[name], value)
+        else:
+            self.strut_cmd[name].set(value)
 
     def states_into(self, address: int) -> None:
         """The valve states (int32, spring then damper) into memory at ``address``."""
@@ -258,5 +280,6 @@ COUPLINGS: dict[Mode, type[Coupling]] = {Mode.RIG: StrutAlone, Mode.SDOF: StrutO
                                          Mode.QUARTER_CAR: StrutInQuarterCar}
 
 
-def coupling_for(mode: Mode | str, fmus: dict[str, Path]) -> Coupling:
-    return COUPLINGS[Mode.parse(mode)](fmus)
+def coupling_for(mode: Mode | str, fmus: dict[str, Path], interface: str = "cs",
+                 rtol: float = DEFAULT_RTOL) -> Coupling:
+    return COUPLINGS[Mode.parse(mode)](fmus, interface, rtol)

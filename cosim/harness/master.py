@@ -98,6 +98,9 @@ class RunInfo:
     wall_time_s: float = math.nan
     speed_sim_s_per_s: float = math.nan
     input_trace: dict | None = None
+    interfaces: dict = field(default_factory=dict)  # the FMI interface of each role: cs or me
+    rtol: float | None = None  # CVode's relative tolerance where a role runs Model Exchange
+    me_events: int = 0  # event iterations of the Model Exchange instances after the start
     summary: dict = field(default_factory=dict)
     comparison: dict = field(default_factory=dict)
 
@@ -145,7 +148,7 @@ def fmu_provenance(instance: FmuInstance) -> dict:
     md = instance.md
     flavour = "python" if (md.generationTool or "").startswith("PythonFMU") else "native"
     return {"file": str(instance.path), "sha256": sha256_of(instance.path), "flavour": flavour, "guid": md.guid,
-            "generation_tool": md.generationTool, "fmi_version": md.fmiVersion}
+            "generation_tool": md.generationTool, "fmi_version": md.fmiVersion, "interface": instance.interface}
 
 
 def harness_versions() -> dict:
@@ -331,7 +334,7 @@ def simulate(fmus: dict[str, Path], setup: RunSetup | Motion, t_end: float | Non
 
     setup = _as_setup(setup, t_end, h, t0, fields)
     times = _grid(setup.t0, setup.t_end, setup.h)
-    coupling = coupling_for(setup.mode, fmus)
+    coupling = coupling_for(setup.mode, fmus, setup.interface, setup.rtol)
     _check_controller(setup.controller, coupling.measured)
     schedules, controller = _commands_setup(setup.commands, setup.controller, setup.t0)
     at_point, inside = _events(schedules, setup.t0, setup.h, len(times) - 1)
@@ -350,6 +353,7 @@ def simulate(fmus: dict[str, Path], setup: RunSetup | Motion, t_end: float | Non
     frame = loop.frame(pd)
     simulated = float(frame["time"].iloc[-1] - setup.t0) if len(frame) else 0.0
     info.wall_time_s, info.speed_sim_s_per_s = wall, simulated / wall if wall > 0 else math.nan
+    info.me_events = sum(getattr(instance, "events", 0) for instance in coupling.instances.values())
     for message in info.warnings:
         warnings.warn(EquilibriumWarning(message), stacklevel=2)
     return RunResult(frame, info, failure)
@@ -373,7 +377,9 @@ def _run_info(setup: RunSetup, coupling: Coupling, times: np.ndarray, schedules:
                    description=setup.description, split_steps=sum(len(e) for e in inside.values()),
                    motion=setup.motion.describe(), preset=setup.preset, harness=harness_versions(),
                    commands={name: {"initial": c.initial, "switches": len(c.times)} for name, c in schedules.items()},
-                   controller=controller.describe() if controller is not None else None)
+                   controller=controller.describe() if controller is not None else None,
+                   interfaces=coupling.interfaces,
+                   rtol=setup.rtol if "me" in coupling.interfaces.values() else None)
 
 
 def _start(coupling: Coupling, loop: _Loop, parameters: tuple[dict, ...], info: RunInfo) -> Failure | None:

@@ -47,15 +47,17 @@ def run_case(trace: Path | None = None, protocol: str | None = None, mode: Mode 
              spring: str | None = None, damper: str | None = None, h: float = 1e-3, t_end: float | None = None,
              parameters: dict | list[dict] | None = None, out: Path = Path("out"), name: str | None = None,
              fmt: str = "csv", plot: bool = True, progress: bool = True, fmu_dir: Path = DEFAULT_OUT,
-             flavour: str = "native") -> RunOutcome:
+             flavour: str = "native", interface: str = "cs", fmi: int = 2, rtol: float | None = None) -> RunOutcome:
     """Run one case and write ``<out>/<name>.<fmt>`` with its sidecar (and ``<name>.png``).
 
     Valves: ``spring``/``damper`` ("off", "on" or a law's name) override the trace's
     ``spring_cmd``/``damper_cmd`` columns; a valve given neither keeps the trace's signal, or
     stays "off" if the trace has none. ``parameters`` (``--param``; or layers, later ones winning:
     ``--params FILE`` then ``--param``) go to the FMU that has each and win over the trace's
-    sidecar and the protocol's charge. A run interrupted (Ctrl-C) before
-    its first step writes nothing.
+    sidecar and the protocol's charge. ``interface`` ``me`` runs the strut through Model Exchange
+    (CVode to ``rtol``), a body FMU through co-simulation; ``fmi`` picks the FMI version's files
+    (:func:`cosim.fmu.hosting.fmu_folder`). A run interrupted (Ctrl-C) before its first step
+    writes nothing.
     """
     if (trace is None) == (protocol is None):
         raise ValueError("give either a trace file or a protocol name, not both or neither")
@@ -63,11 +65,12 @@ def run_case(trace: Path | None = None, protocol: str | None = None, mode: Mode 
         raise ValueError(f"format = {fmt!r} must be 'csv' or 'parquet'")
     out = writable_folder(out)
     source = load_trace(trace) if trace is not None else named_protocol(protocol)
-    setup = run_setup(source, mode=mode, h=h, duration=t_end, layers=_layers(parameters), flavour=flavour)
+    setup = run_setup(source, mode=mode, h=h, duration=t_end, layers=_layers(parameters), flavour=flavour,
+                      interface=interface, fmi=fmi, rtol=rtol)
     # A fixed setting replaces the trace's signal for its valve and a law takes its valve over
     # (the master does both); a valve given neither keeps the trace's signal (or stays off).
     setup = setup.but(controller=make_controller(spring, damper))
-    paths = ensure_built(fmu_dir, setup.flavour)
+    paths = ensure_built(fmu_dir, setup.flavour, setup.fmi)
     interrupt.check()
     result = simulate(paths, setup, progress=progress)
     if setup.trace is not None:

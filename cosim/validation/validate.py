@@ -48,7 +48,8 @@ from cosim.common.executors import ExecutorSpec, Lost, run_tasks
 from cosim.common.files import atomic_path
 from cosim.fmu import pool as instance_pool
 from cosim.fmu.hosting import ensure_built
-from cosim.harness.case import RunSetup, run_setup
+from cosim.fmu.model_exchange import NoModelExchange
+from cosim.harness.case import RunSetup, hosting_choice, run_setup
 from cosim.harness.master import simulate
 from cosim.harness.runner import comparable
 from cosim.harness.traces import TraceError, load_trace, read_sidecar, sidecar_path, stem_of, trace_suffix
@@ -85,6 +86,7 @@ class Check:
     limit: str
     passed: bool
     detail: str = ""
+    met: float = math.nan  # a failed criterion: the factor on its tolerance that it meets (nan: none)
 
 
 @dataclass
@@ -97,10 +99,28 @@ class CaseResult:
     simulated_s: float = 0.0
     wall_s: float = 0.0
     files: list[str] = field(default_factory=list)
+    interface: str = "cs"
+    not_applicable: str | None = None  # why the case cannot run through the interface asked for
 
     @property
     def passed(self) -> bool:
         return self.error is None and bool(self.checks) and all(c.passed for c in self.checks)
+
+    @property
+    def failed(self) -> bool:
+        """Run (or not readable) and out of its tolerance: a case that does not apply is not failed."""
+        return self.not_applicable is None and not self.passed
+
+    @property
+    def met(self) -> float:
+        """The factor on the case's tolerances that it meets: 1 if it passes, the largest factor of
+        its failed criteria otherwise (inf where one cannot be met by widening, e.g. a stopped run)."""
+        if self.not_applicable is not None or self.error is not None:
+            return math.nan
+        failed = self.failed_checks
+        if not failed:
+            return 1.0
+        return max(c.met if math.isfinite(c.met) else math.inf for c in failed)
 
     @property
     def failed_checks(self) -> list[Check]:
@@ -203,26 +223,65 @@ def check_signal(case: str, name: str, t: np.ndarray, measured: np.ndarray, simu
                       f"[{lower[worst]:.6g}, {upper[worst]:.6g}]")
         tube = (f"abs {criteria.get('abs', 0.0):g}, rel {criteria.get('rel', 0.0):g}, "
                 f"time {criteria.get('time', 0.0):g} s")
+        met = math.nan if fraction <= limit else tube_factor(t, measured, simulated, criteria)
         checks.append(Check(case, name, "outside tube [%]", fraction, f"<= {limit:g} ({tube})",
-                            fraction <= limit, detail))
+                            fraction <= limit, detail, met))
     if any(k in criteria for k in STAT_KEYS):
         try:
             c = metrics.compare(measured, simulated)
         except ValueError as exc:  # a measured channel of zero RMS: the ratios are undefined
             checks.append(Check(case, name, "statistics", math.nan, "defined", False, str(exc)))
             return checks
-        if "rms_ratio" in criteria:
-            low, high = criteria["rms_ratio"]
-            checks.append(Check(case, name, "rms ratio", c.rms_ratio, f"{low:g} .. {high:g}",
-                                low <= c.rms_ratio <= high))
-        if "nrmse_max" in criteria:
-            checks.append(Check(case, name, "nrmse", c.nrmse, f"<= {criteria['nrmse_max']:g}",
-                                c.nrmse <= criteria["nrmse_max"]))
-        if "correlation_min" in criteria:
-            ok = math.isfinite(c.correlation) and c.correlation >= criteria["correlation_min"]
-            checks.append(Check(case, name, "correlation", c.correlation, f">= {criteria['correlation_min']:g}", ok,
-                                "" if math.isfinite(c.correlation) else "a constant signal has no correlation"))
+        checks.extend(_statistics(case, name, c, criteria))
     return checks
+
+
+def _statistics(case: str, name: str, c: metrics.Comparison, criteria: dict) -> list[Check]:
+    """The RMS ratio, NRMSE and correlation criteria; a failed one with the factor it meets: its
+    distance from a perfect value (1, 0, 1) over the limit's."""
+    checks = []
+    if "rms_ratio" in criteria:
+        low, high = criteria["rms_ratio"]
+        ok = low <= c.rms_ratio <= high
+        room = 1.0 - low if c.rms_ratio < 1.0 else high - 1.0
+        met = math.nan if ok else _ratio(abs(c.rms_ratio - 1.0), room)
+        checks.append(Check(case, name, "rms ratio", c.rms_ratio, f"{low:g} .. {high:g}", ok, "", met))
+    if "nrmse_max" in criteria:
+        ok = c.nrmse <= criteria["nrmse_max"]
+        checks.append(Check(case, name, "nrmse", c.nrmse, f"<= {criteria['nrmse_max']:g}", ok, "",
+                            math.nan if ok else _ratio(c.nrmse, criteria["nrmse_max"])))
+    if "correlation_min" in criteria:
+        ok = math.isfinite(c.correlation) and c.correlation >= criteria["correlation_min"]
+        met = math.nan if ok or not math.isfinite(c.correlation) else _ratio(1.0 - c.correlation,
+                                                                             1.0 - criteria["correlation_min"])
+        checks.append(Check(case, name, "correlation", c.correlation, f">= {criteria['correlation_min']:g}", ok,
+                            "" if math.isfinite(c.correlation) else "a constant signal has no correlation", met))
+    return checks
+
+
+def _ratio(distance: float, room: float) -> float:
+    return distance / room if room > 0.0 else math.inf
+
+
+def tube_factor(t: np.ndarray, measured: np.ndarray, simulated: np.ndarray, criteria: dict) -> float:
+    """The smallest factor on the tube's ``abs`` and ``rel`` (its ``time`` and ``outside_max`` as
+    they are) at which ``simulated`` stays inside it, to 1 %; inf if no factor up to 1e6 does."""
+    limit = criteria.get("outside_max", 0.0)
+
+    def inside(factor: float) -> bool:
+        lower, upper = tube_bounds(t, measured, factor * criteria.get("abs", 0.0), factor * criteria.get("rel", 0.0),
+                                   criteria.get("time", 0.0))
+        return 100.0 * float(((simulated > upper) | (simulated < lower)).mean()) <= limit
+
+    low, high = 1.0, 2.0
+    while not inside(high):
+        low, high = high, 2.0 * high
+        if high > 1e6:
+            return math.inf
+    while high - low > 0.01 * low:
+        middle = 0.5 * (low + high)
+        low, high = (low, middle) if inside(middle) else (middle, high)
+    return high
 
 
 def packaged_reference_data() -> Path:
@@ -269,17 +328,24 @@ def find_cases(folder: Path, include_simulated: bool = False) -> Found:
 
 
 def validate_case(path: Path, fmu_dir: Path, out: Path | None = None, progress: bool = False,
-                  keep: bool = False, flavour: str = "native", parameters: list[dict] | None = None) -> CaseResult:
+                  keep: bool = False, flavour: str = "native", parameters: list[dict] | None = None,
+                  interface: str = "cs", fmi: int = 2, rtol: float | None = None) -> CaseResult:
     """Run one case and check it; never raises for a bad trace or a failed run (the result says so).
-    ``parameters``: layers above the sidecar's (``--params FILE``), later ones winning."""
+    ``parameters``: layers above the sidecar's (``--params FILE``), later ones winning;
+    ``interface``, ``fmi``, ``rtol``: how the strut is hosted (:func:`~cosim.harness.case.run_setup`).
+    A case whose strut FMU offers no Model Exchange is not applicable under ``interface`` ``me``."""
     path = Path(path)
     name = stem_of(path)
-    result = CaseResult(name, str(path))
+    result = CaseResult(name, str(path), interface=interface)
     started = wallclock.perf_counter()
     try:
-        setup = run_setup(load_trace(path), layers=parameters, description=f"validate {name}", flavour=flavour)
+        setup = run_setup(load_trace(path), layers=parameters, description=f"validate {name}", flavour=flavour,
+                          interface=interface, fmi=fmi, rtol=rtol)
         case_window, criteria = _criteria(setup, path, result)
-        run = simulate(ensure_built(fmu_dir, flavour), setup, progress=progress)
+        run = simulate(ensure_built(fmu_dir, flavour, fmi), setup, progress=progress)
+    except NoModelExchange as exc:
+        result.not_applicable, result.wall_s = str(exc), wallclock.perf_counter() - started
+        return result
     except Exception as exc:  # noqa: BLE001 - a bad case is reported, and the other cases still run
         result.error = f"{type(exc).__name__}: {exc}"
         result.wall_s = wallclock.perf_counter() - started
@@ -354,22 +420,24 @@ def _run_one(args):
 
 def validate_folder(folder: Path, fmu_dir: Path, out: Path, jobs: int = 1, progress: bool = False,
                     keep: bool = False, include_simulated: bool = False, flavour: str = "native",
-                    executor: ExecutorSpec | None = None,
-                    parameters: list[dict] | None = None) -> tuple[list[CaseResult], Found]:
+                    executor: ExecutorSpec | None = None, parameters: list[dict] | None = None,
+                    interface: str = "cs", fmi: int = 2, rtol: float | None = None) -> tuple[list[CaseResult], Found]:
     """Every case under ``folder`` (see :func:`find_cases`), with ``jobs`` local worker processes,
     or on the ``executor`` given (:mod:`cosim.common.executors`: local processes or Dask), in the
-    order of the cases. ``parameters``: layers above each sidecar's (``--params FILE``).
+    order of the cases. ``parameters``: layers above each sidecar's (``--params FILE``);
+    ``interface``, ``fmi``, ``rtol`` as for :func:`validate_case`.
 
     After Ctrl-C no new case starts, and the results so far come back. A case whose worker was
     lost comes back as an error."""
+    hosting_choice(flavour, interface, fmi, rtol)  # a choice no case can run is refused before any runs
     found = find_cases(Path(folder), include_simulated)
     if not found.cases:
         return [], found
     spec = executor or ExecutorSpec("local", jobs)
-    ensure_built(fmu_dir, flavour)  # once, before any worker looks for the FMUs
+    ensure_built(fmu_dir, flavour, fmi)  # once, before any worker looks for the FMUs
     # The workers get the FMU folder as an absolute path: a Dask worker may run elsewhere.
     work = [(Path(path).resolve(), Path(fmu_dir).resolve(), None if out is None else Path(out).resolve(), False, keep,
-             flavour, parameters) for path in found.cases]
+             flavour, parameters, interface, fmi, rtol) for path in found.cases]
     done: dict[int, CaseResult] = {}
     with instance_pool.pooling():
         for index, result in run_tasks(_run_one, work, spec, progress, "validate"):
@@ -377,14 +445,41 @@ def validate_folder(folder: Path, fmu_dir: Path, out: Path, jobs: int = 1, progr
                 if interrupt.requested():
                     continue
                 path = found.cases[index]
-                result = CaseResult(stem_of(path), str(path), error=f"the case's worker was lost: {result.reason}")
+                result = CaseResult(stem_of(path), str(path), error=f"the case's worker was lost: {result.reason}",
+                                    interface=interface)
             done[index] = result
     return [done[i] for i in sorted(done)], found
 
 
 # -- reporting ---------------------------------------------------------------------------------------
 def failing_cases(results: list[CaseResult]) -> int:
-    return sum(not r.passed for r in results)
+    """Cases run (or unreadable) and out of their tolerance; cases that do not apply do not count."""
+    return sum(r.failed for r in results)
+
+
+def not_applicable(results: list[CaseResult]) -> int:
+    return sum(r.not_applicable is not None for r in results)
+
+
+def _verdict(r: CaseResult) -> str:
+    if r.not_applicable is not None:
+        return "n/a"
+    return "pass" if r.passed else "FAIL"
+
+
+def met_summary(results: list[CaseResult]) -> str:
+    """One line: how many cases pass at their tolerance through the interface, how many only at a
+    wider one (the widest and its case), how many do not apply."""
+    interface = results[0].interface if results else "cs"
+    ran = [r for r in results if r.not_applicable is None and r.error is None]
+    passing = [r for r in ran if r.passed]
+    widened = sorted((r for r in ran if not r.passed), key=lambda r: r.met, reverse=True)
+    line = (f"interface {interface}: {len(passing)} of {len(results)} cases meet their tolerance, "
+            f"{len(widened)} only widened")
+    if widened:
+        line += f" (widest: x{_fmt(widened[0].met)} for {widened[0].name})"
+    errors = sum(r.error is not None and r.not_applicable is None for r in results)
+    return line + f", {errors} error(s), {not_applicable(results)} not applicable"
 
 
 def exit_code(results: list[CaseResult]) -> int:
@@ -398,10 +493,13 @@ def _fmt(value: float) -> str:
 def table_rows(results: list[CaseResult]) -> list[tuple[str, str, str, str, str, str]]:
     rows = []
     for r in results:
-        if r.error is not None:
+        if r.not_applicable is not None:
+            rows.append((r.name, "-", f"interface {r.interface}", "-", "-", "n/a"))
+        elif r.error is not None:
             rows.append((r.name, "-", "trace/run", "error", "-", "FAIL"))
         for c in r.checks:
-            rows.append((c.case, c.signal, c.metric, _fmt(c.value), c.limit, "pass" if c.passed else "FAIL"))
+            verdict = "pass" if c.passed else "FAIL" + (f" (met x{_fmt(c.met)})" if not math.isnan(c.met) else "")
+            rows.append((c.case, c.signal, c.metric, _fmt(c.value), c.limit, verdict))
     return rows
 
 
@@ -413,7 +511,9 @@ def format_table(results: list[CaseResult]) -> str:
     lines = ["  ".join(h.ljust(w) for h, w in zip(header, widths))]
     lines += ["  ".join(cell.ljust(w) for cell, w in zip(row, widths)) for row in rows]
     for r in results:
-        if r.error is not None:
+        if r.not_applicable is not None:
+            lines.append(f"{r.name}: not applicable: {r.not_applicable}")
+        elif r.error is not None:
             lines.append(f"{r.name}: {r.error}")
         for c in r.failed_checks:
             if c.detail:
@@ -423,14 +523,16 @@ def format_table(results: list[CaseResult]) -> str:
 
 def write_junit(results: list[CaseResult], path: Path, suite: str = "strut-cosim validate") -> Path:
     """JUnit XML, one testcase per case (what CI systems show as a test report)."""
-    failures = sum(1 for r in results if r.error is None and not r.passed)
+    failures = sum(1 for r in results if r.error is None and r.failed)
     errors = sum(1 for r in results if r.error is not None)
     root = ET.Element("testsuite", name=suite, tests=str(len(results)), failures=str(failures), errors=str(errors),
-                      time=f"{sum(r.wall_s for r in results):.3f}")
+                      skipped=str(not_applicable(results)), time=f"{sum(r.wall_s for r in results):.3f}")
     for r in results:
         case = ET.SubElement(root, "testcase", classname=Path(r.path).parent.name or "reference_data", name=r.name,
                              time=f"{r.wall_s:.3f}")
-        if r.error is not None:
+        if r.not_applicable is not None:
+            ET.SubElement(case, "skipped", message=f"not applicable: {r.not_applicable}")
+        elif r.error is not None:
             ET.SubElement(case, "error", message=r.error).text = r.error
         elif not r.passed:
             failed = r.failed_checks
@@ -446,33 +548,53 @@ def write_junit(results: list[CaseResult], path: Path, suite: str = "strut-cosim
     return Path(path)
 
 
+def _met(r: CaseResult) -> str:
+    """The tolerance a case meets, as a factor on its own ("x1" when it passes), and the criterion
+    that needs the widest."""
+    if math.isnan(r.met) or r.met == 1.0:
+        return "-" if math.isnan(r.met) else "x1"
+    if math.isinf(r.met):
+        return "none (a criterion no widening meets)"
+    worst = max((c for c in r.failed_checks if math.isfinite(c.met)), key=lambda c: c.met)
+    return f"x{r.met:.3g} ({worst.signal} {worst.metric})"
+
+
+def _failing_section(bad: list[CaseResult]) -> list[str]:
+    if not bad:
+        return []
+    lines = ["", "## Failing", ""]
+    for r in bad:
+        if r.error:
+            lines.append(f"- **{r.name}**: {r.error}")
+        for c in r.failed_checks:
+            lines.append(f"- **{r.name}** `{c.signal}` {c.metric} = {_fmt(c.value)}, limit {c.limit}"
+                         + (f", met at x{_fmt(c.met)} the tolerance" if not math.isnan(c.met) else "")
+                         + (f": {c.detail}" if c.detail else ""))
+        if r.files:
+            lines.append(f"  - results and overlay: {', '.join(f'`{f}`' for f in r.files)}")
+    return lines
+
+
 def write_markdown(results: list[CaseResult], path: Path, folder: Path,
                    skipped: list[tuple[Path, str]] = ()) -> Path:
-    """A summary for people: one line per case, then the failing criteria, then every criterion."""
-    failing = failing_cases(results)
-    lines = [f"# Validation of `{folder}`", "",
-             f"{len(results)} cases, {len(results) - failing} pass, {failing} fail "
-             f"({sum(r.simulated_s for r in results):.0f} s simulated in {sum(r.wall_s for r in results):.0f} s).", "",
-             "| case | result | criteria | simulated [s] | wall [s] |", "|---|---|---|---|---|"]
+    """A summary for people: one line per case (with the factor on its tolerances it meets), then
+    the failing criteria, then every criterion."""
+    failing, interface = failing_cases(results), results[0].interface if results else "cs"
+    lines = [f"# Validation of `{folder}` (interface {interface})", "",
+             f"{len(results)} cases, {len(results) - failing - not_applicable(results)} pass, {failing} fail, "
+             f"{not_applicable(results)} not applicable ({sum(r.simulated_s for r in results):.0f} s simulated in "
+             f"{sum(r.wall_s for r in results):.0f} s).", "", met_summary(results), "",
+             "| case | result | criteria | tolerance met | simulated [s] | wall [s] |", "|---|---|---|---|---|---|"]
     for r in results:
-        verdict = "pass" if r.passed else ("**error**" if r.error else "**FAIL**")
+        verdict = {"n/a": "n/a", "pass": "pass"}.get(_verdict(r), "**error**" if r.error else "**FAIL**")
         lines.append(f"| {r.name} | {verdict} | {sum(c.passed for c in r.checks)}/{len(r.checks)} | "
-                     f"{r.simulated_s:.1f} | {r.wall_s:.1f} |")
-    bad = [r for r in results if not r.passed]
-    if bad:
-        lines += ["", "## Failing", ""]
-        for r in bad:
-            if r.error:
-                lines.append(f"- **{r.name}**: {r.error}")
-            for c in r.failed_checks:
-                lines.append(f"- **{r.name}** `{c.signal}` {c.metric} = {_fmt(c.value)}, limit {c.limit}"
-                             + (f": {c.detail}" if c.detail else ""))
-            if r.files:
-                lines.append(f"  - results and overlay: {', '.join(f'`{f}`' for f in r.files)}")
+                     f"{_met(r)} | {r.simulated_s:.1f} | {r.wall_s:.1f} |")
+    lines += _failing_section([r for r in results if r.failed])
     lines += ["", "## Every criterion", "", "| case | signal | metric | value | limit | pass |",
               "|---|---|---|---|---|---|"]
     lines += [f"| {' | '.join(row)} |" for row in table_rows(results)]
     notes = [f"- {r.name}: {s}" for r in results for s in r.skipped] + [f"- `{p}`: {why}" for p, why in skipped]
+    notes += [f"- {r.name}: not applicable: {r.not_applicable}" for r in results if r.not_applicable is not None]
     if notes:
         lines += ["", "## Not compared", ""] + notes
     with atomic_path(path) as partial:

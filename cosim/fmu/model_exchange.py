@@ -1,0 +1,225 @@
+"""An FMU hosted through FMI 2.0 Model Exchange and integrated by fmpy's CVode, behind the same
+calls the master makes on a co-simulation instance: set inputs, get outputs, switch a discrete
+input, advance from one communication point to the next.
+
+Why a loop of our own on fmpy's lower-level API (``FMU2Model`` and ``fmpy.sundials``) rather than
+``fmpy.simulate_fmu(fmi_type="ModelExchange")`` with an input table:
+
+- fmpy's root function applies *every* input, the discrete ones included, at each time CVode
+  evaluates it, and CVode (``CV_NORMAL``) steps past the output point it was asked for and
+  interpolates back. So a valve command whose change lies just after that point is set in
+  continuous-time mode, which the FMU refuses (FMI 2.0: discrete inputs change in event mode).
+  Doubling the table's time stamps at each change makes the change an input event, but does
+  not stop the root function from setting the new value before it. Here the discrete inputs are
+  set only by :meth:`MeInstance.switch`, inside ``fmi2EnterEventMode`` ... ``fmi2EnterContinuousTimeMode``,
+  and CVode never integrates past a communication point (``CVodeSetStopTime``).
+- fmpy's right-hand side does not set the inputs: they hold whatever the root function set last.
+  Here every evaluation of the derivatives and event indicators sets the held inputs at its own
+  time first, ``value(t) = value_k + rate_k (t - t_k)``: the same input hold a co-simulation FMU
+  applies over a step, so an ME run and a co-simulation run see the same inputs.
+- The FMU's time events (a delayed valve switch) end an integration at their time, and
+  ``fmi2CompletedIntegratorStep`` is called after each one.
+"""
+
+from __future__ import annotations
+
+import ctypes
+import math
+
+import cffi
+from fmpy.fmi1 import FMICallException
+from fmpy.fmi2 import FMU2Model
+from fmpy.sundials import CVodeSolver
+from fmpy.sundials.cvode import CV_NORMAL, CV_ROOT_RETURN, CVode, CVodeGetRootInfo
+from fmpy.sundials.libraries import sundials_cvode
+from fmpy.sundials.nvector_serial import NV_DATA_S
+
+from cosim.fmu.hosting import FmuError, FmuInstance
+from cosim.fmu.ports import Port
+
+DEFAULT_RTOL = 1e-6  # CVode's relative tolerance; the absolute one is rtol times each state's nominal
+_TIME_TOLERANCE = 1e-12  # s: an event this close to a communication point is at it
+_JUMP_TOLERANCE = 1e-12  # of a held input's unit (m for x): a smaller jump at a communication point is round-off
+_WARNING = 1  # fmi2Warning: the last status that is not a failure
+_FFI = cffi.FFI()
+_SET_TIME = "int(*)(void *, double)"
+_ARRAY = "int(*)(void *, intptr_t, size_t)"  # fmi2SetContinuousStates, fmi2GetDerivatives, ...
+
+_set_stop_time = sundials_cvode.CVodeSetStopTime
+_set_stop_time.argtypes = [ctypes.c_void_p, ctypes.c_double]
+_set_stop_time.restype = ctypes.c_int
+
+
+class NoModelExchange(ValueError):
+    """The FMU offers no Model Exchange interface (the python flavour, or a co-simulation-only body)."""
+
+
+def offers_model_exchange(md) -> bool:
+    return md.modelExchange is not None
+
+
+class MeInstance(FmuInstance):
+    """One instance of an FMU through FMI 2.0 Model Exchange, stepped by CVode between the master's
+    communication points. ``hold``: ``(value, rate)`` pairs of Real inputs, the value held as
+    ``value + rate (t - t_k)`` over a step (the strut's ``("x", "v")``)."""
+
+    interface = "me"
+
+    def __init__(self, fmu_path, instance_name: str | None = None, hold: tuple[tuple[str, str], ...] = (),
+                 rtol: float = DEFAULT_RTOL):
+        if not (isinstance(rtol, (int, float)) and math.isfinite(rtol) and 0.0 < rtol < 1.0):
+            raise ValueError(f"rtol = {rtol!r} must be a number in (0, 1)")
+        self.hold_names, self.rtol = tuple(hold), float(rtol)
+        super().__init__(fmu_path, instance_name)
+        self.solver: _Solver | None = None
+        self.next_event = math.inf
+        self.events = 0  # event iterations after the start: switches, jumps, time and state events
+        self.hold_end: list[float] | None = None  # the held inputs where the last integration ended
+
+    def _model_identifier(self) -> str:
+        if self.md.modelExchange is None:
+            raise NoModelExchange(f"FMU {self.path} offers no Model Exchange interface (FMI 2.0 co-simulation only)")
+        return self.md.modelExchange.modelIdentifier
+
+    def _slave(self):
+        return FMU2Model(guid=self.md.guid, unzipDirectory=str(self.unzip_dir),
+                         modelIdentifier=self._model_identifier(), instanceName=self.name)
+
+    def initialize(self, start_time: float = 0.0, **values) -> None:
+        super().initialize(start_time, **values)
+        self._event_iteration()
+        self._call("enterContinuousTimeMode", self.fmu.enterContinuousTimeMode)
+        self.hold = [(Port(self, (value,)), Port(self, (rate,))) for value, rate in self.hold_names]
+        self.solver = _Solver(self, self.rtol, start_time)
+
+    def do_step(self, t: float, h: float) -> None:
+        self.advance(t, h)
+
+    def switch(self, port: Port | None = None, *values) -> None:
+        """An event at the current time: discrete inputs (``port``'s) set in event mode, if given."""
+        self.events += 1
+        self._call("enterEventMode", self.fmu.enterEventMode)
+        if port is not None:
+            port.set(*values)
+        self._event_iteration()
+        self._call("enterContinuousTimeMode", self.fmu.enterContinuousTimeMode)
+        self.solver.reset(self.t)
+
+    def _event_iteration(self) -> None:
+        """fmi2NewDiscreteStates until the FMU needs no more; its next time event kept."""
+        while True:
+            needed, terminate, _, _, defined, next_time = self._call("newDiscreteStates", self.fmu.newDiscreteStates)
+            if terminate:
+                raise FmuError(self.name, "newDiscreteStates", self.t, list(self.messages) + ["terminateSimulation"])
+            if not needed:
+                break
+        self.next_event = next_time if defined else math.inf
+
+    def advance(self, t: float, dt: float) -> None:
+        """Integrate from ``t`` (the current time) to ``t + dt``, the held inputs' values and rates
+        read at ``t``; the time, state and step events on the way handled in event mode."""
+        t_end = t + dt
+        self.hold_start = [(value.get()[0], rate.get()[0], value) for value, rate in self.hold]
+        self.hold_t = t
+        if self.hold_end is not None and any(abs(start - end) > _JUMP_TOLERANCE for (start, _, _), end
+                                             in zip(self.hold_start, self.hold_end)):
+            # A held input jumped at this point (a rate that does not land on the next value): an
+            # event, so the FMU treats the jump as a co-simulation step does (the strut: the gas
+            # of accumulator 1 follows a jump of x adiabatically).
+            self.switch()
+        while self.t < t_end - _TIME_TOLERANCE:
+            target = self.next_event if self.next_event < t_end - _TIME_TOLERANCE else t_end
+            root = self.solver.step(self.t, target)
+            self.t = target if abs(self.solver.t - target) <= _TIME_TOLERANCE else self.solver.t
+            self.solver.inputs_at(self.t)
+            step_event, terminate = self._call("completedIntegratorStep", self.fmu.completedIntegratorStep)
+            if terminate:
+                raise FmuError(self.name, "completedIntegratorStep", self.t, list(self.messages) + ["terminate"])
+            if root or step_event or abs(self.t - self.next_event) <= _TIME_TOLERANCE:
+                self.switch()
+        self.hold_end = [value0 + rate0 * (t_end - t) for value0, rate0, _ in self.hold_start]
+
+    def _call(self, call: str, fn, *args):
+        try:
+            return fn(*args)
+        except FMICallException as exc:
+            raise FmuError(self.name, call, self.t, list(self.messages), exc.status) from exc
+
+
+def _function(dll, name: str, prototype: str):
+    return _FFI.cast(prototype, ctypes.cast(getattr(dll, name), ctypes.c_void_p).value)
+
+
+def _address(vector) -> int:
+    return ctypes.cast(NV_DATA_S(vector), ctypes.c_void_p).value
+
+
+class _Solver(CVodeSolver):
+    """fmpy's CVode (BDF, dense Newton, tolerances from the FMU's nominals) with a right-hand side
+    and a root function that set the held inputs at their own time, called straight into the FMU."""
+
+    def __init__(self, instance: MeInstance, rtol: float, t0: float):
+        fmu, md = instance.fmu, instance.md
+        self.instance, self.t, self.failure = instance, t0, None
+        self.component = _FFI.cast("void *", fmu.component)
+        self._set_time = _function(fmu.dll, "fmi2SetTime", _SET_TIME)
+        self._set_x = _function(fmu.dll, "fmi2SetContinuousStates", _ARRAY)
+        self._get_dx = _function(fmu.dll, "fmi2GetDerivatives", _ARRAY)
+        self._get_z = _function(fmu.dll, "fmi2GetEventIndicators", _ARRAY)
+        self.n_z = md.numberOfEventIndicators
+        super().__init__(nx=md.numberOfContinuousStates, nz=md.numberOfEventIndicators,
+                         get_x=fmu.getContinuousStates, set_x=fmu.setContinuousStates, get_dx=fmu.getDerivatives,
+                         get_z=fmu.getEventIndicators, get_nominals=fmu.getNominalsOfContinuousStates,
+                         set_time=fmu.setTime, input=None, startTime=t0, relativeTolerance=rtol, maxNumSteps=5000)
+        self.evaluations = 0
+
+    def inputs_at(self, t: float) -> None:
+        instance = self.instance
+        for value0, rate0, port in getattr(instance, "hold_start", ()):
+            port.set(value0 + rate0 * (t - instance.hold_t))
+
+    def _at(self, t: float, y, function, out, n: int) -> int:
+        self.evaluations += 1
+        try:
+            self._check(self._set_time(self.component, t), "setTime", t)
+            self.inputs_at(t)
+            self._check(self._set_x(self.component, _address(y), self.nx), "setContinuousStates", t)
+            self._check(function(self.component, out, n), "getDerivatives/getEventIndicators", t)
+        except FmuError as exc:  # CVode retries with a shorter step; if it gives up, step() says why
+            self.failure = exc
+            return 1
+        return 0
+
+    def _check(self, status: int, call: str, t: float) -> None:
+        if status > _WARNING:
+            instance = self.instance
+            raise FmuError(instance.name, call, t, list(instance.messages), status)
+
+    def f(self, t, y, ydot, user_data):
+        return self._at(t, y, self._get_dx, _address(ydot), self.nx)
+
+    def g(self, t, y, gout, user_data):
+        return self._at(t, y, self._get_z, ctypes.cast(gout, ctypes.c_void_p).value, self.n_z)
+
+    def step(self, t: float, t_next: float) -> bool:
+        """Integrate from ``t`` to at most ``t_next`` (never past it); True if an event indicator
+        crossed zero on the way (``self.t`` is then the crossing)."""
+        self.get_x(self.px, self.nx)
+        _set_stop_time(self.cvode_mem, t_next)
+        reached = ctypes.c_double(t)
+        self.failure = None
+        flag = CVode(self.cvode_mem, t_next, self.x, ctypes.byref(reached), CV_NORMAL)
+        if flag < 0:
+            cause = self.failure
+            if cause is not None:
+                raise cause
+            detail = self.error_info[3] if self.error_info else f"flag {flag}"
+            raise FmuError(self.instance.name, "CVode", t, list(self.instance.messages) + [f"CVode: {detail}"])
+        self.t = reached.value
+        self.set_time(self.t)
+        self.set_x(self.px, self.nx)
+        if flag == CV_ROOT_RETURN:
+            found = (ctypes.c_int * max(self.nz, 1))()
+            CVodeGetRootInfo(self.cvode_mem, found)
+            return any(found[: self.nz])
+        return False
