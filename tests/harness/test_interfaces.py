@@ -1,0 +1,161 @@
+"""The harness's --interface and --fmi: the strut through FMI 2.0 Model Exchange on fmpy's CVode
+against its co-simulation, validate's per-case tolerance met, the coupled runs, the FMI 3 files,
+and the values refused."""
+
+from __future__ import annotations
+
+import json
+import math
+import shutil
+import zipfile
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from cosim.cli import main
+from cosim.harness.case import run_setup
+from cosim.harness.master import simulate
+from cosim.harness.runner import run_case
+from cosim.harness.traces import load_trace
+from cosim.inputs.protocols import protocol
+from cosim.validation import validate
+
+CASES = Path(__file__).resolve().parents[2] / "reference_data" / "cases"
+
+
+def _root(native_fmus) -> Path:
+    return Path(native_fmus["HydroPneumaticStrut"]).parents[1]
+
+
+def _switch_times(frame, column):
+    return frame["time"].to_numpy()[1:][np.diff(frame[column].to_numpy()) != 0]
+
+
+def test_a_trace_through_model_exchange_switches_and_forces_as_its_co_simulation(native_fmus):
+    """valve-timing's first 4 s: both valves commanded at 1.6 s and 3.2 s (a split step each), the
+    delayed switches in ME on the same grid point as in co-simulation, the force within 1 % of its
+    range (ME is the limit the co-simulation step converges to, docs/native.md)."""
+    trace = load_trace(CASES / "valve-timing.csv.gz")
+    cs = simulate(native_fmus, run_setup(trace, duration=4.0))
+    me = simulate(native_fmus, run_setup(trace, duration=4.0, interface="me", rtol=1e-6))
+    assert me.ok and me.info.interfaces == {"strut": "me"} and me.info.rtol == 1e-6
+    assert me.info.me_events >= 4 and me.info.fmus["strut"]["interface"] == "me"
+    for valve in ("spring_state", "damper_state"):
+        assert len(_switch_times(cs.frame, valve)) == 2
+        np.testing.assert_allclose(_switch_times(me.frame, valve), _switch_times(cs.frame, valve), atol=1e-3 + 1e-9)
+    assert len(me.frame) == len(cs.frame)
+    deviation = np.abs(me.frame["F"].to_numpy() - cs.frame["F"].to_numpy())
+    assert deviation.max() < 0.01 * np.ptp(cs.frame["F"])
+
+
+def test_a_coupled_run_puts_the_strut_in_model_exchange_and_says_the_body_runs_co_simulation(native_fmus):
+    setup = run_setup(protocol("step-30"), duration=1.0)
+    cs = simulate(native_fmus, setup)
+    me = simulate(native_fmus, setup.but(interface="me"))
+    assert me.ok and me.info.interfaces == {"strut": "me", "rig": "cs"}
+    z_cs, z_me = cs.frame["z_body"].to_numpy(), me.frame["z_body"].to_numpy()
+    assert np.abs(z_me - z_cs).max() < 0.01 * np.ptp(z_cs)
+    F_cs = cs.frame["F"].to_numpy()
+    assert np.abs(me.frame["F"].to_numpy() - F_cs).max() < 0.01 * np.ptp(F_cs)
+
+
+def test_the_command_line_says_which_interface_each_fmu_ran(native_fmus, tmp_path, capsys):
+    code = main(["run", "--protocol", "step-30", "--t-end", "0.2", "--interface", "me", "--out", str(tmp_path),
+                 "--fmu-dir", str(_root(native_fmus)), "--no-plot", "--quiet"])
+    said = capsys.readouterr().out
+    assert code == 0
+    assert "strut Model Exchange (fmpy's CVode, rtol 1e-06" in said and "rig co-simulation" in said
+    sidecar = json.loads((tmp_path / "step-30.json").read_text())
+    assert sidecar["run"]["interfaces"] == {"strut": "me", "rig": "cs"}
+
+
+def test_validate_through_model_exchange_reports_the_tolerance_each_case_meets(native_fmus, tmp_path):
+    """spring-characteristic_spring-on meets its own tolerance in ME; valve-timing does not (its
+    spring valve closes 4 ms later in ME at 15.2 s: the delay is fixed at the command there) and
+    comes back with the factor it meets, which the exit code counts."""
+    folder = tmp_path / "cases"
+    folder.mkdir()
+    for name in ("spring-characteristic_spring-on", "valve-timing"):
+        for suffix in (".csv.gz", ".json"):
+            shutil.copy(CASES / f"{name}{suffix}", folder)
+    results, _ = validate.validate_folder(folder, _root(native_fmus), tmp_path / "out", interface="me",
+                                          include_simulated=True)
+    by_name = {r.name: r for r in results}
+    assert by_name["spring-characteristic_spring-on"].passed and by_name["spring-characteristic_spring-on"].met == 1.0
+    timing = by_name["valve-timing"]
+    assert timing.failed and 1.0 < timing.met < math.inf
+    assert validate.exit_code(results) == 1
+    report = validate.write_markdown(results, tmp_path / "validation.md", folder).read_text()
+    assert "tolerance met" in report and f"x{timing.met:.3g}" in report
+    assert "interface me: 1 of 2 cases meet their tolerance, 1 only widened" in validate.met_summary(results)
+
+
+def test_the_factor_a_tube_meets_is_the_smallest_that_passes():
+    t = np.linspace(0.0, 1.0, 1001)
+    measured = np.sin(2 * np.pi * t)
+    simulated = measured + 0.03 * np.exp(-((t - 0.5) / 0.01) ** 2)  # a 0.03 bump at 0.5 s
+    criteria = {"abs": 0.01, "rel": 0.0, "time": 0.0, "outside_max": 0.0}
+    factor = validate.tube_factor(t, measured, simulated, criteria)
+    assert factor == pytest.approx(3.0, rel=0.011)
+    wider = {**criteria, "abs": 0.01 * factor}
+    narrower = {**criteria, "abs": 0.01 * factor / 1.03}
+    assert validate.check_signal("c", "y", t, measured, simulated, wider)[0].passed
+    assert not validate.check_signal("c", "y", t, measured, simulated, narrower)[0].passed
+
+
+def _without_model_exchange(fmu: Path, out: Path) -> Path:
+    """A copy of an FMU whose model description offers co-simulation only."""
+    with zipfile.ZipFile(fmu) as source, zipfile.ZipFile(out, "w") as copy:
+        for item in source.infolist():
+            data = source.read(item)
+            if item.filename == "modelDescription.xml":
+                text = data.decode()
+                start, end = text.index("<ModelExchange"), text.index("</ModelExchange>") + len("</ModelExchange>")
+                data = (text[:start] + text[end:]).encode()
+            copy.writestr(item, data)
+    return out
+
+
+def test_a_case_whose_strut_offers_no_model_exchange_is_not_applicable_not_failed(native_fmus, tmp_path):
+    fmus = tmp_path / "fmu" / "native"
+    fmus.mkdir(parents=True)
+    for path in native_fmus.values():
+        shutil.copy(path, fmus)
+    _without_model_exchange(Path(native_fmus["HydroPneumaticStrut"]), fmus / "HydroPneumaticStrut.fmu")
+    result = validate.validate_case(CASES / "spring-characteristic_spring-on.csv.gz", tmp_path / "fmu", interface="me")
+    assert result.not_applicable is not None and "offers no Model Exchange" in result.not_applicable
+    assert not result.failed and validate.exit_code([result]) == 0
+    assert validate.table_rows([result])[0][-1] == "n/a"
+
+
+@pytest.mark.parametrize("keywords, message", [
+    ({"interface": "fmi"}, "interface = 'fmi': choose one of cs, me"),
+    ({"fmi": 4}, "fmi = 4: choose FMI version 2 or 3"),
+    ({"rtol": 0.0}, "rtol = 0.0 must be a number in (0, 1)"),
+    ({"flavour": "python", "interface": "me"}, "the python flavour is FMI 2.0 co-simulation only"),
+])
+def test_a_hosting_choice_that_cannot_run_is_refused_by_value(keywords, message):
+    trace = load_trace(CASES / "valve-timing.csv.gz")
+    with pytest.raises(ValueError) as refused:
+        run_setup(trace, **keywords)
+    assert message in str(refused.value)
+
+
+def test_fmi_3_takes_its_files_from_one_folder_and_a_missing_one_says_how_to_build_it(tmp_path):
+    from cosim.fmu.hosting import fmu_folder, fmu_paths
+
+    assert fmu_folder(tmp_path, "native", 3) == tmp_path / "native-fmi3"
+    strut = fmu_paths(tmp_path, "native", 3)["HydroPneumaticStrut"]
+    assert strut == tmp_path / "native-fmi3" / "HydroPneumaticStrut.fmu"
+    with pytest.raises(FileNotFoundError, match="native-fmi3/HydroPneumaticStrut.fmu not found: build it with"):
+        run_case(protocol="step-30", t_end=0.01, out=tmp_path / "out", fmu_dir=tmp_path, fmi=3, plot=False,
+                 progress=False)
+
+
+def test_bad_interface_options_are_refused_on_the_command_line(capsys):
+    for option in (["--interface", "xyz"], ["--fmi", "4"]):
+        with pytest.raises(SystemExit) as stopped:
+            main(["run", "--protocol", "step-30", *option])
+        assert stopped.value.code == 2
+    assert "invalid choice" in capsys.readouterr().err
