@@ -101,6 +101,7 @@ class RunInfo:
     interfaces: dict = field(default_factory=dict)  # the FMI interface of each role: cs or me
     rtol: float | None = None  # CVode's relative tolerance where a role runs Model Exchange
     me_events: int = 0  # event iterations of the Model Exchange instances after the start
+    me_evaluations: int = 0  # their derivative and event-indicator evaluations (CVode's calls into the FMU)
     summary: dict = field(default_factory=dict)
     comparison: dict = field(default_factory=dict)
 
@@ -353,10 +354,18 @@ def simulate(fmus: dict[str, Path], setup: RunSetup | Motion, t_end: float | Non
     frame = loop.frame(pd)
     simulated = float(frame["time"].iloc[-1] - setup.t0) if len(frame) else 0.0
     info.wall_time_s, info.speed_sim_s_per_s = wall, simulated / wall if wall > 0 else math.nan
-    info.me_events = sum(getattr(instance, "events", 0) for instance in coupling.instances.values())
+    _count_model_exchange(coupling, info)
     for message in info.warnings:
         warnings.warn(EquilibriumWarning(message), stacklevel=2)
     return RunResult(frame, info, failure)
+
+
+def _count_model_exchange(coupling: Coupling, info: RunInfo) -> None:
+    """The events and right-hand-side evaluations of the roles that ran Model Exchange."""
+    for instance in coupling.instances.values():
+        if instance.interface == "me":
+            info.me_events += instance.events
+            info.me_evaluations += instance.solver.evaluations if instance.solver is not None else 0
 
 
 def _as_setup(setup: RunSetup | Motion, t_end: float | None, h: float | None, t0: float | None,
