@@ -105,6 +105,19 @@ class MeInstance(FmuInstance):
         self._call("enterContinuousTimeMode", self.fmu.enterContinuousTimeMode)
         self.solver.reset(self.t)
 
+    def settle(self) -> None:
+        """After the held inputs are set at a communication point, before the outputs are read: if
+        one jumped from where the last integration left it (a rate that did not land on the next
+        value), an event, so the FMU takes the jump as a co-simulation FMU takes a new input (the
+        strut: the gas of accumulator 1 follows a jump of x adiabatically) and the outputs read
+        next are after it, as in co-simulation."""
+        if self.hold_end is None:
+            return
+        now = [value.get()[0] for value, _ in self.hold]
+        if any(abs(value - end) > _JUMP_TOLERANCE for value, end in zip(now, self.hold_end)):
+            self.switch()
+        self.hold_end = now
+
     def _event_iteration(self) -> None:
         """fmi2NewDiscreteStates until the FMU needs no more; its next time event kept."""
         while True:
@@ -119,14 +132,9 @@ class MeInstance(FmuInstance):
         """Integrate from ``t`` (the current time) to ``t + dt``, the held inputs' values and rates
         read at ``t``; the time, state and step events on the way handled in event mode."""
         t_end = t + dt
+        self.settle()
         self.hold_start = [(value.get()[0], rate.get()[0], value) for value, rate in self.hold]
         self.hold_t = t
-        if self.hold_end is not None and any(abs(start - end) > _JUMP_TOLERANCE for (start, _, _), end
-                                             in zip(self.hold_start, self.hold_end)):
-            # A held input jumped at this point (a rate that does not land on the next value): an
-            # event, so the FMU treats the jump as a co-simulation step does (the strut: the gas
-            # of accumulator 1 follows a jump of x adiabatically).
-            self.switch()
         while self.t < t_end - _TIME_TOLERANCE:
             target = self.next_event if self.next_event < t_end - _TIME_TOLERANCE else t_end
             root = self.solver.step(self.t, target)

@@ -159,3 +159,21 @@ def test_bad_interface_options_are_refused_on_the_command_line(capsys):
             main(["run", "--protocol", "step-30", *option])
         assert stopped.value.code == 2
     assert "invalid choice" in capsys.readouterr().err
+
+
+def test_a_jump_of_x_at_a_communication_point_reads_as_in_co_simulation_at_that_point(native_fmus):
+    """x held at 0 (v = 0), then 20 mm of compression at once at 0.5 s: the co-simulation strut
+    moves the gas adiabatically as the new x arrives, and so must the ME strut, before the outputs
+    of that row are read (an event between setting the inputs and reading the outputs)."""
+    from cosim.harness.case import RunSetup
+    from cosim.inputs.motion import CommandSchedule, SampledMotion
+
+    t = np.arange(0.0, 0.6001, 1e-3)
+    motion = SampledMotion(t, np.where(t >= 0.5, -0.02, 0.0), np.zeros_like(t), "a jump")
+    setup = RunSetup("rig", motion, 0.6, 1e-3, 0.0, {"spring_cmd": CommandSchedule.constant(1)})
+    cs, me = simulate(native_fmus, setup).frame, simulate(native_fmus, setup.but(interface="me")).frame
+    jump = 500
+    assert cs["T1"][jump] - cs["T1"][jump - 1] > 20.0  # the adiabatic heating of the jump, in that row
+    for column in ("T1", "F", "p1"):
+        assert me[column][jump] == pytest.approx(cs[column][jump], rel=1e-6)
+        assert me[column].iloc[-1] == pytest.approx(cs[column].iloc[-1], rel=1e-4)
