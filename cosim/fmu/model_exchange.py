@@ -5,20 +5,24 @@ input, advance from one communication point to the next.
 Why a loop of our own on fmpy's lower-level API (``FMU2Model`` and ``fmpy.sundials``) rather than
 ``fmpy.simulate_fmu(fmi_type="ModelExchange")`` with an input table:
 
-- fmpy's root function applies *every* input, the discrete ones included, at each time CVode
-  evaluates it, and CVode (``CV_NORMAL``) steps past the output point it was asked for and
-  interpolates back. So a valve command whose change lies just after that point is set in
-  continuous-time mode, which the FMU refuses (FMI 2.0: discrete inputs change in event mode).
-  Doubling the table's time stamps at each change makes the change an input event, but does
-  not stop the root function from setting the new value before it. Here the discrete inputs are
-  set only by :meth:`MeInstance.switch`, inside ``fmi2EnterEventMode`` ... ``fmi2EnterContinuousTimeMode``,
-  and CVode never integrates past a communication point (``CVodeSetStopTime``).
+- fmpy's root function (fmpy 0.3.32, ``CVodeSolver.g``, read from its code) applies *every*
+  input, the discrete ones included, at each time CVode evaluates it, and CVode (``CV_NORMAL``)
+  steps past the output point it was asked for and interpolates back. So a valve command whose
+  change lies just after that point is set in continuous-time mode, which the FMU refuses (FMI
+  2.0: discrete inputs change in event mode). Doubling the table's time stamps at each change
+  makes the change an input event, but does not stop the root function from setting the new
+  value before it. Here the discrete inputs are set only by :meth:`MeInstance.switch`, inside
+  ``fmi2EnterEventMode`` ... ``fmi2EnterContinuousTimeMode``, and CVode never integrates past a
+  communication point (``CVodeSetStopTime``).
 - fmpy's right-hand side does not set the inputs: they hold whatever the root function set last.
   Here every evaluation of the derivatives and event indicators sets the held inputs at its own
   time first, ``value(t) = value_k + rate_k (t - t_k)``: the same input hold a co-simulation FMU
   applies over a step, so an ME run and a co-simulation run see the same inputs.
 - The FMU's time events (a delayed valve switch) end an integration at their time, and
   ``fmi2CompletedIntegratorStep`` is called after each one.
+- A held input that jumps at a communication point (its rate did not land on the next value) is
+  an event, settled (:meth:`MeInstance.settle`) between setting the inputs and reading the
+  outputs, as a co-simulation FMU takes a new input before its outputs are read.
 """
 
 from __future__ import annotations
@@ -34,7 +38,7 @@ from fmpy.sundials.cvode import CV_NORMAL, CV_ROOT_RETURN, CVode, CVodeGetRootIn
 from fmpy.sundials.libraries import sundials_cvode
 from fmpy.sundials.nvector_serial import NV_DATA_S
 
-from cosim.fmu.hosting import FmuError, FmuInstance
+from cosim.fmu.hosting import FmuError, FmuInstance, check_hosted_version
 from cosim.fmu.ports import Port
 
 DEFAULT_RTOL = 1e-6  # CVode's relative tolerance; the absolute one is rtol times each state's nominal
@@ -82,6 +86,7 @@ class MeInstance(FmuInstance):
         return self.md.modelExchange.modelIdentifier
 
     def _slave(self):
+        check_hosted_version(self.path, self.md.fmiVersion)
         return FMU2Model(guid=self.md.guid, unzipDirectory=str(self.unzip_dir),
                          modelIdentifier=self._model_identifier(), instanceName=self.name)
 
