@@ -21,8 +21,7 @@ Why a loop of our own on fmpy's lower-level API (``FMU2Model`` and ``fmpy.sundia
 - The FMU's time events (a delayed valve switch) end an integration at their time, and
   ``fmi2CompletedIntegratorStep`` is called after each one.
 - A held input that jumps at a communication point (its rate did not land on the next value) is
-  an event, settled (:meth:`MeInstance.settle`) between setting the inputs and reading the
-  outputs, as a co-simulation FMU takes a new input before its outputs are read.
+  an event at the start of the next integration (:meth:`MeInstance.settle`).
 """
 
 from __future__ import annotations
@@ -111,11 +110,12 @@ class MeInstance(FmuInstance):
         self.solver.reset(self.t)
 
     def settle(self) -> None:
-        """After the held inputs are set at a communication point, before the outputs are read: if
-        one jumped from where the last integration left it (a rate that did not land on the next
-        value), an event, so the FMU takes the jump as a co-simulation FMU takes a new input (the
-        strut: the gas of accumulator 1 follows a jump of x adiabatically) and the outputs read
-        next are after it, as in co-simulation."""
+        """At the start of an integration: if a held input jumped from where the last one left it
+        (a rate that did not land on the next value), an event, so the FMU takes the jump as a
+        co-simulation FMU takes a new input (the strut: the gas of accumulator 1 follows a jump of
+        x adiabatically). It comes after the outputs of the point are read, as a valve switch due
+        at that point does in a co-simulation step; the outputs themselves are then the FMU's
+        before the jump's correction (a co-simulation FMU corrects them as the new x arrives)."""
         if self.hold_end is None:
             return
         now = [value.get()[0] for value, _ in self.hold]

@@ -141,22 +141,6 @@ class Coupling:
         self.steppers = [instance.advance if isinstance(instance, MeInstance) else Stepper(instance)
                          for instance in (self.instances[role] for role in self.roles)]
 
-    def _sequence(self, calls: list[tuple[Port, str, int]]):
-        """The exchange of a communication point as one call. A strut in Model Exchange settles a
-        jump of its inputs (an event) between setting them and reading its outputs."""
-        strut = self.instances["strut"]
-        if not isinstance(strut, MeInstance):
-            return CallSequence(calls)
-        split = next(i for i, (port, direction, _) in enumerate(calls) if port is self.strut_xv) + 1
-        before, after = CallSequence(calls[:split]), CallSequence(calls[split:])
-
-        def exchange(row: int) -> None:
-            before(row)
-            strut.settle()
-            after(row)
-
-        return exchange
-
     def set_command(self, name: str, value: int) -> None:
         strut = self.instances["strut"]
         if isinstance(strut, MeInstance):  # a discrete input: changed in event mode
@@ -202,8 +186,8 @@ class StrutAlone(Coupling):
     def initialise(self, t0: float, d0: float, rate0: float, parameters: ParameterSet) -> None:
         self.instances["strut"].initialize(t0, x=d0, v=rate0, **parameters.strut)
         self._ports()
-        self.exchange = self._sequence([(self.strut_xv, "set", self.offset("x")),
-                                        (self.strut_out, "get", self.offset("F"))])
+        self.exchange = CallSequence([(self.strut_xv, "set", self.offset("x")),
+                                      (self.strut_out, "get", self.offset("F"))])
 
 
 class StrutOnBody(Coupling):
@@ -238,7 +222,7 @@ class StrutOnBody(Coupling):
         if STRUT_SIGNALS[0] != "F":  # the strut's F is read into the row and set on the body from there
             raise AssertionError("F must be the first strut signal")
         at_x, at_F = self.offset("x"), self.offset("F")
-        self.exchange = self._sequence([
+        self.exchange = CallSequence([
             (self.road, "set", self.offset("z_road")),       # road into the body
             (self.body_xv, "get", at_x),                     # its x, v (states: no feedthrough)
             (self.strut_xv, "set", at_x),                    # into the strut
