@@ -57,10 +57,6 @@ class NoModelExchange(ValueError):
     """The FMU offers no Model Exchange interface (the python flavour, or a co-simulation-only body)."""
 
 
-def offers_model_exchange(md) -> bool:
-    return md.modelExchange is not None
-
-
 class MeInstance(FmuInstance):
     """One instance of an FMU through FMI 2.0 Model Exchange, stepped by CVode between the master's
     communication points. ``hold``: ``(value, rate)`` pairs of Real inputs, the value held as
