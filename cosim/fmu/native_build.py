@@ -124,10 +124,10 @@ def zig_command() -> list[str] | None:
     return [sys.executable, "-m", "ziglang"]
 
 
-def sources_for(spec: NativeSpec) -> list[Path]:
-    """The committed C sources and headers one FMU is compiled from."""
+def sources_for(spec: NativeSpec, abi: str = "fmi2_abi.c") -> list[Path]:
+    """The committed C sources and headers one FMU is compiled from (abi: its FMI version's ABI file)."""
     physics = sorted(PHYSICS_DIR.glob("*.c")) + sorted(PHYSICS_DIR.glob("*.h"))
-    fmi = [FMI_DIR / name for name in CORE_FILES] + [FMI_DIR / "fmi2_abi.c", FMI_DIR / spec.binding,
+    fmi = [FMI_DIR / name for name in CORE_FILES] + [FMI_DIR / abi, FMI_DIR / spec.binding,
                                                     FMI_DIR / spec.header]
     missing = [str(p) for p in fmi if not p.exists()]
     if missing:
@@ -344,8 +344,10 @@ def macho_exports(data: bytes) -> dict[str, list[str]]:
     return out
 
 
-def check_binary(platform: Platform, path: Path, model: str) -> BinaryReport:
-    """The binary's exports (and, for linux64, NEEDED and GLIBC); BuildError if they are not right."""
+def check_binary(platform: Platform, path: Path, model: str,
+                 functions: tuple[str, ...] = FMI2_FUNCTIONS) -> BinaryReport:
+    """The binary's exports (exactly ``functions``) and, for linux64, NEEDED and GLIBC; BuildError if
+    they are not right."""
     if platform.name == "linux64":
         exports = {"linux64": elf_exports(path)}
     elif platform.name == "win64":
@@ -353,11 +355,11 @@ def check_binary(platform: Platform, path: Path, model: str) -> BinaryReport:
     else:
         exports = {f"darwin64/{arch}": names for arch, names in macho_exports(path.read_bytes()).items()}
     for where, names in exports.items():
-        missing = sorted(set(FMI2_FUNCTIONS) - set(names))
-        extra = sorted(set(names) - set(FMI2_FUNCTIONS) - (set(MACHO_LINKER_SYMBOLS) if "darwin" in where else set()))
+        missing = sorted(set(functions) - set(names))
+        extra = sorted(set(names) - set(functions) - (set(MACHO_LINKER_SYMBOLS) if "darwin" in where else set()))
         if missing or extra:
             raise BuildError(f"{model} {where}: exports missing {missing}, extra {extra}")
-    report = BinaryReport(platform.name, str(path), sorted(set(next(iter(exports.values()))) & set(FMI2_FUNCTIONS)))
+    report = BinaryReport(platform.name, str(path), sorted(set(next(iter(exports.values()))) & set(functions)))
     report.architectures = sorted(exports)
     if platform.name == "linux64":
         report.needed, report.glibc = elf_needed_and_glibc(path)
@@ -413,9 +415,11 @@ def namespace_header(symbols: list[str]) -> str:
     return "\n".join(lines)
 
 
-def stage_sources(spec: NativeSpec, sources_dir: Path) -> tuple[str, list[str]]:
-    """Copy the sources and write the generated table into sources_dir; returns the GUID and the .c files."""
-    files = sources_for(spec)
+def stage_sources(spec: NativeSpec, sources_dir: Path, abi: str = "fmi2_abi.c",
+                  note: str = BUILD_NOTE) -> tuple[str, list[str]]:
+    """Copy the sources (with the ABI file abi) and write the generated table and the build note
+    into sources_dir; returns the GUID and the .c files."""
+    files = sources_for(spec, abi)
     guid = guid_of(spec, files)
     sources_dir.mkdir(parents=True)
     for path in files:
@@ -423,7 +427,7 @@ def stage_sources(spec: NativeSpec, sources_dir: Path) -> tuple[str, list[str]]:
     generated = f"{spec.model_identifier}_variables.c"
     (sources_dir / generated).write_text(
         variables_c(spec.model_identifier, guid, spec.variables, spec.header, spec.values_type))
-    (sources_dir / "BUILD.txt").write_text(BUILD_NOTE.format(model=spec.model_identifier))
+    (sources_dir / "BUILD.txt").write_text(note.format(model=spec.model_identifier))
     (sources_dir / NAMESPACE_HEADER).write_text(namespace_header(external_symbols(sources_dir, fmi_include_dir())))
     return guid, sorted(p.name for p in sources_dir.glob("*.c"))
 
