@@ -1,6 +1,7 @@
-"""Build the FMUs into build/fmu/native/ and build/fmu/python/: the same as ``strut-cosim build``.
+"""Build the FMUs into build/fmu/native/ (FMI 2.0), build/fmu/native-fmi3/ (FMI 3.0) and
+build/fmu/python/ (FMI 2.0 co-simulation only): the same as ``strut-cosim build``.
 
-``python build_fmu.py [--out FOLDER] [--flavour native|python|both] [--platforms win64,darwin64]``
+``python build_fmu.py [--out FOLDER] [--flavour native|python|both] [--fmi 2|3|both] [--platforms win64,darwin64]``
 """
 
 import sys

@@ -282,7 +282,7 @@ def _build(args: argparse.Namespace) -> int:
             return 1
         return 0
     try:
-        built = build.build_flavours(Path(args.out), args.flavour, build.parse_platforms(args.platforms))
+        built = build.build_flavours(Path(args.out), args.flavour, build.parse_platforms(args.platforms), args.fmi)
     except build.BuildError as exc:
         print(f"strut-cosim build: {exc}", file=sys.stderr)
         return 1
@@ -294,6 +294,12 @@ def _build(args: argparse.Namespace) -> int:
             extra = (f"; needs {', '.join(binary.needed)}, GLIBC {binary.glibc} at most"
                      if binary.platform == "linux64" else "")
             print(f"  {binary.platform}: exports the 44 fmi2 functions and nothing else{extra}")
+    for native in built.native_fmi3:
+        print(f"built {native.fmu}  (FMI 3.0; sha256 {sha256_of(native.fmu)[:16]}; {checks}: no problems)")
+        for binary in native.binaries:
+            extra = (f"; needs {', '.join(binary.needed)}, GLIBC {binary.glibc} at most"
+                     if binary.platform == "x86_64-linux" else "")
+            print(f"  {binary.platform}: exports the 75 fmi3 functions and nothing else{extra}")
     for note in built.notes:
         print(f"note: {note}", file=sys.stderr)
     if not fmutool_path():
@@ -314,9 +320,13 @@ def build_parser() -> argparse.ArgumentParser:
 def _add_build(sub) -> None:
     build = sub.add_parser("build", help="build the HydroPneumaticStrut and SprungMassRig FMUs into build/fmu/")
     build.add_argument("--out", type=Path, default=Path("build") / "fmu",
-                       help="FMU folder (default: build/fmu/); the FMUs go to <out>/native/ and <out>/python/")
+                       help="FMU folder (default: build/fmu/); the FMUs go to <out>/native/ (FMI 2.0), "
+                       "<out>/native-fmi3/ (FMI 3.0) and <out>/python/ (FMI 2.0 co-simulation only)")
     build.add_argument("--flavour", choices=("native", "python", "both"), default="both",
                        help="native (C, no Python at run time), python (pythonfmu; runs CoolProp) or both (default)")
+    build.add_argument("--fmi", choices=("2", "3", "both"), default="both",
+                       help="the native flavour's FMI versions: 2 (native/), 3 (native-fmi3/) or both (default); "
+                       "the python flavour is FMI 2.0 co-simulation only")
     build.add_argument("--platforms", default="",
                        help="native binaries to cross-compile beside linux64 (ziglang package): win64,darwin64")
     build.add_argument("--system", help="a system of FMUs as SSP instead: rig, quarter-car or vehicle; writes "

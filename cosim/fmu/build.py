@@ -1,6 +1,8 @@
 """Build the FMUs of ``strut_fmi/registry.py`` (``strut-cosim build``, ``build_fmu.py``).
 
-Two flavours: ``<out>/python/`` (this module) and ``<out>/native/`` (:mod:`cosim.fmu.native_build`).
+Two flavours: ``<out>/python/`` (this module, FMI 2.0 co-simulation only: pythonfmu offers
+neither Model Exchange nor FMI 3.0) and the native one, as FMI 2.0 in ``<out>/native/``
+(:mod:`cosim.fmu.native_build`) and as FMI 3.0 in ``<out>/native-fmi3/`` (:mod:`cosim.fmu.native_build_fmi3`).
 Steps per FMU of the Python flavour:
 
 1. stage the slave script with copies of :mod:`strut_physics` and :mod:`strut_fmi` beside it;
@@ -19,7 +21,7 @@ import shutil
 import sys
 import tempfile
 import zipfile
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import strut_fmi
@@ -29,9 +31,12 @@ from strut_fmi.registry import FMUS, FmuSpec
 from cosim.fmu.compliance import fmutool_check, replace_in_zip, validate
 from cosim.fmu.model_description import BuildError, rewrite_model_description
 from cosim.fmu.native_build import PLATFORMS, NativeBuild, build_native_all, c_compiler
+from cosim.fmu.native_build_fmi3 import FOLDER as FMI3_FOLDER
+from cosim.fmu.native_build_fmi3 import build_native_fmi3_all
 
 DEFAULT_OUT = Path("build") / "fmu"
 FLAVOURS = ("native", "python")
+FMI_VERSIONS = ("2", "3", "both")  # of the native flavour; the python one is FMI 2.0 only
 # The FMUs built are those of strut_fmi/registry.py (FMUS), each from its spec's slave script.
 
 
@@ -111,13 +116,18 @@ class Built:
     python: list[Path]
     native: list[NativeBuild]
     notes: list[str]
+    native_fmi3: list[NativeBuild] = field(default_factory=list)
 
 
-def build_flavours(out: Path = DEFAULT_OUT, flavour: str = "both", platforms: tuple[str, ...] = ()) -> Built:
-    """Build ``<out>/python/`` and/or ``<out>/native/`` (``flavour``: native, python or both; with
-    both and no C compiler, only python, with a note). Raises :class:`BuildError`."""
+def build_flavours(out: Path = DEFAULT_OUT, flavour: str = "both", platforms: tuple[str, ...] = (),
+                   fmi: str = "both") -> Built:
+    """Build ``<out>/python/`` and/or the native FMUs (``flavour``: native, python or both; with
+    both and no C compiler, only python, with a note): FMI 2.0 into ``<out>/native/`` and FMI 3.0
+    into ``<out>/native-fmi3/`` (``fmi``: 2, 3 or both). Raises :class:`BuildError`."""
     if flavour not in (*FLAVOURS, "both"):
         raise BuildError(f"--flavour {flavour!r}: choose native, python or both")
+    if fmi not in FMI_VERSIONS:
+        raise BuildError(f"--fmi {fmi!r}: choose 2, 3 or both (the native flavour's FMI versions)")
     built = Built([], [], [])
     if flavour in ("python", "both"):
         built.python = build_all(Path(out) / "python")
@@ -125,5 +135,8 @@ def build_flavours(out: Path = DEFAULT_OUT, flavour: str = "both", platforms: tu
         if c_compiler() is None and flavour == "both":
             built.notes.append("no C compiler found (cc or $CC): the native FMUs are not built")
         else:
-            built.native = build_native_all(Path(out) / "native", platforms)
+            if fmi in ("2", "both"):
+                built.native = build_native_all(Path(out) / "native", platforms)
+            if fmi in ("3", "both"):
+                built.native_fmi3 = build_native_fmi3_all(Path(out) / FMI3_FOLDER, platforms)
     return built

@@ -11,7 +11,7 @@ ABI (``fmi3_abi.c``) in place of ``fmi2_abi.c``. Steps per FMU:
 3. check every binary exports the 75 FMI 3.0 functions and nothing else (linux: only libc and libm);
 4. write ``modelDescription.xml`` from the table (:mod:`cosim.fmu.model_description_fmi3`):
    Model Exchange where the FMU has continuous states, co-simulation always;
-5. refuse the FMU if ``fmpy.validate_fmu`` reports a problem (``fmutool -check`` knows FMI 2 only).
+5. refuse the FMU if ``fmpy.validate_fmu`` or ``fmutool -check`` (its FMI 3.0 checks) reports a problem.
 
 The bytes depend on the sources only (fixed zip dates and order, the date from the build epoch),
 as the FMI 2.0 build's do. The GUID of the sources is the ``instantiationToken``.
@@ -24,7 +24,7 @@ import tempfile
 from dataclasses import replace
 from pathlib import Path
 
-from cosim.fmu.compliance import validate
+from cosim.fmu.compliance import fmutool_check, validate
 from cosim.fmu.model_description import BuildError, spec_metadata
 from cosim.fmu.model_description_fmi3 import build_description_fmi3, model_description_fmi3
 from cosim.fmu.native_build import (NATIVE_FMUS, PLATFORMS, RESOURCES_NOTE, BinaryReport, NativeBuild, NativeSpec,
@@ -115,6 +115,9 @@ def build_native_fmi3_one(spec: NativeSpec, out_dir: Path, platforms: tuple[str,
         problems = validate(built)
         if problems:
             raise BuildError(f"{model} (native, FMI 3.0): fmpy validate reports:\n  " + "\n  ".join(problems))
+        errors = fmutool_check(built)
+        if errors:
+            raise BuildError(f"{model} (native, FMI 3.0): fmutool -check reports:\n  " + "\n  ".join(errors))
         target = out_dir / f"{model}.fmu"
         shutil.copy2(built, target)
     for report in reports:
