@@ -1,7 +1,7 @@
 """Shared fixtures: the FMUs of both flavours, built once per test session into a temporary
-folder laid out as ``build/fmu/`` is (``<folder>/python/``, ``<folder>/native/``); and, under
-``STRUT_REQUIRE_TEST_DEPS=1`` (CI), a skip for a missing dependency turned into a failure
-(tests/dependencies.py)."""
+folder laid out as ``build/fmu/`` is (``<folder>/python/``, ``<folder>/native/``,
+``<folder>/native-fmi3/``); and, under ``STRUT_REQUIRE_TEST_DEPS=1`` (CI), a skip for a missing
+dependency turned into a failure (tests/dependencies.py)."""
 
 import pytest
 from dependencies import SWITCH, is_missing_dependency, required
@@ -54,6 +54,17 @@ def native_fmus(fmu_root):
         pytest.skip("no C compiler (cc or $CC): the native FMUs cannot be built")  # fails under the switch
     build_native_all(fmu_root / "native")
     return fmu_paths(fmu_root, "native")
+
+
+@pytest.fixture(scope="session")
+def native_fmi3_fmus(fmu_root):
+    """The native flavour as FMI 3.0 (``<folder>/native-fmi3/``), x86_64-linux; skipped without a C compiler."""
+    from cosim.fmu.native_build import c_compiler
+    from cosim.fmu.native_build_fmi3 import FOLDER, build_native_fmi3_all
+
+    if c_compiler() is None:
+        pytest.skip("no C compiler (cc or $CC): the native FMUs cannot be built")  # fails under the switch
+    return {build.fmu.stem: build.fmu for build in build_native_fmi3_all(fmu_root / FOLDER)}
 
 
 @pytest.fixture(scope="session")
