@@ -13,14 +13,15 @@ import numpy as np
 from cosim.fmu.native_build import fmi_include_dir
 
 HOST_SOURCE = Path(__file__).resolve().parent / "c_host.c"
+HOST_SOURCE_FMI3 = Path(__file__).resolve().parent / "c_host_fmi3.c"  # its FMI 3.0 twin
 COLUMNS = ("time", "z_road", "z_body", "a_body", "x", "v", "F")
 
 
-def compile_host(folder: Path) -> Path:
+def compile_host(folder: Path, source: Path = HOST_SOURCE) -> Path:
     cc = shutil.which("cc")
-    exe = Path(folder) / "c_host"
+    exe = Path(folder) / source.stem
     subprocess.run([cc, "-std=c99", "-O2", "-Wall", "-Wextra", "-Werror", f"-I{fmi_include_dir()}",
-                    str(HOST_SOURCE), "-o", str(exe), "-ldl"], check=True, capture_output=True, text=True)
+                    str(source), "-o", str(exe), "-ldl"], check=True, capture_output=True, text=True)
     return exe
 
 
@@ -58,9 +59,10 @@ def run_host(exe: Path, paths: dict[str, Path], road, t_end: float, h: float, sp
     return result, {name: data[:, i] for i, name in enumerate(COLUMNS)}
 
 
-def compile_prefixed_objects(fmu: Path, prefix: str, folder: Path) -> list[Path]:
-    """Compile the sources/ an FMU ships with FMI2_FUNCTION_PREFIX=prefix and fmu_namespace.h,
-    as a user linking it beside another FMU would (BUILD.txt); returns the object files."""
+def compile_prefixed_objects(fmu: Path, prefix: str, folder: Path, macro: str = "FMI2_FUNCTION_PREFIX") -> list[Path]:
+    """Compile the sources/ an FMU ships with FMI2_FUNCTION_PREFIX=prefix (an FMI 3.0 FMU's: macro
+    FMI3_FUNCTION_PREFIX) and fmu_namespace.h, as a user linking it beside another FMU would
+    (BUILD.txt); returns the object files."""
     sources = folder / "sources"
     with zipfile.ZipFile(fmu) as zf:
         for name in zf.namelist():
@@ -70,18 +72,20 @@ def compile_prefixed_objects(fmu: Path, prefix: str, folder: Path) -> list[Path]
     objects.mkdir()
     c_files = sorted(str(p) for p in sources.glob("*.c"))
     subprocess.run([shutil.which("cc"), "-std=c99", "-O2", "-Wall", "-Wextra", "-Werror", "-ffp-contract=off", "-c",
-                    f"-DFMI2_FUNCTION_PREFIX={prefix}", "-include", "fmu_namespace.h", f"-I{sources}",
+                    f"-D{macro}={prefix}", "-include", "fmu_namespace.h", f"-I{sources}",
                     f"-I{fmi_include_dir()}", *c_files], check=True, capture_output=True, text=True, cwd=objects)
     return sorted(objects.glob("*.o"))
 
 
-def compile_linked_host(folder: Path, strut_fmu: Path, rig_fmu: Path) -> Path:
-    """c_host.c with both FMUs' sources linked in (prefixes Strut_ and Rig_) instead of loaded."""
-    objects = (compile_prefixed_objects(strut_fmu, "Strut_", folder / "strut")
-               + compile_prefixed_objects(rig_fmu, "Rig_", folder / "rig"))
-    exe = Path(folder) / "c_host_linked"
+def compile_linked_host(folder: Path, strut_fmu: Path, rig_fmu: Path, source: Path = HOST_SOURCE,
+                        macro: str = "FMI2_FUNCTION_PREFIX") -> Path:
+    """c_host.c (or its FMI 3.0 twin, with macro FMI3_FUNCTION_PREFIX) with both FMUs' sources
+    linked in (prefixes Strut_ and Rig_) instead of loaded."""
+    objects = (compile_prefixed_objects(strut_fmu, "Strut_", folder / "strut", macro)
+               + compile_prefixed_objects(rig_fmu, "Rig_", folder / "rig", macro))
+    exe = Path(folder) / f"{source.stem}_linked"
     subprocess.run([shutil.which("cc"), "-std=c99", "-O2", "-Wall", "-Wextra", "-Werror", "-DC_HOST_LINKED",
-                    f"-I{fmi_include_dir()}", str(HOST_SOURCE), *map(str, objects), "-o", str(exe), "-lm", "-ldl"],
+                    f"-I{fmi_include_dir()}", str(source), *map(str, objects), "-o", str(exe), "-lm", "-ldl"],
                    check=True, capture_output=True, text=True)
     return exe
 

@@ -13,6 +13,8 @@ import re
 import hashlib
 import shutil
 import subprocess
+import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -308,3 +310,20 @@ def test_two_fmi3_builds_of_the_same_sources_are_byte_identical(tmp_path, monkey
     assert hashlib.sha256(first.read_bytes()).digest() == hashlib.sha256(second.read_bytes()).digest()
     md = read_model_description(str(first))
     assert md.version == strut_physics.__version__ and md.generationDateAndTime == "2023-11-14T22:13:20Z"
+
+
+def test_the_c_host_runs_fmi3_exactly_as_fmi2(native_fmus, native_fmi3_fmus, tmp_path):
+    """A second master no Python touches: tests/native/c_host_fmi3.c, the FMI 3.0 twin of c_host.c,
+    on the strut and the rig gives c_host.c's FMI 2.0 results bit for bit."""
+    sys.path.insert(0, str(Path(__file__).resolve().parent))
+    from c_host_runner import HOST_SOURCE_FMI3, compile_host, run_host
+
+    from cosim.inputs.signals import actuator_step
+
+    road = actuator_step(0.03)
+    fmi2_host, fmi3_host = compile_host(tmp_path), compile_host(tmp_path, HOST_SOURCE_FMI3)
+    _, fmi2 = run_host(fmi2_host, native_fmus, road, 0.5, 1e-3, 1, 1, tmp_path / "fmi2")
+    _, fmi3 = run_host(fmi3_host, native_fmi3_fmus, road, 0.5, 1e-3, 1, 1, tmp_path / "fmi3")
+    for name, column in fmi2.items():
+        assert np.array_equal(column, fmi3[name]), name
+    assert np.ptp(fmi3["F"]) > 1e3
