@@ -93,18 +93,19 @@ def compile_linked_host(folder: Path, strut_fmu: Path, rig_fmu: Path, source: Pa
 SANITIZE = ("-fsanitize=address,undefined", "-fno-sanitize-recover=all", "-fno-omit-frame-pointer", "-g")
 
 
-def compile_sanitized_host(folder: Path) -> Path:
-    """c_host.c with AddressSanitizer and UBSan (the FMUs it loads must be built with them too)."""
-    exe = Path(folder) / "c_host_sanitized"
+def compile_sanitized_host(folder: Path, source: Path = HOST_SOURCE) -> Path:
+    """c_host.c (or its FMI 3.0 twin) with AddressSanitizer and UBSan (the FMUs it loads must be
+    built with them too)."""
+    exe = Path(folder) / f"{source.stem}_sanitized"
     subprocess.run([shutil.which("cc"), "-std=c99", "-O1", "-Wall", "-Wextra", "-Werror", *SANITIZE,
-                    f"-I{fmi_include_dir()}", str(HOST_SOURCE), "-o", str(exe), "-ldl"],
+                    f"-I{fmi_include_dir()}", str(source), "-o", str(exe), "-ldl"],
                    check=True, capture_output=True, text=True)
     return exe
 
 
-def sanitized_fmu(fmu: Path, folder: Path) -> Path:
-    """A copy of a native FMU whose linux64 binary is rebuilt from its own sources/ with the
-    sanitizers (-Wall -Wextra -Werror as the build)."""
+def sanitized_fmu(fmu: Path, folder: Path, platform: str = "linux64") -> Path:
+    """A copy of a native FMU whose linux64 binary (an FMI 3.0 FMU's: platform x86_64-linux) is
+    rebuilt from its own sources/ with the sanitizers (-Wall -Wextra -Werror as the build)."""
     from cosim.fmu.compliance import replace_in_zip
 
     model = fmu.stem
@@ -121,7 +122,7 @@ def sanitized_fmu(fmu: Path, folder: Path) -> Path:
                    check=True, capture_output=True, text=True)
     copy = Path(folder) / f"{model}.fmu"
     shutil.copy2(fmu, copy)
-    replace_in_zip(copy, f"binaries/linux64/{model}.so", binary.read_bytes())
+    replace_in_zip(copy, f"binaries/{platform}/{model}.so", binary.read_bytes())
     return copy
 
 

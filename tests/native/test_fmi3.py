@@ -327,3 +327,25 @@ def test_the_c_host_runs_fmi3_exactly_as_fmi2(native_fmus, native_fmi3_fmus, tmp
     for name, column in fmi2.items():
         assert np.array_equal(column, fmi3[name]), name
     assert np.ptp(fmi3["F"]) > 1e3
+
+
+def test_the_time_and_the_event_indicators_read_and_what_is_absent_refuses_by_name(native_fmi3_fmus, tmp_path):
+    refs = extra_references(STRUT, registry.STRUT.variables)
+    strut = Slave(native_fmi3_fmus[STRUT], tmp_path, 3, "strut")
+    strut.initialize()
+    strut.set(x=0.01, v=0.0)
+    strut.step(0.0, 1e-3)
+    strut.step(1e-3, 1e-3)
+    x_min, x_max = (next(v.start for v in registry.STRUT.variables if v.name == n) for n in ("x_min", "x_max"))
+    time, above, below, F = strut.fmu.getFloat64([refs["time"], refs["indicator.x_above_x_min"],
+                                                  refs["indicator.x_below_x_max"], strut.vr["F"]])
+    assert (time, above, below) == (2e-3, 0.01 - x_min, x_max - 0.01) and F == strut.get("F")
+    with pytest.raises(FMICallException):
+        strut.fmu.setFloat64([refs["time"]], [1.0])
+    with pytest.raises(FMICallException):
+        strut.fmu.getFloat32([strut.vr["F"]])
+    assert strut.fmu.getInt64([]) == []  # no value reference: nothing to refuse
+    errors = [text for status, text in strut.messages if status == ERROR]
+    assert any(f"value reference {refs['time']} (the time or an event indicator)" in text for text in errors)
+    assert any(f"value reference {strut.vr['F']} is no Float32" in text for text in errors)
+    strut.close()

@@ -168,7 +168,7 @@ fmi3Instance fmi3InstantiateScheduledExecution(fmi3String instanceName, fmi3Stri
         logMessage(instanceEnvironment, fmi3Error, "logStatusError",
                    "fmi3InstantiateScheduledExecution: this FMU offers Model Exchange and co-simulation only");
     }
-    (void)instanceName;
+    (void)instanceName;  /* no instance: the message cannot name it as the core's do */
     return NULL;
 }
 
@@ -248,10 +248,15 @@ fmi3Status fmi3ExitConfigurationMode(fmi3Instance instance)
 
 /* ---- get and set of the table's types ------------------------------------------------------------ */
 
-/* The checks every typed get and set makes first: an instance, one value per reference. */
-static int refused(fmi3Instance instance, size_t nvr, size_t n_values, const char *call)
+/* The checks every typed get and set makes first: an instance, the arrays, one value per reference. */
+static int refused(fmi3Instance instance, const fmi3ValueReference vr[], size_t nvr, const void *values,
+                   size_t n_values, const char *call)
 {
     if (instance == NULL) {
+        return 1;
+    }
+    if (nvr > 0 && (vr == NULL || values == NULL)) {
+        fmu_fail(INST(instance), FMU_STATUS_ERROR, call, "NULL value reference or value array");
         return 1;
     }
     if (n_values != nvr) {
@@ -265,7 +270,7 @@ static int refused(fmi3Instance instance, size_t nvr, size_t n_values, const cha
 static int has_fmi3_only(const FmuInstance *inst, const fmi3ValueReference vr[], size_t nvr)
 {
     size_t i;
-    for (i = 0; vr != NULL && i < nvr; i++) {
+    for (i = 0; i < nvr; i++) {
         if (fmi3_only(inst, vr[i])) {
             return 1;
         }
@@ -280,7 +285,7 @@ fmi3Status fmi3GetFloat64(fmi3Instance instance, const fmi3ValueReference vr[], 
     FmuInstance *inst = INST(instance);
     size_t i;
     int one_by_one;
-    if (refused(instance, nvr, nValues, "fmi3GetFloat64")) {
+    if (refused(instance, vr, nvr, values, nValues, "fmi3GetFloat64")) {
         return fmi3Error;
     }
     one_by_one = has_fmi3_only(inst, vr, nvr);
@@ -306,7 +311,7 @@ fmi3Status fmi3GetInt32(fmi3Instance instance, const fmi3ValueReference vr[], si
                         size_t nValues)
 {
     size_t i;
-    if (refused(instance, nvr, nValues, "fmi3GetInt32") ||
+    if (refused(instance, vr, nvr, values, nValues, "fmi3GetInt32") ||
         fmu_begin_get(INST(instance), vr, nvr, FMU_INTEGER, values, "fmi3GetInt32") != FMU_STATUS_OK) {
         return fmi3Error;
     }
@@ -320,7 +325,7 @@ fmi3Status fmi3GetBoolean(fmi3Instance instance, const fmi3ValueReference vr[], 
                           size_t nValues)
 {
     size_t i;
-    if (refused(instance, nvr, nValues, "fmi3GetBoolean") ||
+    if (refused(instance, vr, nvr, values, nValues, "fmi3GetBoolean") ||
         fmu_begin_get(INST(instance), vr, nvr, FMU_BOOLEAN, values, "fmi3GetBoolean") != FMU_STATUS_OK) {
         return fmi3Error;
     }
@@ -334,7 +339,7 @@ fmi3Status fmi3GetString(fmi3Instance instance, const fmi3ValueReference vr[], s
                          size_t nValues)
 {
     size_t i;
-    if (refused(instance, nvr, nValues, "fmi3GetString") ||
+    if (refused(instance, vr, nvr, values, nValues, "fmi3GetString") ||
         fmu_begin_get(INST(instance), vr, nvr, FMU_STRING, values, "fmi3GetString") != FMU_STATUS_OK) {
         return fmi3Error;
     }
@@ -349,7 +354,7 @@ fmi3Status fmi3SetFloat64(fmi3Instance instance, const fmi3ValueReference vr[], 
                           const fmi3Float64 values[], size_t nValues)
 {
     size_t i;
-    if (refused(instance, nvr, nValues, "fmi3SetFloat64") ||
+    if (refused(instance, vr, nvr, values, nValues, "fmi3SetFloat64") ||
         fmu_begin_set(INST(instance), vr, nvr, values, "fmi3SetFloat64") != FMU_STATUS_OK) {
         return fmi3Error;
     }
@@ -372,7 +377,7 @@ fmi3Status fmi3SetInt32(fmi3Instance instance, const fmi3ValueReference vr[], si
                         size_t nValues)
 {
     size_t i;
-    if (refused(instance, nvr, nValues, "fmi3SetInt32") ||
+    if (refused(instance, vr, nvr, values, nValues, "fmi3SetInt32") ||
         fmu_begin_set(INST(instance), vr, nvr, values, "fmi3SetInt32") != FMU_STATUS_OK) {
         return fmi3Error;
     }
@@ -389,7 +394,7 @@ fmi3Status fmi3SetBoolean(fmi3Instance instance, const fmi3ValueReference vr[], 
                           const fmi3Boolean values[], size_t nValues)
 {
     size_t i;
-    if (refused(instance, nvr, nValues, "fmi3SetBoolean") ||
+    if (refused(instance, vr, nvr, values, nValues, "fmi3SetBoolean") ||
         fmu_begin_set(INST(instance), vr, nvr, values, "fmi3SetBoolean") != FMU_STATUS_OK) {
         return fmi3Error;
     }
@@ -406,7 +411,7 @@ fmi3Status fmi3SetString(fmi3Instance instance, const fmi3ValueReference vr[], s
                          size_t nValues)
 {
     size_t i;
-    if (refused(instance, nvr, nValues, "fmi3SetString") ||
+    if (refused(instance, vr, nvr, values, nValues, "fmi3SetString") ||
         fmu_begin_set(INST(instance), vr, nvr, values, "fmi3SetString") != FMU_STATUS_OK) {
         return fmi3Error;
     }
