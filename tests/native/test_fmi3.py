@@ -180,7 +180,8 @@ def test_a_model_exchange_state_restores_and_serialises_in_fmi3(native_fmi3_fmus
     fmu.updateDiscreteStates()
     fmu.enterContinuousTimeMode()
     n = md.numberOfContinuousStates
-    assert n == 5 and md.numberOfEventIndicators == 2
+    assert (n, md.numberOfEventIndicators) == (5, 2)
+    assert (fmu.getNumberOfContinuousStates(), fmu.getNumberOfEventIndicators()) == (5, 2)
     start = (ctypes.c_double * n)()
     fmu.getContinuousStates(start, n)
     chosen = (ctypes.c_double * n)(*[value * 1.01 for value in start])
