@@ -70,8 +70,12 @@ def test_console_script_help_lists_only_working_subcommands():
 
 
 def test_build_subcommand_and_build_script_write_both_fmus(tmp_path, capsys):
+    from fmpy import read_model_description
+
     assert main(["build", "--out", str(tmp_path / "cli")]) == 0
-    assert "fmpy validate, fmutool -check: no problems" in capsys.readouterr().out
+    printed = capsys.readouterr().out
+    assert "fmpy validate, fmutool -check: no problems" in printed
+    assert "x86_64-linux: exports the 75 fmi3 functions and nothing else" in printed
     script = subprocess.run([sys.executable, "build_fmu.py", "--out", str(tmp_path / "script")],
                             capture_output=True, text=True, cwd=ROOT)
     assert script.returncode == 0, script.stderr
@@ -79,6 +83,7 @@ def test_build_subcommand_and_build_script_write_both_fmus(tmp_path, capsys):
         for name in ("HydroPneumaticStrut", "SprungMassRig", "QuarterCar"):
             assert (tmp_path / folder / "python" / f"{name}.fmu").stat().st_size > 100_000
             assert (tmp_path / folder / "native" / f"{name}.fmu").stat().st_size > 20_000
+            assert read_model_description(str(tmp_path / folder / "native-fmi3" / f"{name}.fmu")).fmiVersion == "3.0"
 
 
 def test_console_script_passes_on_the_exit_code_and_all_its_output(tmp_path):
