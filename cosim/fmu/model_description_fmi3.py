@@ -27,6 +27,10 @@ EVENT_INDICATOR_NAMES: dict[str, tuple[tuple[str, str, str], ...]] = {
         ("indicator.x_above_x_min", "m", "x - x_min: the end stop at full compression (its force has a kink)"),
         ("indicator.x_below_x_max", "m", "x_max - x: the end stop at full extension (its force has a kink)"),
     ),
+    "QuarterCar": (
+        ("indicator.tyre_force_unclipped", "N", "the tyre's force before its clip at 0: positive while the wheel "
+                                                 "is on the road, its sign change the lift-off"),
+    ),
 }
 
 CAPABILITIES = {

@@ -293,7 +293,10 @@ def test_the_description_states_the_token_the_internal_step_and_the_version(nati
     assert float(md.coSimulation.fixedInternalStepSize) == max_step == 1e-3  # the RK4's step, from the table
     assert md.version == strut_physics.__version__
     rig = read_model_description(str(native_fmi3_fmus[RIG]))
-    assert rig.modelExchange is None and rig.coSimulation.fixedInternalStepSize is None  # one RK4 step per step
+    assert rig.coSimulation.fixedInternalStepSize is None  # one RK4 step per communication step
+    quarter_car = read_model_description(str(native_fmi3_fmus[QUARTER_CAR]))
+    assert [u.variable.name for u in quarter_car.eventIndicators] == ["indicator.tyre_force_unclipped"]
+    assert rig.modelExchange is not None and rig.numberOfContinuousStates == 3 and rig.numberOfEventIndicators == 0
 
 
 def test_every_fmi3_fmu_passes_fmpy_validate_and_exports_only_fmi3(native_fmi3_fmus, tmp_path):
@@ -367,3 +370,17 @@ def test_cross_compiled_fmi3_binaries_sit_in_their_fmi3_folders_and_export_only_
     assert {"binaries/x86_64-windows/SprungMassRig.dll", "binaries/x86_64-darwin/SprungMassRig.dylib",
             "binaries/aarch64-darwin/SprungMassRig.dylib"} <= names
     assert validate_fmu(str(built.fmu)) == []
+
+
+@pytest.mark.parametrize("model, outputs", [(RIG, ["x", "v", "z_body"]), (QUARTER_CAR, ["x", "v", "F_tyre"])])
+def test_the_bodies_fmi3_model_exchange_agrees_with_fmi2(native_fmus, native_fmi3_fmus, model, outputs):
+    """A 30 mm 3 Hz road from 0.2 s (the quarter car's tyre loaded and unloaded), through CVode."""
+    t = np.arange(0, 1.0005, 1e-3)
+    sig = _signal(t, z_road=0.03 * (t >= 0.2) * np.sin(2 * np.pi * 3 * (t - 0.2)))
+    fmi2, fmi3 = (simulate_fmu(fmus[model], fmi_type="ModelExchange", stop_time=1.0, output_interval=1e-3,
+                               input=sig, output=outputs, relative_tolerance=1e-6)
+                  for fmus in (native_fmus, native_fmi3_fmus))
+    assert np.array_equal(fmi2["time"], fmi3["time"])
+    for name in outputs:
+        assert np.abs(fmi2[name] - fmi3[name]).max() <= 1e-6 * np.ptp(fmi2[name]), name
+    assert np.ptp(fmi3["x"]) > 0.05
