@@ -70,11 +70,16 @@ def test_console_script_help_lists_only_working_subcommands():
 
 
 def test_build_subcommand_and_build_script_write_both_fmus(tmp_path, capsys):
+    from fmpy import read_model_description
+
     assert main(["build", "--out", str(tmp_path / "cli")]) == 0
-    assert "fmpy validate, fmutool -check: no problems" in capsys.readouterr().out
+    printed = capsys.readouterr().out
+    assert "fmpy validate, fmutool -check: no problems" in printed
+    assert "x86_64-linux: exports the 75 fmi3 functions and nothing else" in printed
     for name in ("HydroPneumaticStrut", "SprungMassRig", "QuarterCar"):
         assert (tmp_path / "cli" / "python" / f"{name}.fmu").stat().st_size > 100_000
         assert (tmp_path / "cli" / "native" / f"{name}.fmu").stat().st_size > 20_000
+        assert read_model_description(str(tmp_path / "cli" / "native-fmi3" / f"{name}.fmu")).fmiVersion == "3.0"
     # the script hands its arguments to the same command: an unknown platform is refused by it, naming it,
     # before anything is built (a build through the script is the command's, tested above)
     script = subprocess.run([sys.executable, "build_fmu.py", "--out", str(tmp_path / "script"), "--flavour", "native",
