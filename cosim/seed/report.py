@@ -62,7 +62,8 @@ def run_demo(out: Path = Path("out"), fmu_dir: Path | None = None, progress: boo
     # The Belgian-paving runs go to worker processes from a thread, started first, so that this
     # process runs the other stages meanwhile; the findings and figures are made here, in order.
     with ThreadPoolExecutor(max_workers=1) as thread:
-        roads = thread.submit(reproduce.belgian_runs, fmu_dir, flavour, progress=progress)
+        needed = any(stage is reproduce.belgian_findings for _, stage in STAGES)
+        roads = thread.submit(reproduce.belgian_runs, fmu_dir, flavour, progress=progress) if needed else None
         for i, (title, stage) in enumerate(STAGES, 1):
             log(f"[{i}/{total}] {title} ...")
             if stage is reproduce.belgian_findings:
