@@ -20,7 +20,7 @@ def test_the_test_step_is_the_readmes_test_command():
     readme = (ROOT / "README.md").read_text()
     block = re.search(r"Run the tests:\s*```sh\n(.*?)\n```", readme, re.S).group(1)
     command = block.split(" && ", 2)[2]  # after the venv and its activation, which .ci/run does itself
-    assert command == 'pip install ".[test]" && python -m pytest'
+    assert command == 'pip install ".[test]" && python -m pytest -n auto'
     assert command in _steps()
 
 

@@ -18,8 +18,9 @@ CHILD = "import sys; sys.modules[sys.argv[1]] = None; import pytest; sys.exit(py
 
 def _pytest_without(hidden: str, test_file: Path, switch: str) -> subprocess.CompletedProcess:
     env = {**os.environ, SWITCH: switch}
+    # -n 0: in the child's own process, where the hidden module is hidden (an xdist worker would not inherit it)
     return subprocess.run([sys.executable, "-c", CHILD, hidden, str(test_file), "-q", "-p", "no:cacheprovider",
-                           "-rfEs"], capture_output=True, text=True, env=env, cwd=TESTS.parent, timeout=300)
+                           "-rfEs", "-n", "0"], capture_output=True, text=True, env=env, cwd=TESTS.parent, timeout=300)
 
 
 @pytest.mark.parametrize("hidden, test_file", [("CoolProp", "physics/test_gas.py"),
