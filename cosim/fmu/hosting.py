@@ -37,10 +37,12 @@ class FmuError(RuntimeError):
 
     STATUS = ("ok", "warning", "discard", "error", "fatal", "pending")
 
-    def __init__(self, instance: str, call: str, t: float | None, messages: list[str], status: int | None = None):
+    def __init__(self, instance: str, call: str, t: float | None, messages: list[str], status: int | None = None,
+                 fmi: int = 2):
+        """``fmi``: the FMI version of the call, which names the status (``fmi2Discard``, ``fmi3Error``)."""
         self.instance, self.call, self.t, self.messages, self.status = instance, call, t, messages, status
         when = f" at t = {t:.6g} s" if t is not None else ""
-        label = f" with fmi2{self.STATUS[status].capitalize()}" if status is not None and 0 <= status < 6 else ""
+        label = f" with fmi{fmi}{self.STATUS[status].capitalize()}" if status is not None and 0 <= status < 6 else ""
         detail = messages[-1] if messages else "no message logged"
         super().__init__(f"{instance}: {call} failed{label}{when}: {detail}")
 
@@ -114,6 +116,7 @@ class FmuInstance:
     :class:`cosim.fmu.model_exchange.MeInstance`)."""
 
     interface = "cs"
+    fmi = 2  # the FMI version it hosts (FMI 3.0: cosim.fmu.hosting_fmi3.Fmi3Instance)
 
     def __init__(self, fmu_path: Path, instance_name: str | None = None, unzip_dir: Path | None = None,
                  extracted: Path | None = None, model_description=None):
@@ -134,10 +137,22 @@ class FmuInstance:
             self.unzip_dir = Path(extract(str(self.path), unzipdir=None if unzip_dir is None else str(unzip_dir)))
         self.name = instance_name or self._model_identifier()
         self.variables = {v.name: v for v in self.md.modelVariables}
+        # Each variable's kind in the harness's words (Real, Integer, Boolean, String), whatever the FMI version.
+        self.kinds = {v.name: KINDS.get(v.type, v.type) for v in self.md.modelVariables}
         self.messages: list[str] = []
+        self.fmu = self._slave()
+        self._setters, self._getters = self._accessors()
+        try:
+            # pythonfmu 0.7 drops every message, errors included, unless logging is on.
+            self._instantiate()
+        except Exception as exc:  # fmpy raises a bare Exception here
+            self.fmu.freeLibrary()
+            raise FmuError(self.name, "instantiate", None, list(self.messages), fmi=self.fmi) from exc
+        self.t: float | None = None
 
+    def _instantiate(self) -> None:
         def log(_env, _name, status, _category, message):
-            # An FMI log message is a printf format; the slaves send no arguments, only "%%".
+            # An FMI 2.0 log message is a printf format; the slaves send no arguments, only "%%".
             self.messages.append(message.decode("utf-8", "replace").replace("%%", "%"))
 
         # The callbacks must live as long as the instance. No fmpy.logging.addLoggerProxy: it keeps
@@ -146,18 +161,17 @@ class FmuInstance:
         callbacks.logger = fmi2CallbackLoggerTYPE(log)
         callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
         callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
-        self.fmu = self._slave()
-        self._setters = {"Real": self.fmu.setReal, "Integer": self.fmu.setInteger,
-                         "Boolean": self.fmu.setBoolean, "String": self.fmu.setString}
-        self._getters = {"Real": self.fmu.getReal, "Integer": self.fmu.getInteger,
-                         "Boolean": self.fmu.getBoolean, "String": self.fmu.getString}
-        try:
-            # pythonfmu 0.7 drops every message, errors included, unless logging is on.
-            self.fmu.instantiate(loggingOn=True, callbacks=callbacks)
-        except Exception as exc:  # fmpy raises a bare Exception here
-            self.fmu.freeLibrary()
-            raise FmuError(self.name, "instantiate", None, list(self.messages)) from exc
-        self.t: float | None = None
+        self.fmu.instantiate(loggingOn=True, callbacks=callbacks)
+
+    def _accessors(self) -> tuple[dict, dict]:
+        """fmpy's setters and getters by kind."""
+        fmu = self.fmu
+        return ({"Real": fmu.setReal, "Integer": fmu.setInteger, "Boolean": fmu.setBoolean, "String": fmu.setString},
+                {"Real": fmu.getReal, "Integer": fmu.getInteger, "Boolean": fmu.getBoolean, "String": fmu.getString})
+
+    def type_name(self, kind: str) -> str:
+        """The FMI type of a kind in this version's function names (FMI 2.0: the kind itself)."""
+        return kind
 
     def _model_identifier(self) -> str:
         if self.md.coSimulation is None:
@@ -166,7 +180,7 @@ class FmuInstance:
 
     def _slave(self):
         """The fmpy object of the interface this class hosts (here FMI 2.0 co-simulation)."""
-        check_hosted_version(self.path, self.md.fmiVersion)
+        check_version(self.path, self.md.fmiVersion, self.fmi)
         return FMU2Slave(guid=self.md.guid, unzipDirectory=str(self.unzip_dir),
                          modelIdentifier=self._model_identifier(), instanceName=self.name)
 
@@ -180,21 +194,22 @@ class FmuInstance:
         try:
             return fn(*args)
         except FMICallException as exc:
-            raise FmuError(self.name, call, self.t, list(self.messages), exc.status) from exc
+            raise FmuError(self.name, call, self.t, list(self.messages), exc.status, self.fmi) from exc
 
     def set(self, **values) -> None:
         """Set variables by name; the FMI type follows the model description."""
         for name, value in values.items():
-            kind = self.variables[name].type if name in self.variables else None
+            kind = self.kinds.get(name)
             if kind is None:
                 raise KeyError(f"{self.name} has no variable {name!r}")
-            self._call(f"set{kind}({name})", self._setters[kind], [self.vr(name)], [_as_fmi(kind, name, value)])
+            self._call(f"set{self.type_name(kind)}({name})", self._setters[kind], [self.vr(name)],
+                       [_as_fmi(kind, name, value)])
 
     def get(self, name: str):
-        kind = self.variables[name].type if name in self.variables else None
+        kind = self.kinds.get(name)
         if kind is None:
             raise KeyError(f"{self.name} has no variable {name!r}")
-        value = self._call(f"get{kind}({name})", self._getters[kind], [self.vr(name)])[0]
+        value = self._call(f"get{self.type_name(kind)}({name})", self._getters[kind], [self.vr(name)])[0]
         return value.decode("utf-8") if isinstance(value, bytes) else value
 
     def initialize(self, start_time: float = 0.0, **values) -> None:
@@ -251,14 +266,34 @@ class FmuInstance:
         self.free()
 
 
-def check_hosted_version(path: Path, version: str) -> None:
-    """The harness hosts FMI 2.0: its ports and steppers (:mod:`cosim.fmu.ports`) call the fmi2
-    functions by address. FMI 3.0 differs where they call it: ``fmi3GetFloat64``/``fmi3SetFloat64``
-    take the number of values besides the references, ``fmi3DoStep`` returns event, terminate,
-    early-return and last-time outputs, and the valves are ``Int32``/``Enumeration``."""
-    if not version.startswith("2."):
-        raise NotImplementedError(f"FMU {path} is FMI {version}: the harness's master hosts FMI 2.0 only so far "
-                                  f"(cosim.fmu.ports calls fmi2GetReal and fmi2DoStep); run it with --fmi 2")
+def check_version(path: Path, version: str, fmi: int) -> None:
+    """An FMU of another FMI version than the class that opens it is refused by name
+    (:func:`open_instance` picks the class from the file)."""
+    if not version.startswith(f"{fmi}."):
+        raise ValueError(f"FMU {path} is FMI {version}, not FMI {fmi}.0: open it with "
+                         f"cosim.fmu.hosting.open_instance, which picks the class by the FMU's version")
+
+
+def open_instance(fmu_path: Path, instance_name: str | None = None, extracted: Path | None = None) -> FmuInstance:
+    """A co-simulation instance of the FMU at ``fmu_path`` through the FMI version the file declares:
+    :class:`FmuInstance` for FMI 2.0, :class:`~cosim.fmu.hosting_fmi3.Fmi3Instance` for FMI 3.0."""
+    path = Path(fmu_path)
+    if not path.exists():
+        raise FileNotFoundError(f"FMU {path} not found: build it with `strut-cosim build`")
+    md = read_model_description(str(Path(extracted) / "modelDescription.xml") if extracted is not None else str(path))
+    if md.fmiVersion.startswith("3."):
+        from cosim.fmu.hosting_fmi3 import Fmi3Instance  # noqa: PLC0415 - it builds on this module
+
+        cls = Fmi3Instance
+    else:
+        cls = FmuInstance
+    if extracted is None:
+        return cls(path, instance_name)
+    return cls(path, instance_name, extracted=extracted, model_description=md)
+
+
+# The FMI 3.0 types of the tables' variables (docs/interface.md, "FMI 3.0") as the harness's kinds.
+KINDS = {"Float64": "Real", "Int32": "Integer"}
 
 
 def _as_fmi(kind: str, name: str, value):
@@ -273,7 +308,8 @@ def _as_fmi(kind: str, name: str, value):
 
 
 def _check_recorded(strut: FmuInstance, record: tuple[str, ...]) -> None:
-    real_outputs = {v.name for v in strut.variables.values() if v.type == "Real" and v.causality == "output"}
+    real_outputs = {name for name, v in strut.variables.items()
+                    if strut.kinds[name] == "Real" and v.causality == "output"}
     if not set(record) <= real_outputs:
         raise ValueError(f"run_sdof records Real strut outputs only, not {sorted(set(record) - real_outputs)}")
 

@@ -37,7 +37,7 @@ from fmpy.sundials.cvode import CV_NORMAL, CV_ROOT_RETURN, CVode, CVodeGetRootIn
 from fmpy.sundials.libraries import sundials_cvode
 from fmpy.sundials.nvector_serial import NV_DATA_S
 
-from cosim.fmu.hosting import FmuError, FmuInstance, check_hosted_version
+from cosim.fmu.hosting import FmuError, FmuInstance, check_version
 from cosim.fmu.ports import Port
 
 DEFAULT_RTOL = 1e-6  # CVode's relative tolerance; the absolute one is rtol times each state's nominal
@@ -81,7 +81,11 @@ class MeInstance(FmuInstance):
         return self.md.modelExchange.modelIdentifier
 
     def _slave(self):
-        check_hosted_version(self.path, self.md.fmiVersion)
+        if self.md.fmiVersion.startswith("3."):
+            raise NotImplementedError(f"FMU {self.path} is FMI {self.md.fmiVersion}: the harness hosts FMI 3.0 through "
+                                      f"co-simulation only, not Model Exchange; run --interface me with --fmi 2, or "
+                                      f"--interface cs with --fmi 3")
+        check_version(self.path, self.md.fmiVersion, self.fmi)
         return FMU2Model(guid=self.md.guid, unzipDirectory=str(self.unzip_dir),
                          modelIdentifier=self._model_identifier(), instanceName=self.name)
 

@@ -1,4 +1,4 @@
-"""A per-process pool of FMU instances, reused through fmi2Reset.
+"""A per-process pool of FMU instances, reused through fmi2Reset (fmi3Reset for FMI 3.0).
 
 A worker that runs many short cases spends much of each one extracting the FMU's zip and loading
 its library when every run instantiates afresh. With the pool active in a process
@@ -22,7 +22,7 @@ from pathlib import Path
 
 from fmpy import extract
 
-from cosim.fmu.hosting import FmuInstance
+from cosim.fmu.hosting import FmuInstance, open_instance
 
 
 class InstancePool:
@@ -59,7 +59,7 @@ class InstancePool:
                 folder = Path(extract(str(path), unzipdir=tempfile.mkdtemp(prefix="cosim-pool-")))
                 self._extracted[file_key] = folder
             self.created += 1
-        return FmuInstance(path, name, extracted=folder)
+        return open_instance(path, name, extracted=folder)
 
     def give_back(self, instance: FmuInstance) -> None:
         """Reset the instance and keep it for the next borrower; free it if it does not reset."""

@@ -18,6 +18,7 @@ import ctypes
 import cffi
 
 from cosim.fmu.hosting import FmuError, FmuInstance
+from cosim.fmu.hosting_fmi3 import step_flags
 
 _WARNING = 1  # fmi2Warning: the last status that is not a failure
 _C_TYPES = {"Real": ctypes.c_double, "Integer": ctypes.c_int}
@@ -25,6 +26,11 @@ _FFI = cffi.FFI()
 # fmi2Status f(fmi2Component, const fmi2ValueReference*, size_t, value*), the values by address.
 _BY_ADDRESS = "int(*)(void *, void *, size_t, intptr_t)"
 _DO_STEP = "int(*)(void *, double, double, int)"
+# FMI 3.0: fmi3Status f(fmi3Instance, const fmi3ValueReference*, size_t, value*, size_t nValues), and
+# fmi3DoStep(instance, t, h, noSetFMUStatePriorToCurrentPoint, *eventHandlingNeeded, *terminateSimulation,
+# *earlyReturn, *lastSuccessfulTime).
+_BY_ADDRESS_3 = "int(*)(void *, void *, size_t, intptr_t, size_t)"
+_DO_STEP_3 = "int(*)(void *, double, double, _Bool, _Bool *, _Bool *, _Bool *, double *)"
 
 
 def _function(dll, name: str, prototype: str):
@@ -35,6 +41,14 @@ def _pointer(address: int):
     return _FFI.cast("void *", address)
 
 
+def _one_version(ports) -> int:
+    """The FMI version of the ports' instances, refused if they mix versions (one call form per loop)."""
+    versions = {port.fmi for port in ports}
+    if len(versions) > 1:
+        raise ValueError(f"ports of FMI versions {sorted(versions)} in one call sequence: host one FMI version")
+    return versions.pop() if versions else 2
+
+
 class Port:
     """A fixed group of variables of one type, read or written with one call."""
 
@@ -43,29 +57,37 @@ class Port:
             raise ValueError(f"a port carries Real or Integer variables, not {kind!r}")
         self.instance, self.names, self.kind = instance, tuple(names), kind
         for name in self.names:
-            declared = instance.variables[name].type if name in instance.variables else None
+            declared = instance.kinds.get(name)
             if declared != kind:
                 raise ValueError(f"{instance.name}: {name!r} is {declared or 'no variable'}, not {kind}")
+        self.fmi, self.type_name = instance.fmi, instance.type_name(kind)
         self.n = len(self.names)
         self._vr = (ctypes.c_uint * self.n)(*(instance.vr(name) for name in self.names))
         self.vr = _pointer(ctypes.addressof(self._vr))
         self.values = (_C_TYPES[kind] * self.n)()  # the port's own buffer, for get() and set()
         self._buffer = ctypes.addressof(self.values)
         self.component = _pointer(instance.fmu.component)
-        self._get = _function(instance.fmu.dll, f"fmi2Get{kind}", _BY_ADDRESS)
-        self._set = _function(instance.fmu.dll, f"fmi2Set{kind}", _BY_ADDRESS)
+        prototype = _BY_ADDRESS if self.fmi == 2 else _BY_ADDRESS_3
+        self._get = _function(instance.fmu.dll, f"fmi{self.fmi}Get{self.type_name}", prototype)
+        self._set = _function(instance.fmu.dll, f"fmi{self.fmi}Set{self.type_name}", prototype)
 
     def get_at(self, address: int) -> None:
         """Write the values to memory at ``address`` (n doubles or ints)."""
-        status = self._get(self.component, self.vr, self.n, address)
+        if self.fmi == 2:
+            status = self._get(self.component, self.vr, self.n, address)
+        else:
+            status = self._get(self.component, self.vr, self.n, address, self.n)
         if status > _WARNING:
-            self._fail(f"get{self.kind}", status)
+            self._fail(f"get{self.type_name}", status)
 
     def set_at(self, address: int) -> None:
         """Set the values from memory at ``address``."""
-        status = self._set(self.component, self.vr, self.n, address)
+        if self.fmi == 2:
+            status = self._set(self.component, self.vr, self.n, address)
+        else:
+            status = self._set(self.component, self.vr, self.n, address, self.n)
         if status > _WARNING:
-            self._fail(f"set{self.kind}", status)
+            self._fail(f"set{self.type_name}", status)
 
     def get(self) -> list:
         self.get_at(self._buffer)
@@ -79,7 +101,7 @@ class Port:
 
     def _fail(self, call: str, status: int) -> None:
         raise FmuError(self.instance.name, f"{call}({', '.join(self.names)})", self.instance.t,
-                       list(self.instance.messages), status)
+                       list(self.instance.messages), status, self.fmi)
 
 
 class CallSequence:
@@ -88,12 +110,19 @@ class CallSequence:
 
     def __init__(self, calls: list[tuple[Port, str, int]]):
         """``calls``: ``(port, "get" or "set", byte offset in the row)``, in the order to make them."""
+        self.fmi = _one_version(port for port, _, _ in calls)
         self.calls = [(port._get if direction == "get" else port._set, port.component, port.vr, port.n, offset,
-                       port, f"{direction}{port.kind}") for port, direction, offset in calls]
+                       port, f"{direction}{port.type_name}") for port, direction, offset in calls]
 
     def __call__(self, row: int) -> None:
+        if self.fmi == 2:
+            for function, component, vr, n, offset, port, call in self.calls:
+                status = function(component, vr, n, row + offset)
+                if status > _WARNING:
+                    port._fail(call, status)
+            return
         for function, component, vr, n, offset, port, call in self.calls:
-            status = function(component, vr, n, row + offset)
+            status = function(component, vr, n, row + offset, n)  # FMI 3.0: nValues after the values
             if status > _WARNING:
                 port._fail(call, status)
 
@@ -104,23 +133,36 @@ class TableCalls:
 
     def __init__(self, calls: list[tuple[Port, str, int, int]]):
         """``calls``: ``(port, "get" or "set", base address, stride in bytes)``, in the order to make them."""
+        self.fmi = _one_version(port for port, _, _, _ in calls)
         self.calls = [(port._get if direction == "get" else port._set, port.component, port.vr, port.n, base, stride,
-                       port, f"{direction}{port.kind}") for port, direction, base, stride in calls]
+                       port, f"{direction}{port.type_name}") for port, direction, base, stride in calls]
 
     def __call__(self, k: int) -> None:
+        if self.fmi == 2:
+            for function, component, vr, n, base, stride, port, call in self.calls:
+                status = function(component, vr, n, base + k * stride)
+                if status > _WARNING:
+                    port._fail(call, status)
+            return
         for function, component, vr, n, base, stride, port, call in self.calls:
-            status = function(component, vr, n, base + k * stride)
+            status = function(component, vr, n, base + k * stride, n)  # FMI 3.0: nValues after the values
             if status > _WARNING:
                 port._fail(call, status)
 
 
 class Steppers:
-    """``fmi2DoStep`` of several instances from the same time, called directly in order."""
+    """``fmi2DoStep``/``fmi3DoStep`` of several instances from the same time, called directly in order."""
 
     def __init__(self, instances: list[FmuInstance]):
-        self.calls = [(_function(i.fmu.dll, "fmi2DoStep", _DO_STEP), _pointer(i.fmu.component), i) for i in instances]
+        self.fmi2 = all(i.fmi == 2 for i in instances)
+        self.calls = [(_function(i.fmu.dll, "fmi2DoStep", _DO_STEP), _pointer(i.fmu.component), i)
+                      for i in instances] if self.fmi2 else [stepper(i) for i in instances]
 
     def __call__(self, t: float, h: float) -> None:
+        if not self.fmi2:
+            for step in self.calls:
+                step(t, h)
+            return
         for do_step, component, instance in self.calls:
             status = do_step(component, t, h, 1)
             if status > _WARNING:
@@ -141,3 +183,30 @@ class Stepper:
         if status > _WARNING:
             self.instance.t = t
             raise FmuError(self.instance.name, "doStep", t, list(self.instance.messages), status)
+
+
+class Fmi3Stepper:
+    """``fmi3DoStep`` of one instance, called directly; its out-arguments checked after every step
+    (:func:`cosim.fmu.hosting_fmi3.step_flags`)."""
+
+    def __init__(self, instance: FmuInstance):
+        self.instance = instance
+        self._do_step = _function(instance.fmu.dll, "fmi3DoStep", _DO_STEP_3)
+        self._component = _pointer(instance.fmu.component)
+        self._flags = _FFI.new("_Bool[3]")  # eventHandlingNeeded, terminateSimulation, earlyReturn
+        self._last = _FFI.new("double *")  # lastSuccessfulTime
+        self._event, self._terminate, self._early = self._flags, self._flags + 1, self._flags + 2
+
+    def __call__(self, t: float, h: float) -> None:
+        flags = self._flags
+        status = self._do_step(self._component, t, h, True, self._event, self._terminate, self._early, self._last)
+        if status > _WARNING:
+            self.instance.t = t
+            raise FmuError(self.instance.name, "doStep", t, list(self.instance.messages), status, 3)
+        if flags[0] or flags[1] or flags[2]:
+            step_flags(self.instance, t, flags[0], flags[1], flags[2], self._last[0])
+
+
+def stepper(instance: FmuInstance) -> Stepper | Fmi3Stepper:
+    """The direct step call of an instance's FMI version."""
+    return Stepper(instance) if instance.fmi == 2 else Fmi3Stepper(instance)

@@ -32,9 +32,9 @@ from strut_fmi import registry
 from strut_fmi.table import QUARTER_CAR_VARIABLES, RIG_VARIABLES, STRUT_VARIABLES
 
 from cosim.fmu import pool as instance_pool
-from cosim.fmu.hosting import FmuInstance
+from cosim.fmu.hosting import FmuInstance, open_instance
 from cosim.fmu.model_exchange import DEFAULT_RTOL, MeInstance
-from cosim.fmu.ports import CallSequence, Port, Stepper
+from cosim.fmu.ports import CallSequence, Port, stepper
 from cosim.harness.parameters import ParameterSet, route_parameters
 from cosim.inputs.motion import Mode
 
@@ -109,7 +109,7 @@ class Coupling:
             elif self._pool is not None:
                 self.instances[role] = self._pool.borrow(self.paths[role], role)
             else:
-                self.instances[role] = FmuInstance(self.paths[role], role)
+                self.instances[role] = open_instance(self.paths[role], role)  # FMI 2.0 or 3.0, as the file says
 
     def close(self) -> None:
         for instance in self.instances.values():
@@ -138,7 +138,7 @@ class Coupling:
         self.strut_out = Port(strut, STRUT_SIGNALS)
         self.strut_states = Port(strut, STRUT_STATES, "Integer")
         self.strut_cmd = {name: Port(strut, (name,), "Integer") for name in VALVES}
-        self.steppers = [instance.advance if isinstance(instance, MeInstance) else Stepper(instance)
+        self.steppers = [instance.advance if isinstance(instance, MeInstance) else stepper(instance)
                          for instance in (self.instances[role] for role in self.roles)]
 
     def set_command(self, name: str, value: int) -> None:
@@ -160,7 +160,7 @@ class Coupling:
         """Every parameter value each FMU holds, read back after initialisation."""
         used = {}
         for role, instance in self.instances.items():
-            used[role] = {name: bool(instance.get(name)) if var.type == "Boolean" else instance.get(name)
+            used[role] = {name: bool(instance.get(name)) if instance.kinds[name] == "Boolean" else instance.get(name)
                           for name, var in instance.variables.items() if var.causality == "parameter"}
         return used
 
