@@ -468,16 +468,23 @@ def build_native_one(spec: NativeSpec, out_dir: Path, platforms: tuple[str, ...]
                                    "hydropneumatic-strut-fmu native build (cosim/fmu/native_build.py)", states,
                                    EVENT_INDICATORS.get(spec.model_identifier, 0))
         (root / "modelDescription.xml").write_bytes(rewrite_model_description(skeleton, spec.variables, states))
-        built = Path(tmp) / f"{spec.model_identifier}.fmu"
-        write_zip(built, root)
-        problems = validate(built)
-        if problems:
-            raise BuildError(f"{spec.model_identifier} (native): fmpy validate reports:\n  " + "\n  ".join(problems))
-        errors = fmutool_check(built)
-        if errors:
-            raise BuildError(f"{spec.model_identifier} (native): fmutool -check reports:\n  " + "\n  ".join(errors))
-        target = out_dir / f"{spec.model_identifier}.fmu"
-        shutil.copy2(built, target)
+        return package_checked(root, out_dir, spec.model_identifier, "native", reports)
+
+
+def package_checked(root: Path, out_dir: Path, model: str, label: str, reports: list) -> NativeBuild:
+    """Zip the staged FMU folder ``root`` (beside it), check the file with fmpy validate and fmutool
+    (BuildError naming ``model (label)`` on a finding), copy it to ``out_dir/<model>.fmu``; the
+    binaries' reports then name their place in it. Shared by the FMI 2.0 and FMI 3.0 builds."""
+    built = root.parent / f"{model}.fmu"
+    write_zip(built, root)
+    problems = validate(built)
+    if problems:
+        raise BuildError(f"{model} ({label}): fmpy validate reports:\n  " + "\n  ".join(problems))
+    errors = fmutool_check(built)
+    if errors:
+        raise BuildError(f"{model} ({label}): fmutool -check reports:\n  " + "\n  ".join(errors))
+    target = out_dir / f"{model}.fmu"
+    shutil.copy2(built, target)
     for report in reports:
         report.path = f"{target}!/binaries/{report.platform}/{Path(report.path).name}"
     return NativeBuild(target, reports)

@@ -19,16 +19,14 @@ as the FMI 2.0 build's do. The GUID of the sources is the ``instantiationToken``
 
 from __future__ import annotations
 
-import shutil
 import tempfile
 from dataclasses import replace
 from pathlib import Path
 
-from cosim.fmu.compliance import fmutool_check, validate
 from cosim.fmu.model_description import BuildError, spec_metadata
 from cosim.fmu.model_description_fmi3 import build_description_fmi3, model_description_fmi3
 from cosim.fmu.native_build import (NATIVE_FMUS, PLATFORMS, RESOURCES_NOTE, BinaryReport, NativeBuild, NativeSpec,
-                                    check_binary, compile_binary, fmi_include_dir, stage_sources, write_zip)
+                                    check_binary, compile_binary, fmi_include_dir, package_checked, stage_sources)
 
 FMI3_FUNCTIONS = tuple("fmi3" + name for name in (
     "GetVersion SetDebugLogging InstantiateModelExchange InstantiateCoSimulation InstantiateScheduledExecution "
@@ -110,19 +108,7 @@ def build_native_fmi3_one(spec: NativeSpec, out_dir: Path, platforms: tuple[str,
         (root / "modelDescription.xml").write_bytes(model_description_fmi3(
             model, token, spec.variables, spec_metadata(spec),
             "hydropneumatic-strut-fmu native build (cosim/fmu/native_build_fmi3.py)"))
-        built = Path(tmp) / f"{model}.fmu"
-        write_zip(built, root)
-        problems = validate(built)
-        if problems:
-            raise BuildError(f"{model} (native, FMI 3.0): fmpy validate reports:\n  " + "\n  ".join(problems))
-        errors = fmutool_check(built)
-        if errors:
-            raise BuildError(f"{model} (native, FMI 3.0): fmutool -check reports:\n  " + "\n  ".join(errors))
-        target = out_dir / f"{model}.fmu"
-        shutil.copy2(built, target)
-    for report in reports:
-        report.path = f"{target}!/binaries/{report.platform}/{Path(report.path).name}"
-    return NativeBuild(target, reports)
+        return package_checked(root, out_dir, model, "native, FMI 3.0", reports)
 
 
 def build_native_fmi3_all(out_dir: Path, platforms: tuple[str, ...] = ("linux64",)) -> list[NativeBuild]:
