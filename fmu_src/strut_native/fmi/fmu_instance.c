@@ -259,13 +259,37 @@ static void rebuild_if_needed(FmuInstance *inst)
     inst->model = model;
 }
 
-static void copy_outputs(const FmuInstance *inst, unsigned char *to, const unsigned char *from)
+/* The Real outputs first, then the others (inst->outputs' order), each by type: not memcpy of a size
+ * known at run time, which gcc makes a rep movsb. The table and the rows are read into locals once:
+ * stores through unsigned char may alias anything. */
+static void copy_outputs(const FmuInstance *inst, unsigned char *to, unsigned char *from)
 {
-    size_t i;
-    for (i = 0; i < inst->output_count; i++) {
-        const FmuVariable *v = &inst->table->variables[inst->outputs[i]];
-        memcpy(to + v->offset, from + v->offset, v->type == FMU_REAL ? sizeof(double) : sizeof(int));
+    const FmuVariable *variables = inst->table->variables;
+    const size_t *rows = inst->outputs;
+    size_t i, n_real = inst->real_output_count, n = inst->output_count;
+    for (i = 0; i < n_real; i++) {
+        const FmuVariable *v = &variables[rows[i]];
+        *real_at(to, v) = *real_at(from, v);
     }
+    for (; i < n; i++) {
+        const FmuVariable *v = &variables[rows[i]];
+        *int_at(to, v) = *int_at(from, v);
+    }
+}
+
+/* The first Real output of scratch that is not finite, or NULL. */
+static const FmuVariable *non_finite_output(const FmuInstance *inst)
+{
+    const FmuVariable *variables = inst->table->variables;
+    const size_t *rows = inst->outputs;
+    size_t i, n_real = inst->real_output_count;
+    for (i = 0; i < n_real; i++) {
+        const FmuVariable *v = &variables[rows[i]];
+        if (!isfinite(*real_at(inst->scratch, v))) {
+            return v;
+        }
+    }
+    return NULL;
 }
 
 static void note_output_problem(FmuInstance *inst, const char *problem)
@@ -282,7 +306,7 @@ static void note_output_problem(FmuInstance *inst, const char *problem)
  * The binding writes every output member of scratch (its other members are not read). */
 static void update_outputs(FmuInstance *inst)
 {
-    size_t i;
+    const FmuVariable *v;
     rebuild_if_needed(inst);
     if (!inst->outputs_stale || inst->model == NULL) {
         return;
@@ -295,14 +319,12 @@ static void update_outputs(FmuInstance *inst)
         note_output_problem(inst, inst->msg);
         return;
     }
-    for (i = 0; i < inst->output_count; i++) {
-        const FmuVariable *v = &inst->table->variables[inst->outputs[i]];
-        if (v->type == FMU_REAL && !isfinite(*real_at(inst->scratch, v))) {
-            char problem[128];
-            snprintf(problem, sizeof problem, "non-finite output %s = %g", v->name, *real_at(inst->scratch, v));
-            note_output_problem(inst, problem);
-            return;
-        }
+    v = non_finite_output(inst);
+    if (v != NULL) {
+        char problem[128];
+        snprintf(problem, sizeof problem, "non-finite output %s = %g", v->name, *real_at(inst->scratch, v));
+        note_output_problem(inst, problem);
+        return;
     }
     copy_outputs(inst, inst->values, inst->scratch);
     inst->outputs_stale = 0;
@@ -553,7 +575,13 @@ static int allocate(FmuInstance *inst, const char *name, const char *resource_ur
         return 0;
     }
     for (i = 0; i < table->count; i++) {
-        if (table->variables[i].causality == FMU_OUTPUT) {
+        if (table->variables[i].causality == FMU_OUTPUT && table->variables[i].type == FMU_REAL) {
+            inst->outputs[inst->output_count++] = i;
+        }
+    }
+    inst->real_output_count = inst->output_count;
+    for (i = 0; i < table->count; i++) {
+        if (table->variables[i].causality == FMU_OUTPUT && table->variables[i].type != FMU_REAL) {
             inst->outputs[inst->output_count++] = i;
         }
     }
