@@ -109,7 +109,7 @@ static model_status derivatives(const Strut *s, const double state[5], double x,
     return MODEL_OK;
 }
 
-static model_status check_inputs(const Strut *s, double x, double v, const char *when, char *msg)
+static model_status input_problem(const Strut *s, double x, double v, const char *when, char *msg)
 {
     char a[32], b[32], c[32], d[32];
     const char *names[2] = {"x", "v"};
@@ -136,6 +136,16 @@ static model_status check_inputs(const Strut *s, double x, double v, const char 
         return MODEL_STROKE_LIMIT;
     }
     return MODEL_OK;
+}
+
+/* The inputs' test, inline on the hot path (x inside the stroke is finite); input_problem words
+ * the message, in strut.py's order of the checks. */
+static inline model_status check_inputs(const Strut *s, double x, double v, const char *when, char *msg)
+{
+    if (s->x_lo <= x && x <= s->x_hi && isfinite(v)) {
+        return MODEL_OK;
+    }
+    return input_problem(s, x, v, when, msg);
 }
 
 /* Gas temperature of accumulator 1 once the input x has replaced the extrapolated one (x_end):
