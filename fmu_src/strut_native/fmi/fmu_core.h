@@ -68,7 +68,7 @@ struct FmuInstance {
     unsigned char *scratch;        /* outputs being evaluated */
     unsigned char *explicitly_set; /* by row */
     unsigned char *fresh;          /* by row: inputs set since the last step */
-    size_t *outputs;               /* the rows of the outputs, the Real ones first */
+    const FmuVariable **outputs;   /* the outputs' variables, the Real ones first */
     size_t output_count, real_output_count;
     void *model;
     int parameters_changed;        /* before initialisation: the model lags the parameters */

@@ -260,33 +260,29 @@ static void rebuild_if_needed(FmuInstance *inst)
 }
 
 /* The Real outputs first, then the others (inst->outputs' order), each by type: not memcpy of a size
- * known at run time, which gcc makes a rep movsb. The table and the rows are read into locals once:
- * stores through unsigned char may alias anything. */
+ * known at run time, which gcc makes a rep movsb. The list is read into locals once: stores through
+ * unsigned char may alias anything. */
 static void copy_outputs(const FmuInstance *inst, unsigned char *to, unsigned char *from)
 {
-    const FmuVariable *variables = inst->table->variables;
-    const size_t *rows = inst->outputs;
+    const FmuVariable *const *outputs = inst->outputs;
     size_t i, n_real = inst->real_output_count, n = inst->output_count;
     for (i = 0; i < n_real; i++) {
-        const FmuVariable *v = &variables[rows[i]];
-        *real_at(to, v) = *real_at(from, v);
+        *real_at(to, outputs[i]) = *real_at(from, outputs[i]);
     }
     for (; i < n; i++) {
-        const FmuVariable *v = &variables[rows[i]];
-        *int_at(to, v) = *int_at(from, v);
+        *int_at(to, outputs[i]) = *int_at(from, outputs[i]);
     }
 }
 
 /* The first Real output of scratch that is not finite, or NULL. */
 static const FmuVariable *non_finite_output(const FmuInstance *inst)
 {
-    const FmuVariable *variables = inst->table->variables;
-    const size_t *rows = inst->outputs;
+    const FmuVariable *const *outputs = inst->outputs;
+    unsigned char *scratch = inst->scratch;
     size_t i, n_real = inst->real_output_count;
     for (i = 0; i < n_real; i++) {
-        const FmuVariable *v = &variables[rows[i]];
-        if (!isfinite(*real_at(inst->scratch, v))) {
-            return v;
+        if (!isfinite(*real_at(scratch, outputs[i]))) {
+            return outputs[i];
         }
     }
     return NULL;
@@ -569,20 +565,20 @@ static int allocate(FmuInstance *inst, const char *name, const char *resource_ur
     inst->scratch = calloc(1, table->values_size);
     inst->explicitly_set = calloc(1, table->count);
     inst->fresh = calloc(1, table->count);
-    inst->outputs = calloc(table->count, sizeof(size_t));
+    inst->outputs = calloc(table->count, sizeof *inst->outputs);
     if (inst->name == NULL || inst->values == NULL || inst->scratch == NULL || inst->explicitly_set == NULL ||
         inst->fresh == NULL || inst->outputs == NULL || !set_start_values(inst) || !fmu_me_allocate(inst)) {
         return 0;
     }
     for (i = 0; i < table->count; i++) {
         if (table->variables[i].causality == FMU_OUTPUT && table->variables[i].type == FMU_REAL) {
-            inst->outputs[inst->output_count++] = i;
+            inst->outputs[inst->output_count++] = &table->variables[i];
         }
     }
     inst->real_output_count = inst->output_count;
     for (i = 0; i < table->count; i++) {
         if (table->variables[i].causality == FMU_OUTPUT && table->variables[i].type != FMU_REAL) {
-            inst->outputs[inst->output_count++] = i;
+            inst->outputs[inst->output_count++] = &table->variables[i];
         }
     }
     return 1;
