@@ -68,8 +68,8 @@ typedef struct Circuit { double Q1, Q2, V1, p1, dT1, p2, dT2; } Circuit;
 /* ---- equations ------------------------------------------------------------------------------- */
 
 /* Flows, volume V1, pressures and temperature rates at one instant; Q2 = 0 behind a closed valve. */
-static inline model_status circuit(const Strut *s, double T1, double T2, double V2, double Q2, double x, double v,
-                            int spring_open, Circuit *c, char *msg)
+static inline model_status circuit(const Strut *s, double T1, double T2, double V2, double Q2, double x,
+                                   double v, int spring_open, Circuit *c, char *msg)
 {
     double A = s->A;
     model_status status;
