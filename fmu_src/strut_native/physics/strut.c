@@ -68,8 +68,8 @@ typedef struct Circuit { double Q1, Q2, V1, p1, dT1, p2, dT2; } Circuit;
 /* ---- equations ------------------------------------------------------------------------------- */
 
 /* Flows, volume V1, pressures and temperature rates at one instant; Q2 = 0 behind a closed valve. */
-static model_status circuit(const Strut *s, double T1, double T2, double V2, double Q2, double x, double v,
-                            int spring_open, Circuit *c, char *msg)
+static inline model_status circuit(const Strut *s, double T1, double T2, double V2, double Q2, double x,
+                                   double v, int spring_open, Circuit *c, char *msg)
 {
     double A = s->A;
     model_status status;
@@ -109,7 +109,7 @@ static model_status derivatives(const Strut *s, const double state[5], double x,
     return MODEL_OK;
 }
 
-static model_status check_inputs(const Strut *s, double x, double v, const char *when, char *msg)
+static model_status input_problem(const Strut *s, double x, double v, const char *when, char *msg)
 {
     char a[32], b[32], c[32], d[32];
     const char *names[2] = {"x", "v"};
@@ -136,6 +136,16 @@ static model_status check_inputs(const Strut *s, double x, double v, const char 
         return MODEL_STROKE_LIMIT;
     }
     return MODEL_OK;
+}
+
+/* The inputs' test, inline on the hot path (x inside the stroke is finite); input_problem words
+ * the message, in strut.py's order of the checks. */
+static inline model_status check_inputs(const Strut *s, double x, double v, const char *when, char *msg)
+{
+    if (s->x_lo <= x && x <= s->x_hi && isfinite(v)) {
+        return MODEL_OK;
+    }
+    return input_problem(s, x, v, when, msg);
 }
 
 /* Gas temperature of accumulator 1 once the input x has replaced the extrapolated one (x_end):
