@@ -38,6 +38,8 @@ class Fmi3Instance(FmuInstance):
     """One instance of an FMI 3.0 co-simulation FMU, addressed by variable name."""
 
     fmi = 3
+    # fmi3InstantiateCoSimulation's choices (Model Exchange, cosim.fmu.model_exchange.Fmi3MeInstance: none).
+    instantiate_options = {"eventModeUsed": False, "earlyReturnAllowed": False}
 
     def _slave(self):
         check_version(self.path, self.md.fmiVersion, self.fmi)
@@ -50,7 +52,7 @@ class Fmi3Instance(FmuInstance):
             self.messages.append(message.decode("utf-8", "replace"))
 
         # fmpy keeps the callback on the slave for the instance's life.
-        self.fmu.instantiate(loggingOn=True, eventModeUsed=False, earlyReturnAllowed=False, logMessage=log)
+        self.fmu.instantiate(loggingOn=True, logMessage=log, **self.instantiate_options)
 
     def _accessors(self) -> tuple[dict, dict]:
         fmu = self.fmu

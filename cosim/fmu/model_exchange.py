@@ -1,6 +1,13 @@
-"""An FMU hosted through FMI 2.0 Model Exchange and integrated by fmpy's CVode, behind the same
-calls the master makes on a co-simulation instance: set inputs, get outputs, switch a discrete
-input, advance from one communication point to the next.
+"""An FMU hosted through FMI 2.0 or FMI 3.0 Model Exchange and integrated by fmpy's CVode, behind
+the same calls the master makes on a co-simulation instance: set inputs, get outputs, switch a
+discrete input, advance from one communication point to the next.
+
+One loop serves both versions: the few calls whose names differ (``fmi2NewDiscreteStates`` and
+``fmi3UpdateDiscreteStates``, ``fmi2GetDerivatives`` and ``fmi3GetContinuousStateDerivatives``,
+the C functions' prefix, fmpy's class) are an :class:`MeCalls` per version;
+:class:`Fmi3MeInstance` adds FMI 3.0's instantiation, accessors and initialisation
+(:class:`~cosim.fmu.hosting_fmi3.Fmi3Instance`'s) and :func:`open_me_instance` picks the class
+by the version the file declares.
 
 Why a loop of our own on fmpy's lower-level API (``FMU2Model`` and ``fmpy.sundials``) rather than
 ``fmpy.simulate_fmu(fmi_type="ModelExchange")`` with an input table:
@@ -28,25 +35,49 @@ from __future__ import annotations
 
 import ctypes
 import math
+from dataclasses import dataclass
+from pathlib import Path
 
 import cffi
-from fmpy.fmi1 import FMICallException
+from fmpy import read_model_description
 from fmpy.fmi2 import FMU2Model
+from fmpy.fmi3 import FMU3Model
 from fmpy.sundials import CVodeSolver
 from fmpy.sundials.cvode import CV_NORMAL, CV_ROOT_RETURN, CVode, CVodeGetRootInfo
 from fmpy.sundials.libraries import sundials_cvode
 from fmpy.sundials.nvector_serial import NV_DATA_S
 
 from cosim.fmu.hosting import FmuError, FmuInstance, check_version
+from cosim.fmu.hosting_fmi3 import Fmi3Instance
 from cosim.fmu.ports import Port
 
 DEFAULT_RTOL = 1e-6  # CVode's relative tolerance; the absolute one is rtol times each state's nominal
 _TIME_TOLERANCE = 1e-12  # s: an event this close to a communication point is at it
 _JUMP_TOLERANCE = 1e-12  # of a held input's unit (m for x): a smaller jump at a communication point is round-off
-_WARNING = 1  # fmi2Warning: the last status that is not a failure
+_WARNING = 1  # fmi2Warning, fmi3Warning: the last status that is not a failure
 _FFI = cffi.FFI()
 _SET_TIME = "int(*)(void *, double)"
-_ARRAY = "int(*)(void *, intptr_t, size_t)"  # fmi2SetContinuousStates, fmi2GetDerivatives, ...
+_ARRAY = "int(*)(void *, intptr_t, size_t)"  # fmi2SetContinuousStates, fmi3GetContinuousStateDerivatives, ...
+
+
+@dataclass(frozen=True)
+class MeCalls:
+    """What the Model Exchange loop calls by another name in each FMI version; the rest (enter event
+    and continuous-time mode, completed integrator step, states, nominals, event indicators) is
+    named alike in fmpy, and the C functions' arguments are the same."""
+
+    model: type  # fmpy's class of the instance
+    update: str  # fmpy's method of the event iteration, returning (needed, terminate, _, _, defined, next time)
+    derivatives: str  # fmpy's method that fills the derivatives, and the C function's name after the prefix
+    prefix: str  # of the C functions: fmi2, fmi3
+
+    def function(self, fmu, name: str, prototype: str):
+        """The C function ``<prefix><name>`` of the FMU's library, to be called through cffi."""
+        return _function(fmu.dll, self.prefix + name, prototype)
+
+
+FMI2_ME = MeCalls(FMU2Model, "newDiscreteStates", "getDerivatives", "fmi2")
+FMI3_ME = MeCalls(FMU3Model, "updateDiscreteStates", "getContinuousStateDerivatives", "fmi3")
 
 _set_stop_time = sundials_cvode.CVodeSetStopTime
 _set_stop_time.argtypes = [ctypes.c_void_p, ctypes.c_double]
@@ -60,9 +91,11 @@ class NoModelExchange(ValueError):
 class MeInstance(FmuInstance):
     """One instance of an FMU through FMI 2.0 Model Exchange, stepped by CVode between the master's
     communication points. ``hold``: ``(value, rate)`` pairs of Real inputs, the value held as
-    ``value + rate (t - t_k)`` over a step (the strut's ``("x", "v")``)."""
+    ``value + rate (t - t_k)`` over a step (the strut's ``("x", "v")``). FMI 3.0:
+    :class:`Fmi3MeInstance`; :func:`open_me_instance` picks by the file."""
 
     interface = "me"
+    calls = FMI2_ME
 
     def __init__(self, fmu_path, instance_name: str | None = None, hold: tuple[tuple[str, str], ...] = (),
                  rtol: float = DEFAULT_RTOL):
@@ -77,17 +110,14 @@ class MeInstance(FmuInstance):
 
     def _model_identifier(self) -> str:
         if self.md.modelExchange is None:
-            raise NoModelExchange(f"FMU {self.path} offers no Model Exchange interface (FMI 2.0 co-simulation only)")
+            raise NoModelExchange(f"FMU {self.path} offers no Model Exchange interface (FMI {self.md.fmiVersion} "
+                                  f"co-simulation only)")
         return self.md.modelExchange.modelIdentifier
 
     def _slave(self):
-        if self.md.fmiVersion.startswith("3."):
-            raise NotImplementedError(f"FMU {self.path} is FMI {self.md.fmiVersion}: the harness hosts FMI 3.0 through "
-                                      f"co-simulation only, not Model Exchange; run --interface me with --fmi 2, or "
-                                      f"--interface cs with --fmi 3")
         check_version(self.path, self.md.fmiVersion, self.fmi)
-        return FMU2Model(guid=self.md.guid, unzipDirectory=str(self.unzip_dir),
-                         modelIdentifier=self._model_identifier(), instanceName=self.name)
+        return self.calls.model(guid=self.md.guid, unzipDirectory=str(self.unzip_dir),
+                                modelIdentifier=self._model_identifier(), instanceName=self.name)
 
     def initialize(self, start_time: float = 0.0, **values) -> None:
         super().initialize(start_time, **values)
@@ -124,11 +154,13 @@ class MeInstance(FmuInstance):
         self.hold_end = now
 
     def _event_iteration(self) -> None:
-        """fmi2NewDiscreteStates until the FMU needs no more; its next time event kept."""
+        """fmi2NewDiscreteStates (fmi3UpdateDiscreteStates) until the FMU needs no more; its next
+        time event kept."""
+        update = self.calls.update
         while True:
-            needed, terminate, _, _, defined, next_time = self._call("newDiscreteStates", self.fmu.newDiscreteStates)
+            needed, terminate, _, _, defined, next_time = self._call(update, getattr(self.fmu, update))
             if terminate:
-                raise FmuError(self.name, "newDiscreteStates", self.t, list(self.messages) + ["terminateSimulation"])
+                raise FmuError(self.name, update, self.t, list(self.messages) + ["terminateSimulation"], fmi=self.fmi)
             if not needed:
                 break
         self.next_event = next_time if defined else math.inf
@@ -147,16 +179,31 @@ class MeInstance(FmuInstance):
             self.solver.inputs_at(self.t)
             step_event, terminate = self._call("completedIntegratorStep", self.fmu.completedIntegratorStep)
             if terminate:
-                raise FmuError(self.name, "completedIntegratorStep", self.t, list(self.messages) + ["terminate"])
+                raise FmuError(self.name, "completedIntegratorStep", self.t, list(self.messages) + ["terminate"],
+                               fmi=self.fmi)
             if root or step_event or abs(self.t - self.next_event) <= _TIME_TOLERANCE:
                 self.switch()
         self.hold_end = [value0 + rate0 * (t_end - t) for value0, rate0, _ in self.hold_start]
 
-    def _call(self, call: str, fn, *args):
-        try:
-            return fn(*args)
-        except FMICallException as exc:
-            raise FmuError(self.name, call, self.t, list(self.messages), exc.status) from exc
+
+class Fmi3MeInstance(MeInstance, Fmi3Instance):
+    """One instance of an FMU through FMI 3.0 Model Exchange: :class:`MeInstance`'s loop on
+    :data:`FMI3_ME`'s calls, with :class:`~cosim.fmu.hosting_fmi3.Fmi3Instance`'s instantiation
+    (without the co-simulation options), accessors, initialisation and FMU state."""
+
+    calls = FMI3_ME
+    instantiate_options = {}  # fmi3InstantiateModelExchange has no event mode or early return to choose
+
+
+def open_me_instance(fmu_path: Path, instance_name: str | None = None, **options) -> MeInstance:
+    """A Model Exchange instance of the FMU at ``fmu_path`` through the FMI version the file declares
+    (``options``: :class:`MeInstance`'s ``hold`` and ``rtol``)."""
+    path = Path(fmu_path)
+    if not path.exists():
+        raise FileNotFoundError(f"FMU {path} not found: build it with `strut-cosim build`")
+    version = read_model_description(str(path)).fmiVersion
+    cls = Fmi3MeInstance if version.startswith("3.") else MeInstance
+    return cls(path, instance_name, **options)
 
 
 def _function(dll, name: str, prototype: str):
@@ -175,13 +222,15 @@ class _Solver(CVodeSolver):
         fmu, md = instance.fmu, instance.md
         self.instance, self.t, self.failure = instance, t0, None
         self.component = _FFI.cast("void *", fmu.component)
-        self._set_time = _function(fmu.dll, "fmi2SetTime", _SET_TIME)
-        self._set_x = _function(fmu.dll, "fmi2SetContinuousStates", _ARRAY)
-        self._get_dx = _function(fmu.dll, "fmi2GetDerivatives", _ARRAY)
-        self._get_z = _function(fmu.dll, "fmi2GetEventIndicators", _ARRAY)
+        calls = instance.calls
+        self._set_time = calls.function(fmu, "SetTime", _SET_TIME)
+        self._set_x = calls.function(fmu, "SetContinuousStates", _ARRAY)
+        self._get_dx = calls.function(fmu, calls.derivatives[0].upper() + calls.derivatives[1:], _ARRAY)
+        self._get_z = calls.function(fmu, "GetEventIndicators", _ARRAY)
         self.n_z = md.numberOfEventIndicators
         super().__init__(nx=md.numberOfContinuousStates, nz=md.numberOfEventIndicators,
-                         get_x=fmu.getContinuousStates, set_x=fmu.setContinuousStates, get_dx=fmu.getDerivatives,
+                         get_x=fmu.getContinuousStates, set_x=fmu.setContinuousStates,
+                         get_dx=getattr(fmu, calls.derivatives),
                          get_z=fmu.getEventIndicators, get_nominals=fmu.getNominalsOfContinuousStates,
                          set_time=fmu.setTime, input=None, startTime=t0, relativeTolerance=rtol, maxNumSteps=5000)
         self.evaluations = 0
@@ -206,7 +255,7 @@ class _Solver(CVodeSolver):
     def _check(self, status: int, call: str, t: float) -> None:
         if status > _WARNING:
             instance = self.instance
-            raise FmuError(instance.name, call, t, list(instance.messages), status)
+            raise FmuError(instance.name, call, t, list(instance.messages), status, instance.fmi)
 
     def f(self, t, y, ydot, user_data):
         return self._at(t, y, self._get_dx, _address(ydot), self.nx)
@@ -227,7 +276,8 @@ class _Solver(CVodeSolver):
             if cause is not None:
                 raise cause
             detail = self.error_info[3] if self.error_info else f"flag {flag}"
-            raise FmuError(self.instance.name, "CVode", t, list(self.instance.messages) + [f"CVode: {detail}"])
+            raise FmuError(self.instance.name, "CVode", t, list(self.instance.messages) + [f"CVode: {detail}"],
+                           fmi=self.instance.fmi)
         self.t = reached.value
         self.set_time(self.t)
         self.set_x(self.px, self.nx)

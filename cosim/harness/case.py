@@ -112,9 +112,6 @@ def hosting_choice(flavour: str, interface: str, fmi: int, rtol: float | None) -
     if flavour == "python" and (interface != "cs" or fmi != 2):
         raise ValueError(f"the python flavour is FMI 2.0 co-simulation only (pythonfmu has no Model Exchange and "
                          f"no FMI 3.0), not interface {interface!r} with FMI {fmi}: use the native flavour")
-    if interface == "me" and fmi == 3:
-        raise ValueError("interface 'me' with FMI 3: the harness hosts FMI 3.0 through co-simulation only (its Model "
-                         "Exchange loop is FMI 2.0's): use --interface me with --fmi 2, or --interface cs with --fmi 3")
     rtol = DEFAULT_RTOL if rtol is None else rtol
     if isinstance(rtol, bool) or not isinstance(rtol, (int, float)) or not 0.0 < rtol < 1.0:
         raise ValueError(f"rtol = {rtol!r} must be a number in (0, 1)")

@@ -33,7 +33,7 @@ from strut_fmi.table import QUARTER_CAR_VARIABLES, RIG_VARIABLES, STRUT_VARIABLE
 
 from cosim.fmu import pool as instance_pool
 from cosim.fmu.hosting import FmuInstance, open_instance
-from cosim.fmu.model_exchange import DEFAULT_RTOL, MeInstance
+from cosim.fmu.model_exchange import DEFAULT_RTOL, MeInstance, open_me_instance
 from cosim.fmu.ports import CallSequence, Port, stepper
 from cosim.harness.parameters import ParameterSet, route_parameters
 from cosim.inputs.motion import Mode
@@ -105,7 +105,7 @@ class Coupling:
         self._pool = instance_pool.active()
         for role in self.roles:
             if self.interfaces[role] == "me":  # not pooled: a pool holds co-simulation instances
-                self.instances[role] = MeInstance(self.paths[role], role, hold=(("x", "v"),), rtol=self.rtol)
+                self.instances[role] = open_me_instance(self.paths[role], role, hold=(("x", "v"),), rtol=self.rtol)
             elif self._pool is not None:
                 self.instances[role] = self._pool.borrow(self.paths[role], role)
             else:

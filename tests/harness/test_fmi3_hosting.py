@@ -1,6 +1,7 @@
-"""The master hosting FMI 3.0 co-simulation (--fmi 3): the same numbers as FMI 2.0 bit for bit on
-a coupled protocol and a trace, validate's cases passing, a failed fmi3DoStep named with its time,
-fmi3DoStep's out-arguments checked, the FMU state, and the choices still refused."""
+"""The master hosting FMI 3.0 (--fmi 3): co-simulation and Model Exchange give the same numbers as
+FMI 2.0 bit for bit on a coupled protocol and a trace, validate's cases passing, a failed
+fmi3DoStep named with its time, fmi3DoStep's out-arguments checked, the FMU state, and the choices
+still refused."""
 
 from __future__ import annotations
 
@@ -15,6 +16,7 @@ from cosim.cli import main
 from cosim.fmu import pool as instance_pool
 from cosim.fmu.hosting import FmuError, FmuInstance, open_instance
 from cosim.fmu.hosting_fmi3 import Fmi3Instance, step_flags
+from cosim.fmu.model_exchange import Fmi3MeInstance, MeInstance, open_me_instance
 from cosim.harness.case import run_setup
 from cosim.harness.master import simulate
 from cosim.harness.traces import load_trace
@@ -55,6 +57,56 @@ def test_the_command_line_runs_fmi_3_and_records_the_version(native_fmus, native
     fmus = sidecar["run"]["fmus"]
     assert {role: fmu["fmi_version"] for role, fmu in fmus.items()} == {"strut": "3.0", "rig": "3.0"}
     assert all("native-fmi3" in fmu["file"] for fmu in fmus.values())
+
+
+@pytest.mark.filterwarnings("ignore::cosim.harness.master.EquilibriumWarning")
+@pytest.mark.parametrize("source, mode, duration", [
+    ("valve-timing", None, 2.0),  # the strut alone: a valve switch each, delayed, in event mode
+    ("step-30", "sdof", 0.3),  # the strut under the SprungMassRig
+    ("step-30", "quarter-car", 0.3),
+])
+def test_model_exchange_through_fmi_3_gives_fmi_2s_numbers_to_the_bit(native_fmus, native_fmi3_fmus, source, mode,
+                                                                       duration):
+    """The same loop on fmpy's CVode, the same C core behind either ABI: the same steps, events and
+    numbers, not only within the solver's tolerance."""
+    motion = load_trace(CASES / f"{source}.csv.gz") if mode is None else protocol(source)
+    setup = run_setup(motion, duration=duration, interface="me", **({} if mode is None else {"mode": mode}))
+    fmi2, fmi3 = simulate(native_fmus, setup), simulate(native_fmi3_fmus, setup.but(fmi=3))
+    assert fmi3.ok and fmi3.info.interfaces["strut"] == "me"
+    assert {role: fmu["fmi_version"] for role, fmu in fmi3.info.fmus.items()} == dict.fromkeys(fmi3.info.fmus, "3.0")
+    assert fmi3.info.me_events == fmi2.info.me_events > 0
+    assert fmi3.info.me_evaluations == fmi2.info.me_evaluations
+    pd.testing.assert_frame_equal(fmi3.frame, fmi2.frame, check_exact=True)
+
+
+def test_a_model_exchange_instance_opens_by_the_files_version(native_fmus, native_fmi3_fmus):
+    with open_me_instance(native_fmi3_fmus[STRUT], "s3") as fmi3, open_me_instance(native_fmus[STRUT], "s2") as fmi2:
+        assert type(fmi3) is Fmi3MeInstance and (fmi3.fmi, fmi3.interface) == (3, "me")
+        assert type(fmi2) is MeInstance and (fmi2.fmi, fmi2.interface) == (2, "me")
+    with pytest.raises(ValueError, match=r"is FMI 3\.0, not FMI 2\.0"):
+        MeInstance(native_fmi3_fmus[STRUT])
+
+
+def test_the_command_line_runs_model_exchange_through_fmi_3(native_fmus, native_fmi3_fmus, tmp_path, capsys):
+    code = main(["run", "--protocol", "step-30", "--t-end", "0.2", "--interface", "me", "--fmi", "3",
+                 "--out", str(tmp_path), "--fmu-dir", str(_root(native_fmus)), "--no-plot", "--quiet"])
+    assert code == 0
+    assert "strut Model Exchange (fmpy's CVode" in capsys.readouterr().out
+    run = json.loads((tmp_path / "step-30.json").read_text())["run"]
+    assert run["interfaces"] == {"strut": "me", "rig": "cs"}
+    assert {role: (fmu["fmi_version"], fmu["interface"]) for role, fmu in run["fmus"].items()} == {
+        "strut": ("3.0", "me"), "rig": ("3.0", "cs")}
+
+
+def test_validate_through_fmi_3_model_exchange_meets_what_fmi_2s_meets(native_fmus, native_fmi3_fmus, tmp_path):
+    folder = tmp_path / "cases"
+    folder.mkdir()
+    for suffix in (".csv.gz", ".json"):
+        shutil.copy(CASES / f"spring-characteristic_spring-on{suffix}", folder)
+    results = {fmi: validate.validate_folder(folder, _root(native_fmus), tmp_path / f"out{fmi}", interface="me",
+                                             fmi=fmi)[0] for fmi in (2, 3)}
+    assert [(r.name, r.passed, r.met) for r in results[3]] == [("spring-characteristic_spring-on", True, 1.0)]
+    assert [(r.passed, r.met) for r in results[3]] == [(r.passed, r.met) for r in results[2]]
 
 
 def test_validate_through_fmi_3_passes_the_reference_cases(native_fmus, native_fmi3_fmus, tmp_path):
@@ -138,7 +190,7 @@ def test_an_fmi_3_file_is_not_opened_as_fmi_2(native_fmi3_fmus):
 
 @pytest.mark.parametrize("keywords, message", [
     ({"flavour": "python", "fmi": 3}, "the python flavour is FMI 2.0 co-simulation only"),
-    ({"interface": "me", "fmi": 3}, "the harness hosts FMI 3.0 through co-simulation only"),
+    ({"flavour": "python", "interface": "me", "fmi": 3}, "not interface 'me' with FMI 3"),
 ])
 def test_what_fmi_3_hosting_does_not_do_is_refused_by_value(keywords, message):
     with pytest.raises(ValueError, match=message):
