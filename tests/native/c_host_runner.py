@@ -129,12 +129,15 @@ def sanitized_fmu(fmu: Path, folder: Path, platform: str = "linux64") -> Path:
 ME_HOST_SOURCE = Path(__file__).resolve().parent / "me_host.c"
 
 
-def compile_me_host(folder: Path, sanitize: bool = False) -> Path:
-    """me_host.c: a Model Exchange master of its own (RK4 and event handling), optionally with the sanitizers."""
-    exe = Path(folder) / ("me_host_sanitized" if sanitize else "me_host")
+def compile_me_host(folder: Path, sanitize: bool = False, fmi: int = 2) -> Path:
+    """me_host.c: a Model Exchange master of its own (RK4 and event handling), optionally with the
+    sanitizers; ``fmi`` 3: the same loop on FMI 3.0's calls (-DME_HOST_FMI3, me_host_fmi.h)."""
+    exe = Path(folder) / ("me_host" + ("_fmi3" if fmi == 3 else "") + ("_sanitized" if sanitize else ""))
     flags = ("-O1", *SANITIZE) if sanitize else ("-O2",)
-    subprocess.run([shutil.which("cc"), "-std=c99", *flags, "-Wall", "-Wextra", "-Werror", f"-I{fmi_include_dir()}",
-                    str(ME_HOST_SOURCE), "-o", str(exe), "-ldl", "-lm"], check=True, capture_output=True, text=True)
+    version = ("-DME_HOST_FMI3",) if fmi == 3 else ()
+    subprocess.run([shutil.which("cc"), "-std=c99", *flags, *version, "-Wall", "-Wextra", "-Werror",
+                    f"-I{fmi_include_dir()}", str(ME_HOST_SOURCE), "-o", str(exe), "-ldl", "-lm"], check=True,
+                   capture_output=True, text=True)
     return exe
 
 
@@ -142,7 +145,8 @@ def run_me_host(exe: Path, fmu: Path, reals: dict[str, np.ndarray], integers: di
                 outputs: list[str], h: float, substeps: int, work: Path, rates: dict[str, str] | None = None
                 ) -> tuple[dict, dict[str, np.ndarray]]:
     """Run the ME host on input columns sampled at t_k = k h (``rates``: input -> the column that is its
-    rate, carried over each step); returns its RESULT and the output columns at t_k."""
+    rate, carried over each step); returns its RESULT and the output columns at t_k. An FMI 3.0 FMU
+    needs the host compiled for it (``compile_me_host(..., fmi=3)``)."""
     from fmpy import read_model_description
 
     md = read_model_description(str(fmu))
@@ -152,8 +156,8 @@ def run_me_host(exe: Path, fmu: Path, reals: dict[str, np.ndarray], integers: di
     n = len(next(iter(reals.values()))) - 1
     folder, guid = extract(fmu, work / fmu.stem)
     types = {v.name: v.type for v in md.modelVariables}
-    real_out = [o for o in outputs if types[o] == "Real"]
-    int_out = [o for o in outputs if types[o] != "Real"]
+    real_out = [o for o in outputs if types[o] in ("Real", "Float64")]  # FMI 2.0's name, FMI 3.0's
+    int_out = [o for o in outputs if o not in real_out]
     lines = ["reals %d %s" % (len(names), " ".join(f"{vr[r]} {names.index(rates[r]) if r in rates else -1}"
                                                    for r in names)),
              "integers %d %s" % (len(integers), " ".join(str(vr[i]) for i in integers)),

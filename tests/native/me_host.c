@@ -1,4 +1,5 @@
-/* A Model Exchange master without Python: one FMI 2.0 ME FMU loaded with dlopen, its continuous
+/* A Model Exchange master without Python: one FMI 2.0 ME FMU (built with -DME_HOST_FMI3: FMI 3.0;
+ * the calls of each version in me_host_fmi.h, the loop the same) loaded with dlopen, its continuous
  * states integrated by this file's own fixed-step classical RK4, with the standard's event handling:
  * time events (the FMU's nextEventTime, each landed on exactly), state events (a sign change of an
  * event indicator, located by bisection of the step), and step events (the inputs of each
@@ -8,6 +9,8 @@
  *   me_host FMU_DIR MODEL GUID INPUT_FILE OUT_FILE|- H N SUBSTEPS NX NZ
  *
  * NX, NZ: the FMU's numbers of continuous states and event indicators (its modelDescription's).
+ * FMU_DIR: the extracted FMU (binaries/linux64/, FMI 3.0: binaries/x86_64-linux/); GUID: FMI 3.0's
+ * instantiationToken.
  *
  * INPUT_FILE: a header of three lines, then N + 1 rows of input values at t_k = k H:
  *   reals R vr_1 rate_1 ... vr_R rate_R   (rate_i: the 0-based column of the real that is
@@ -29,44 +32,21 @@
 #include <string.h>
 #include <time.h>
 
-#include "fmi2Functions.h"
+#include "me_host_fmi.h"
 
 #define MAX_VARS 64
 #define BISECTIONS 60
 
-typedef struct Api {
-    fmi2InstantiateTYPE *instantiate;
-    fmi2FreeInstanceTYPE *free_instance;
-    fmi2SetupExperimentTYPE *setup_experiment;
-    fmi2EnterInitializationModeTYPE *enter_initialization;
-    fmi2ExitInitializationModeTYPE *exit_initialization;
-    fmi2TerminateTYPE *terminate;
-    fmi2GetRealTYPE *get_real;
-    fmi2GetIntegerTYPE *get_integer;
-    fmi2SetRealTYPE *set_real;
-    fmi2SetIntegerTYPE *set_integer;
-    fmi2EnterEventModeTYPE *enter_event_mode;
-    fmi2NewDiscreteStatesTYPE *new_discrete_states;
-    fmi2EnterContinuousTimeModeTYPE *enter_continuous_mode;
-    fmi2CompletedIntegratorStepTYPE *completed_step;
-    fmi2SetTimeTYPE *set_time;
-    fmi2SetContinuousStatesTYPE *set_states;
-    fmi2GetContinuousStatesTYPE *get_states;
-    fmi2GetDerivativesTYPE *get_derivatives;
-    fmi2GetEventIndicatorsTYPE *get_indicators;
-} Api;
-
 typedef struct Inputs {
     size_t n_real, n_int, n_out, n_int_out;
-    fmi2ValueReference vr_real[MAX_VARS], vr_int[MAX_VARS], vr_out[MAX_VARS], vr_int_out[MAX_VARS];
+    ValueRef vr_real[MAX_VARS], vr_int[MAX_VARS], vr_out[MAX_VARS], vr_int_out[MAX_VARS];
     int rate[MAX_VARS];
     double *reals;  /* (N + 1) x n_real */
-    int *ints;      /* (N + 1) x n_int */
+    Int *ints;      /* (N + 1) x n_int */
 } Inputs;
 
 typedef struct Host {
-    Api api;
-    fmi2Component c;
+    Fmu api;
     const Inputs *in;
     size_t nx, nz;
     double x[MAX_VARS], z[MAX_VARS];
@@ -77,57 +57,17 @@ typedef struct Host {
     long time_events, state_events, rk4_steps;
 } Host;
 
-static void logger(fmi2ComponentEnvironment env, fmi2String name, fmi2Status status, fmi2String category,
-                   fmi2String message, ...)
+static void check(int status, const char *call, double t)
 {
-    (void)env;
-    fprintf(stderr, "[%s %d %s] %s\n", name, (int)status, category, message);
-}
-
-static void check(fmi2Status status, const char *call, double t)
-{
-    if (status != fmi2OK) {
-        fprintf(stderr, "%s failed with status %d at t = %.17g s\n", call, (int)status, t);
+    if (status != 0) {
+        fprintf(stderr, "%s failed with status %d at t = %.17g s\n", call, status, t);
         exit(1);
     }
-}
-
-static void *symbol(void *library, const char *name)
-{
-    void *p = dlsym(library, name);
-    if (p == NULL) {
-        fprintf(stderr, "missing symbol %s\n", name);
-        exit(1);
-    }
-    return p;
-}
-
-static void bind(Api *api, void *library)
-{
-    *(void **)&api->instantiate = symbol(library, "fmi2Instantiate");
-    *(void **)&api->free_instance = symbol(library, "fmi2FreeInstance");
-    *(void **)&api->setup_experiment = symbol(library, "fmi2SetupExperiment");
-    *(void **)&api->enter_initialization = symbol(library, "fmi2EnterInitializationMode");
-    *(void **)&api->exit_initialization = symbol(library, "fmi2ExitInitializationMode");
-    *(void **)&api->terminate = symbol(library, "fmi2Terminate");
-    *(void **)&api->get_real = symbol(library, "fmi2GetReal");
-    *(void **)&api->get_integer = symbol(library, "fmi2GetInteger");
-    *(void **)&api->set_real = symbol(library, "fmi2SetReal");
-    *(void **)&api->set_integer = symbol(library, "fmi2SetInteger");
-    *(void **)&api->enter_event_mode = symbol(library, "fmi2EnterEventMode");
-    *(void **)&api->new_discrete_states = symbol(library, "fmi2NewDiscreteStates");
-    *(void **)&api->enter_continuous_mode = symbol(library, "fmi2EnterContinuousTimeMode");
-    *(void **)&api->completed_step = symbol(library, "fmi2CompletedIntegratorStep");
-    *(void **)&api->set_time = symbol(library, "fmi2SetTime");
-    *(void **)&api->set_states = symbol(library, "fmi2SetContinuousStates");
-    *(void **)&api->get_states = symbol(library, "fmi2GetContinuousStates");
-    *(void **)&api->get_derivatives = symbol(library, "fmi2GetDerivatives");
-    *(void **)&api->get_indicators = symbol(library, "fmi2GetEventIndicators");
 }
 
 /* ---- the input file ---- */
 
-static int read_header_line(FILE *f, const char *word, size_t *n, fmi2ValueReference vr[], int rate[])
+static int read_header_line(FILE *f, const char *word, size_t *n, ValueRef vr[], int rate[])
 {
     char got[32];
     size_t i;
@@ -157,7 +97,7 @@ static int read_inputs(const char *path, long n, Inputs *in)
         return 0;
     }
     in->reals = malloc((size_t)(n + 1) * (in->n_real + 1) * sizeof(double));
-    in->ints = malloc((size_t)(n + 1) * (in->n_int + 1) * sizeof(int));
+    in->ints = malloc((size_t)(n + 1) * (in->n_int + 1) * sizeof(Int));
     for (k = 0; k <= n && in->reals != NULL && in->ints != NULL; k++) {
         for (i = 0; i < in->n_real; i++) {
             if (fscanf(f, "%lf", &in->reals[(size_t)k * in->n_real + i]) != 1) {
@@ -189,16 +129,16 @@ static void set_continuous_inputs(Host *h, double t)
         u[i] = in->rate[i] >= 0 ? row[i] + row[in->rate[i]] * (t - h->t_k) : row[i];
     }
     if (in->n_real > 0) {
-        check(h->api.set_real(h->c, in->vr_real, in->n_real, u), "fmi2SetReal", t);
+        check(fmu_set_reals(&h->api, in->vr_real, in->n_real, u), FMI_NAME("Set" FMI_REAL), t);
     }
 }
 
 static void derivatives(Host *h, double t, const double x[], double dx[])
 {
-    check(h->api.set_time(h->c, t), "fmi2SetTime", t);
+    check(h->api.set_time(h->api.c, t), FMI_NAME("SetTime"), t);
     set_continuous_inputs(h, t);
-    check(h->api.set_states(h->c, x, h->nx), "fmi2SetContinuousStates", t);
-    check(h->api.get_derivatives(h->c, dx, h->nx), "fmi2GetDerivatives", t);
+    check(h->api.set_states(h->api.c, x, h->nx), FMI_NAME("SetContinuousStates"), t);
+    check(h->api.get_derivatives(h->api.c, dx, h->nx), FMI_DERIVATIVES, t);
 }
 
 /* One classical RK4 step of length dt from (t, x0) into x1; the FMU is left at (t + dt, x1). */
@@ -214,9 +154,9 @@ static void rk4(Host *h, double t, double dt, const double x0[], double x1[])
     for (i = 0; i < h->nx; i++) xs[i] = x0[i] + dt * k3[i];
     derivatives(h, t + dt, xs, k4);
     for (i = 0; i < h->nx; i++) x1[i] = x0[i] + dt / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
-    check(h->api.set_time(h->c, t + dt), "fmi2SetTime", t + dt);
+    check(h->api.set_time(h->api.c, t + dt), FMI_NAME("SetTime"), t + dt);
     set_continuous_inputs(h, t + dt);
-    check(h->api.set_states(h->c, x1, h->nx), "fmi2SetContinuousStates", t + dt);
+    check(h->api.set_states(h->api.c, x1, h->nx), FMI_NAME("SetContinuousStates"), t + dt);
     h->rk4_steps++;
 }
 
@@ -234,45 +174,50 @@ static int crossed(const Host *h, const double z[])
 static void indicators(Host *h, double z[], double t)
 {
     if (h->nz > 0) {
-        check(h->api.get_indicators(h->c, z, h->nz), "fmi2GetEventIndicators", t);
+        check(h->api.get_indicators(h->api.c, z, h->nz), FMI_NAME("GetEventIndicators"), t);
     }
 }
 
 /* ---- events ---- */
 
-/* Event mode at t: the row's discrete inputs (at a communication point), the event iteration,
- * back to continuous time with the states and indicators as the event left them. */
-static void event(Host *h, double t, int set_row)
+/* The event iteration at t until the FMU needs no more; its next time event kept; back to
+ * continuous time with the states and indicators as the event left them. */
+static void event_iteration(Host *h, double t)
 {
-    fmi2EventInfo info;
-    const Inputs *in = h->in;
-    check(h->api.enter_event_mode(h->c), "fmi2EnterEventMode", t);
-    if (set_row) {
-        set_continuous_inputs(h, t);
-        if (in->n_int > 0) {
-            check(h->api.set_integer(h->c, in->vr_int, in->n_int, &in->ints[(size_t)h->k * in->n_int]),
-                  "fmi2SetInteger", t);
-        }
-    }
+    int needed = 0, terminate = 0;
     do {
-        check(h->api.new_discrete_states(h->c, &info), "fmi2NewDiscreteStates", t);
-        if (info.terminateSimulation) {
+        check(fmu_update_discrete_states(&h->api, &needed, &terminate, &h->next_event_defined, &h->next_event),
+              FMI_UPDATE, t);
+        if (terminate) {
             fprintf(stderr, "the FMU asked to terminate at t = %.17g s\n", t);
             exit(1);
         }
-    } while (info.newDiscreteStatesNeeded);
-    h->next_event_defined = info.nextEventTimeDefined;
-    h->next_event = info.nextEventTime;
-    check(h->api.enter_continuous_mode(h->c), "fmi2EnterContinuousTimeMode", t);
-    check(h->api.get_states(h->c, h->x, h->nx), "fmi2GetContinuousStates", t);
+    } while (needed);
+    check(h->api.enter_continuous_mode(h->api.c), FMI_NAME("EnterContinuousTimeMode"), t);
+    check(h->api.get_states(h->api.c, h->x, h->nx), FMI_NAME("GetContinuousStates"), t);
     indicators(h, h->z, t);
+}
+
+/* Event mode at t: the row's discrete inputs (at a communication point), the event iteration. */
+static void event(Host *h, double t, int set_row)
+{
+    const Inputs *in = h->in;
+    check(h->api.enter_event_mode(h->api.c), FMI_NAME("EnterEventMode"), t);
+    if (set_row) {
+        set_continuous_inputs(h, t);
+        if (in->n_int > 0) {
+            check(fmu_set_integers(&h->api, in->vr_int, in->n_int, &in->ints[(size_t)h->k * in->n_int]),
+                  FMI_NAME("Set" FMI_INTEGER), t);
+        }
+    }
+    event_iteration(h, t);
 }
 
 /* After an accepted step to t: the FMU may ask for an event of its own (step event). */
 static void completed(Host *h, double t)
 {
-    fmi2Boolean enter_event = fmi2False, terminate = fmi2False;
-    check(h->api.completed_step(h->c, fmi2True, &enter_event, &terminate), "fmi2CompletedIntegratorStep", t);
+    int enter_event = 0, terminate = 0;
+    check(fmu_completed_step(&h->api, &enter_event, &terminate), FMI_NAME("CompletedIntegratorStep"), t);
     if (terminate) {
         fprintf(stderr, "the FMU asked to terminate at t = %.17g s\n", t);
         exit(1);
@@ -340,16 +285,16 @@ static void interval(Host *h, double H, long substeps)
 static void write_outputs(Host *h, FILE *out, double t)
 {
     double y[MAX_VARS];
-    fmi2Integer iy[MAX_VARS];
+    Int iy[MAX_VARS];
     size_t i;
     if (out == NULL) {
         return;
     }
     if (h->in->n_out > 0) {
-        check(h->api.get_real(h->c, h->in->vr_out, h->in->n_out, y), "fmi2GetReal", t);
+        check(fmu_get_reals(&h->api, h->in->vr_out, h->in->n_out, y), FMI_NAME("Get" FMI_REAL), t);
     }
     if (h->in->n_int_out > 0) {
-        check(h->api.get_integer(h->c, h->in->vr_int_out, h->in->n_int_out, iy), "fmi2GetInteger", t);
+        check(fmu_get_integers(&h->api, h->in->vr_int_out, h->in->n_int_out, iy), FMI_NAME("Get" FMI_INTEGER), t);
     }
     fprintf(out, "%.17g", t);
     for (i = 0; i < h->in->n_out; i++) fprintf(out, " %.17g", y[i]);
@@ -360,22 +305,13 @@ static void write_outputs(Host *h, FILE *out, double t)
 static void initialise(Host *h)
 {
     const Inputs *in = h->in;
-    fmi2EventInfo info;
-    check(h->api.setup_experiment(h->c, fmi2False, 0.0, 0.0, fmi2False, 0.0), "fmi2SetupExperiment", 0.0);
-    check(h->api.enter_initialization(h->c), "fmi2EnterInitializationMode", 0.0);
+    check(fmu_enter_initialization(&h->api), FMI_NAME("EnterInitializationMode"), 0.0);
     set_continuous_inputs(h, 0.0);
     if (in->n_int > 0) {
-        check(h->api.set_integer(h->c, in->vr_int, in->n_int, in->ints), "fmi2SetInteger", 0.0);
+        check(fmu_set_integers(&h->api, in->vr_int, in->n_int, in->ints), FMI_NAME("Set" FMI_INTEGER), 0.0);
     }
-    check(h->api.exit_initialization(h->c), "fmi2ExitInitializationMode", 0.0);
-    do {  /* after initialisation a Model Exchange FMU is in event mode */
-        check(h->api.new_discrete_states(h->c, &info), "fmi2NewDiscreteStates", 0.0);
-    } while (info.newDiscreteStatesNeeded);
-    h->next_event_defined = info.nextEventTimeDefined;
-    h->next_event = info.nextEventTime;
-    check(h->api.enter_continuous_mode(h->c), "fmi2EnterContinuousTimeMode", 0.0);
-    check(h->api.get_states(h->c, h->x, h->nx), "fmi2GetContinuousStates", 0.0);
-    indicators(h, h->z, 0.0);
+    check(h->api.exit_initialization(h->api.c), FMI_NAME("ExitInitializationMode"), 0.0);
+    event_iteration(h, 0.0);  /* after initialisation a Model Exchange FMU is in event mode */
 }
 
 static double seconds(void)
@@ -387,11 +323,8 @@ static double seconds(void)
 
 int main(int argc, char **argv)
 {
-    fmi2CallbackFunctions callbacks = {logger, calloc, free, NULL, NULL};
     Inputs in;
     Host h;
-    char path[4096], uri[4096];
-    void *library;
     FILE *out = NULL;
     double H, start;
     long n, substeps, steps = 0;
@@ -414,20 +347,10 @@ int main(int argc, char **argv)
     if (!read_inputs(argv[4], n, &in)) {
         return 2;
     }
-    snprintf(path, sizeof path, "%s/binaries/linux64/%s.so", argv[1], argv[2]);
-    snprintf(uri, sizeof uri, "file://%s/resources", argv[1]);
-    library = dlopen(path, RTLD_NOW | RTLD_LOCAL);
-    if (library == NULL) {
-        fprintf(stderr, "dlopen %s: %s\n", path, dlerror());
+    if (!fmu_open(&h.api, argv[1], argv[2], argv[3])) {
         return 1;
     }
-    bind(&h.api, library);
     h.in = &in;
-    h.c = h.api.instantiate(argv[2], fmi2ModelExchange, argv[3], uri, &callbacks, fmi2False, fmi2False);
-    if (h.c == NULL) {
-        fprintf(stderr, "fmi2Instantiate %s (Model Exchange) failed\n", argv[2]);
-        return 1;
-    }
     if (strcmp(argv[5], "-") != 0) {
         out = fopen(argv[5], "w");
     }
@@ -445,9 +368,8 @@ int main(int argc, char **argv)
         }
     }
     start = seconds() - start;
-    check(h.api.terminate(h.c), "fmi2Terminate", (double)n * H);
-    h.api.free_instance(h.c);
-    dlclose(library);
+    check(h.api.terminate(h.api.c), FMI_NAME("Terminate"), (double)n * H);
+    fmu_close(&h.api);
     if (out != NULL) {
         fclose(out);
     }

@@ -1,6 +1,7 @@
 """The native strut's FMI 2.0 Model Exchange interface in a master of the suite's own
 (tests/native/me_host.c: C, no Python in the loop, fixed-step RK4 with time, state and step events),
-against the co-simulation interface and against fmpy's CVode.
+against the co-simulation interface and against fmpy's CVode; and the same host built on FMI 3.0's
+calls (-DME_HOST_FMI3) against itself on FMI 2.0, the strut and the quarter car.
 
 Measured (docs/native.md, "A second Model Exchange master"): with the displacement carried along
 its rate over each 1 ms step, as a co-simulation step carries it, the ME host's RK4 reproduces a
@@ -135,3 +136,46 @@ def test_the_end_stops_are_state_events_located_in_the_step(me_host, native_fmus
     assert result["state_events"] == 12  # three periods, past each stop and back
     assert result["rk4_steps"] > result["steps"]  # the steps cut at the crossings
     assert np.abs(me["F"] - cs["F"]).max() < 1e-5 * np.ptp(cs["F"])  # 1.8e-6 measured
+
+
+@pytest.fixture(scope="module")
+def me_host_fmi3(tmp_path_factory):
+    return compile_me_host(tmp_path_factory.mktemp("me_host_fmi3"), fmi=3)
+
+
+def _quarter_car_inputs(t_end=1.0):
+    """A 50 mm bump of 40 ms under a static strut force: the wheel leaves the road behind it."""
+    t = np.arange(0.0, t_end + H / 2, H)
+    bump = (t >= 0.2) & (t < 0.24)
+    z = np.where(bump, 0.05 * np.sin(np.pi * (t - 0.2) / 0.04), 0.0)
+    v = np.where(bump, 0.05 * np.pi / 0.04 * np.cos(np.pi * (t - 0.2) / 0.04), 0.0)
+    return {"F_strut": np.full(len(t), 4000.0), "z_road": z, "v_road": v}
+
+
+@pytest.mark.parametrize("model", ["HydroPneumaticStrut", "QuarterCar"])
+def test_the_me_host_through_fmi3_gives_fmi2s_numbers_to_the_bit(me_host, me_host_fmi3, native_fmus,
+                                                                  native_fmi3_fmus, model, tmp_path):
+    """The same host loop on FMI 3.0's calls (me_host_fmi.h): the strut past its end stops (state
+    events) across delayed valve switches (time events; the spring valve on for 0.1 s only, or the
+    gas passes 600 K), the quarter car's tyre lifting off behind a bump (state events); each the
+    same steps, events and outputs as through FMI 2.0, to the bit."""
+    if model == "HydroPneumaticStrut":
+        t = np.arange(0.0, 1.0 + H / 2, H)
+        w = 2 * np.pi * 1.5
+        sig = _inputs(t, 0.101 * np.sin(w * t), 0.101 * w * np.cos(w * t), spring=(t >= 0.75) & (t < 0.85),
+                      damper=t >= 0.5)
+        reals = {"x": sig["x"], "v": sig["v"]}
+        integers = {"spring_cmd": sig["spring_cmd"], "damper_cmd": sig["damper_cmd"]}
+        outputs, rates = OUTPUTS + ["p1", "T1"], {"x": "v"}
+    else:
+        reals, integers, rates = _quarter_car_inputs(), {}, {"z_road": "v_road"}
+        outputs = ["z_body", "z_wheel", "F_tyre"]
+    runs = {fmi: run_me_host(host, fmus[model], reals, integers, outputs, H, 1, tmp_path / f"fmi{fmi}", rates=rates)
+            for fmi, host, fmus in ((2, me_host, native_fmus), (3, me_host_fmi3, native_fmi3_fmus))}
+    (result2, rows2), (result3, rows3) = runs[2], runs[3]
+    assert result3["state_events"] > 0 and (model == "QuarterCar" or result3["time_events"] >= 2)
+    assert {k: v for k, v in result3.items() if k != "loop_seconds"} == {
+        k: v for k, v in result2.items() if k != "loop_seconds"}
+    assert rows3.keys() == rows2.keys()
+    for name in rows2:
+        np.testing.assert_array_equal(rows3[name], rows2[name], err_msg=name)

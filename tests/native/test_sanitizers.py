@@ -1,6 +1,6 @@
 """AddressSanitizer and UBSan see nothing wrong while the suite's C hosts (no Python in the loop:
-c_host.c over co-simulation, me_host.c over Model Exchange) run the native FMUs rebuilt from their
-shipped sources with the sanitizers.
+c_host.c over co-simulation, me_host.c over Model Exchange, each through FMI 2.0 and FMI 3.0) run
+the native FMUs rebuilt from their shipped sources with the sanitizers.
 
 Marked ``sanitize`` (a few minutes: every FMU compiled again): ``pytest -m sanitize``."""
 
@@ -43,12 +43,17 @@ def test_the_c_host_over_the_co_simulation_interface_is_clean(sanitized, tmp_pat
     assert result["steps"] == 1000 and abs(rows["F"]).max() > 1e4
 
 
-def test_the_me_host_over_the_model_exchange_interface_is_clean(sanitized, tmp_path, monkeypatch):
-    """Time events (a delayed valve switch), state events (the end stops) and step events, sanitized."""
+@pytest.mark.parametrize("fmi", [2, 3])
+def test_the_me_host_over_the_model_exchange_interface_is_clean(sanitized, native_fmi3_fmus, tmp_path, monkeypatch,
+                                                               fmi):
+    """Time events (a delayed valve switch), state events (the end stops) and step events, sanitized;
+    FMI 3.0: the same host on fmi3 calls (-DME_HOST_FMI3) and the FMI 3.0 strut."""
     import numpy as np
 
-    _, fmus = sanitized
-    exe = compile_me_host(tmp_path, sanitize=True)
+    strut = "HydroPneumaticStrut"
+    fmus = (sanitized[1] if fmi == 2 else
+            {strut: sanitized_fmu(native_fmi3_fmus[strut], tmp_path / "fmus", "x86_64-linux")})
+    exe = compile_me_host(tmp_path, sanitize=True, fmi=fmi)
     monkeypatch.setenv("ASAN_OPTIONS", "detect_leaks=1:halt_on_error=1")
     monkeypatch.setenv("UBSAN_OPTIONS", "print_stacktrace=1:halt_on_error=1")
     t = np.arange(0.0, 1.0 + 5e-4, 1e-3)
