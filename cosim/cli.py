@@ -292,8 +292,14 @@ def _build(args: argparse.Namespace) -> int:
         from cosim.fmu.ssp import build_system  # noqa: PLC0415 - lxml
 
         flavour = "python" if args.flavour == "python" else "native"
+        # --fmi both (the default): the FMI 2.0 file, and the FMI 3.0 one beside it for the native flavour.
+        if args.fmi == "both":
+            versions = (2, 3) if flavour == "native" else (2,)
+        else:
+            versions = (int(args.fmi),)
         try:
-            print(f"built {build_system(args.system, Path(args.out).parent, flavour)}  ({checks} on each FMU)")
+            for fmi in versions:
+                print(f"built {build_system(args.system, Path(args.out).parent, flavour, fmi)}  ({checks} on each FMU)")
         except (build.BuildError, ValueError) as exc:
             print(f"strut-cosim build: {exc}", file=sys.stderr)
             return 1
@@ -347,7 +353,9 @@ def _add_build(sub) -> None:
     build.add_argument("--platforms", default="",
                        help="native binaries to cross-compile beside linux64 (ziglang package): win64,darwin64")
     build.add_argument("--system", help="a system of FMUs as SSP instead: rig, quarter-car or vehicle; writes "
-                       "<out>/../ssp/<System>.ssp (build/ssp/ by default)")
+                       "<out>/../ssp/<System>.ssp with FMI 2.0 FMUs and, under --fmi 3 or both, "
+                       "<System>-fmi3.ssp with FMI 3.0 ones (build/ssp/ by default; libcosim runs the FMI 2.0 file "
+                       "only)")
     build.set_defaults(func=_build)
 
 

@@ -274,13 +274,18 @@ def check_version(path: Path, version: str, fmi: int) -> None:
                          f"cosim.fmu.hosting.open_instance, which picks the class by the FMU's version")
 
 
-def open_instance(fmu_path: Path, instance_name: str | None = None, extracted: Path | None = None) -> FmuInstance:
+def open_instance(fmu_path: Path, instance_name: str | None = None, extracted: Path | None = None,
+                  model_description=None) -> FmuInstance:
     """A co-simulation instance of the FMU at ``fmu_path`` through the FMI version the file declares:
-    :class:`FmuInstance` for FMI 2.0, :class:`~cosim.fmu.hosting_fmi3.Fmi3Instance` for FMI 3.0."""
+    :class:`FmuInstance` for FMI 2.0, :class:`~cosim.fmu.hosting_fmi3.Fmi3Instance` for FMI 3.0
+    (``extracted``, ``model_description``: as :class:`FmuInstance` takes them)."""
     path = Path(fmu_path)
     if not path.exists():
         raise FileNotFoundError(f"FMU {path} not found: build it with `strut-cosim build`")
-    md = read_model_description(str(Path(extracted) / "modelDescription.xml") if extracted is not None else str(path))
+    md = model_description
+    if md is None:
+        md = read_model_description(str(Path(extracted) / "modelDescription.xml") if extracted is not None
+                                    else str(path))
     if md.fmiVersion.startswith("3."):
         from cosim.fmu.hosting_fmi3 import Fmi3Instance  # noqa: PLC0415 - it builds on this module
 

@@ -28,8 +28,10 @@ from strut_fmi import registry
 from strut_fmi.units import BASE_UNITS, base_exponents
 
 from cosim.fmu.build import build_one
+from cosim.fmu.hosting import KINDS
 from cosim.fmu.model_description import BuildError
 from cosim.fmu.native_build import build_native_one
+from cosim.fmu.native_build_fmi3 import build_native_fmi3_one
 
 NS = {"ssd": "http://ssp-standard.org/SSP1/SystemStructureDescription",
       "ssc": "http://ssp-standard.org/SSP1/SystemStructureCommon",
@@ -123,14 +125,21 @@ def system(name: str) -> System:
 
 
 # -- building the FMUs and the file ---------------------------------------------------------------------
-def build_fmus(identifiers: tuple[str, ...], out: Path, flavour: str = "native") -> dict[str, Path]:
-    """Build the FMUs of the registry named ``identifiers`` into ``out`` (one flavour); their paths."""
+def build_fmus(identifiers: tuple[str, ...], out: Path, flavour: str = "native", fmi: int = 2) -> dict[str, Path]:
+    """Build the FMUs of the registry named ``identifiers`` into ``out`` (one flavour, one FMI
+    version: 3 is native only); their paths."""
     if flavour not in ("native", "python"):
         raise BuildError(f"flavour {flavour!r}: choose native or python")
+    if fmi not in (2, 3) or isinstance(fmi, bool):
+        raise BuildError(f"fmi = {fmi!r}: choose FMI version 2 or 3")
+    if fmi == 3 and flavour != "native":
+        raise BuildError(f"the {flavour} flavour is FMI 2.0 only (pythonfmu writes no FMI 3.0): use the native one")
     paths = {}
     for identifier in dict.fromkeys(identifiers):
         spec = registry.spec(identifier)
-        if flavour == "native":
+        if fmi == 3:
+            paths[identifier] = build_native_fmi3_one(spec, Path(out)).fmu
+        elif flavour == "native":
             paths[identifier] = build_native_one(spec, Path(out)).fmu
         else:
             paths[identifier] = build_one(spec, Path(out))
@@ -247,11 +256,21 @@ def write_ssp(sys_: System, fmus: dict[str, Path], target: Path) -> Path:
     return target
 
 
-def build_system(name: str, out: Path = Path("build"), flavour: str = "native") -> Path:
-    """``strut-cosim build --system NAME``: the FMUs it needs, then ``<out>/ssp/<System>.ssp``."""
+def ssp_path(out: Path, system_name: str, fmi: int = 2) -> Path:
+    """Where ``build --system`` writes a system's file: ``<out>/ssp/<System>.ssp`` with FMI 2.0
+    FMUs, ``<out>/ssp/<System>-fmi3.ssp`` with FMI 3.0 ones."""
+    return Path(out) / "ssp" / f"{system_name}{'-fmi3' if fmi == 3 else ''}.ssp"
+
+
+def build_system(name: str, out: Path = Path("build"), flavour: str = "native", fmi: int = 2) -> Path:
+    """``strut-cosim build --system NAME``: the FMUs it needs (``<out>/ssp/fmu/<flavour>/``, FMI
+    3.0: ``native-fmi3/``), then the file (:func:`ssp_path`). The SSD is the same for both
+    versions: SSP 1.0's connector types (``Real``, ``Integer``) name FMI 3.0's ``Float64`` and
+    ``Int32`` at the same value references (docs/interface.md, "FMI 3.0")."""
     sys_ = system(name)
-    fmus = build_fmus(tuple(c.model for c in sys_.components), Path(out) / "ssp" / "fmu" / flavour, flavour)
-    return write_ssp(sys_, fmus, Path(out) / "ssp" / f"{sys_.name}.ssp")
+    folder = Path(out) / "ssp" / "fmu" / (flavour if fmi == 2 else f"{flavour}-fmi3")
+    fmus = build_fmus(tuple(c.model for c in sys_.components), folder, flavour, fmi)
+    return write_ssp(sys_, fmus, ssp_path(out, sys_.name, fmi))
 
 
 # -- reading a file back, checked -----------------------------------------------------------------------
@@ -339,7 +358,7 @@ def _check_parameter(source: str, name: str, kind: str, text: str, var) -> objec
     element = f"<ssv:Parameter name={name!r}>"
     if var is None or var.causality != "parameter":
         raise SspError(source, element, "the component's FMU has no such parameter")
-    if kind != var.type:
+    if kind != KINDS.get(var.type, var.type):  # an FMI 3.0 FMU's Float64 and Int32: SSP 1.0's Real and Integer
         raise SspError(source, element, f"a {kind} value for the FMU's {var.type} parameter")
     value = {"Real": float, "Integer": int, "Boolean": lambda s: s == "true", "String": str}[kind](text)
     if kind in ("Real", "Integer"):
@@ -363,7 +382,7 @@ def _read_connection(where: str, node, variables: dict) -> Connection:
         if var is None or var.causality != causality:
             raise SspError(where, element, f"{comp} has no {causality} {connector!r}")
         found.append(var)
-    if found[0].type != found[1].type:
+    if KINDS.get(found[0].type, found[0].type) != KINDS.get(found[1].type, found[1].type):  # FMI 3.0's in FMI 2.0's
         raise SspError(where, element, f"a {found[0].type} output into a {found[1].type} input")
     if (found[0].unit or "") != (found[1].unit or ""):
         raise SspError(where, element, f"unit mismatch: {found[0].unit!r} into {found[1].unit!r}")

@@ -8,7 +8,9 @@ A step is a fixed list of FMI calls on preallocated tables (:class:`_Tables`): p
 set of its inputs per type, gathered from the outputs' row by index arrays, its doStep, and one get
 of its outputs per type straight into the next row (``docs/ssp.md``, "Speed").
 :func:`run_system_libcosim` runs the same file in libcosim (``CosimExecution.from_ssp_file``), the
-drive through its override manipulator, as a second, independent master.
+drive through its override manipulator, as a second, independent master. The harness's master runs
+a file of FMI 2.0 or of FMI 3.0 components (``build --system NAME --fmi 3``) alike; libcosim only
+the FMI 2.0 one.
 """
 
 from __future__ import annotations
@@ -23,10 +25,11 @@ from pathlib import Path
 import numpy as np
 
 from cosim.common.files import atomic_path
-from cosim.fmu.hosting import FmuInstance, extract_fmu
+from cosim.fmu.hosting import KINDS as FMI3_KINDS
+from cosim.fmu.hosting import extract_fmu, open_instance
 from cosim.fmu.libcosim import LibcosimError
 from cosim.fmu.ports import Port, Steppers, TableCalls
-from cosim.fmu.ssp import LoadedSystem, read_ssp
+from cosim.fmu.ssp import LoadedSystem, SspError, read_ssp
 from cosim.inputs import protocols
 from cosim.inputs.roads import four_wheel_roads
 from cosim.inputs.signals import Signal
@@ -96,7 +99,7 @@ def protocol_drive(loaded: LoadedSystem, name: str) -> tuple[Drive, float]:
 
 
 KINDS = ("Real", "Integer")
-_DTYPE = {"Real": np.float64, "Integer": np.intc}  # fmi2Real, fmi2Integer (a C int)
+_DTYPE = {"Real": np.float64, "Integer": np.intc}  # fmi2Real/fmi3Float64, fmi2Integer/fmi3Int32 (a C int)
 
 
 class _Member:
@@ -104,10 +107,12 @@ class _Member:
 
     def __init__(self, loaded: LoadedSystem, name: str, extracted: Path):
         self.name = name
-        self.fmu = FmuInstance(loaded.fmus[name], name, extracted=extracted,
-                               model_description=loaded.descriptions.get(name))
+        # FMI 2.0 or 3.0, as the file says; a step's calls take one version (cosim.fmu.ports).
+        self.fmu = open_instance(loaded.fmus[name], name, extracted=extracted,
+                                 model_description=loaded.descriptions.get(name))
         variables = loaded.variables[name]
-        self.outputs = {kind: [v for v, var in variables.items() if var.causality == "output" and var.type == kind]
+        self.outputs = {kind: [v for v, var in variables.items()
+                               if var.causality == "output" and FMI3_KINDS.get(var.type, var.type) == kind]
                         for kind in KINDS}
         self.sources: dict[str, list] = {kind: [] for kind in KINDS}  # (input, (component, output))
         self.driven: list = []  # (input, (signal, element)) from the drive
@@ -115,7 +120,7 @@ class _Member:
     def wire(self, connections) -> None:
         for c in connections:
             if c.end[0] == self.name:
-                self.sources[self.fmu.variables[c.end[1]].type].append((c.end[1], c.start))
+                self.sources[self.fmu.kinds[c.end[1]]].append((c.end[1], c.start))
 
 
 def _initialise(members: dict, loaded: LoadedSystem, drive: Drive, t0: float) -> None:
@@ -252,10 +257,24 @@ class _Changes:
         return True
 
 
+def _one_fmi_version(path: Path, loaded: LoadedSystem) -> None:
+    """The master binds one FMI version's calls per step (cosim.fmu.ports): a file whose components
+    mix FMI 2.0 and 3.0 is refused, the components of each named."""
+    by_version: dict[str, list[str]] = {}
+    for name, md in loaded.descriptions.items():
+        by_version.setdefault(md.fmiVersion, []).append(name)
+    if len(by_version) > 1:
+        said = "; ".join(f"FMI {version}: {', '.join(names)}" for version, names in sorted(by_version.items()))
+        raise SspError(path, "<ssd:Elements>", f"components of more than one FMI version ({said}): the harness's "
+                       f"master steps the components of a file through one version; build the system with one "
+                       f"(strut-cosim build --system NAME --fmi 2|3)")
+
+
 def run_system(path: Path, drive: Drive, t_end: float | None = None, h: float | None = None) -> SystemRun:
     """Run an ``.ssp`` in the harness's master; every output of every component at each t_k."""
     with tempfile.TemporaryDirectory(prefix="ssp_") as tmp:
         loaded = read_ssp(path, Path(tmp) / "ssp")
+        _one_fmi_version(path, loaded)
         h = h or loaded.system.step_size
         n = int(round((t_end if t_end is not None else loaded.system.stop_time) / h))
         # Each FMU file extracted once: the four struts of a vehicle share one folder (and library).
@@ -315,6 +334,17 @@ def _libcosim_drive(loaded: LoadedSystem, drive: Drive, slaves: dict, refs: dict
     return driven
 
 
+def _libcosim_versions(path: Path, loaded: LoadedSystem) -> None:
+    """A file with FMI 3.0 components is refused by name before libcosim sees it: libcosim (as
+    libcosimpy 0.0.6 ships it) loads FMI 1.0 and 2.0 FMUs only, and says no more than that it
+    could not create the execution. The harness's master (:func:`run_system`) runs such a file."""
+    fmi3 = [name for name, md in loaded.descriptions.items() if md.fmiVersion.startswith("3.")]
+    if fmi3:
+        raise LibcosimError(f"{path}: components {', '.join(fmi3)} are FMI 3.0 FMUs, and libcosim loads FMI 1.0 and "
+                            f"2.0 only: run the file in the harness's master (strut-cosim run --system), or build "
+                            f"the system with FMI 2.0 FMUs (strut-cosim build --system NAME --fmi 2)")
+
+
 def run_system_libcosim(path: Path, drive: Drive, t_end: float | None = None) -> SystemRun:
     """The ``.ssp`` in libcosim: the Real outputs of every component at each t_k (NaN at t0, before
     libcosim has initialised the FMUs in its first step)."""
@@ -323,6 +353,7 @@ def run_system_libcosim(path: Path, drive: Drive, t_end: float | None = None) ->
 
     with tempfile.TemporaryDirectory(prefix="ssp_") as tmp:
         loaded = read_ssp(path, Path(tmp))
+    _libcosim_versions(path, loaded)
     h = loaded.system.step_size
     n = int(round((t_end if t_end is not None else loaded.system.stop_time) / h))
     execution, slaves, refs = _libcosim_execution(path, loaded, drive)

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from cosim.fmu.hosting import FmuError, FmuInstance
-from cosim.fmu.ssp import build_system, read_ssp
+from cosim.fmu.ssp import SspError, build_system, read_ssp
 from cosim.harness.system import Drive, protocol_drive, run_system
 from strut_fmi import registry
 
@@ -84,3 +84,50 @@ def test_a_failing_fmu_stops_the_run_with_its_name_the_call_and_the_time(system_
     with pytest.raises(FmuError, match=r"^strut\w*: doStep failed with fmi2\w+ at t = 0\.\d+ s: .*stroke") as caught:
         run_system(system_ssp, drive, 0.5)
     assert 0.05 < caught.value.t < 0.5
+
+
+@pytest.fixture(scope="module")
+def system_ssp_fmi3(system_ssp, tmp_path_factory):
+    """The same system with the FMI 3.0 FMUs (``build --system NAME --fmi 3``)."""
+    name = {"StrutRig": "rig", "Vehicle4x4": "vehicle"}[system_ssp.stem]
+    return build_system(name, tmp_path_factory.mktemp(f"ssp_{name}_fmi3"), "native", fmi=3)
+
+
+def test_the_fmi3_file_runs_in_the_master_with_the_fmi2_files_numbers_to_the_bit(system_ssp, system_ssp_fmi3,
+                                                                                 tmp_path):
+    """The same SSD, FMI 3.0 components: every output, Integer ones (the vehicle's valve commands)
+    included, equal to the FMI 2.0 file's run."""
+    assert system_ssp_fmi3.name == f"{system_ssp.stem}-fmi3.ssp"
+    loaded = read_ssp(system_ssp_fmi3, tmp_path / "fmi3")
+    assert {md.fmiVersion for md in loaded.descriptions.values()} == {"3.0"}
+    assert read_ssp(system_ssp, tmp_path / "fmi2").system == loaded.system  # the same components, wiring, .ssv
+    protocol = "belgian-25" if "Vehicle4x4" in system_ssp.name else "step-30"
+    drive, _ = protocol_drive(loaded, protocol)
+    fmi2, fmi3 = run_system(system_ssp, drive, 0.3), run_system(system_ssp_fmi3, drive, 0.3)
+    assert list(fmi3.channels) == list(fmi2.channels)
+    assert sum(np.ptp(x) > 0 for x in fmi2.channels.values()) > len(fmi2.channels) // 3
+    for name, expected in fmi2.channels.items():
+        np.testing.assert_array_equal(fmi3.channels[name], expected, err_msg=name)
+
+
+def test_libcosim_is_not_given_an_fmi3_file_and_the_refusal_says_why(system_ssp_fmi3):
+    from cosim.fmu.libcosim import LibcosimError
+    from cosim.harness.system import run_system_libcosim
+
+    drive = Drive({corner: lambda t: (0.0, 0.0, 0.0) for corner in ("", "fl", "fr", "rl", "rr")})
+    with pytest.raises(LibcosimError, match=r"components strut\w*(, \w+)* are FMI 3\.0 FMUs, and libcosim loads FMI "
+                                            r"1\.0 and 2\.0 only: run the file in the harness's master"):
+        run_system_libcosim(system_ssp_fmi3, drive, 0.01)
+
+
+def test_a_file_that_mixes_fmi_versions_is_refused_by_the_master(system_ssp, system_ssp_fmi3, tmp_path):
+    from cosim.fmu.ssp import system, write_ssp
+
+    if system_ssp.stem != "StrutRig":
+        pytest.skip("one system is enough")
+    fmus = {"HydroPneumaticStrut": read_ssp(system_ssp_fmi3, tmp_path / "fmi3").fmus["strut"],
+            "SprungMassRig": read_ssp(system_ssp, tmp_path / "fmi2").fmus["rig"]}
+    mixed = write_ssp(system("rig"), fmus, tmp_path / "Mixed.ssp")
+    drive, _ = protocol_drive(read_ssp(mixed, tmp_path / "drive"), "step-30")
+    with pytest.raises(SspError, match=r"components of more than one FMI version \(FMI 2\.0: rig; FMI 3\.0: strut\)"):
+        run_system(mixed, drive, 0.01)
