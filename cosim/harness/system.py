@@ -383,13 +383,15 @@ def run_system_libcosim(path: Path, drive: Drive, t_end: float | None = None) ->
 
 def run_system_case(path: Path, protocol: str, out: Path, t_end: float | None = None, libcosim: bool = False) -> Path:
     """``strut-cosim run --system FILE.ssp --protocol NAME``: the run's channels as ``<out>/<system>_<protocol>.csv``
-    (written under a temporary name and renamed)."""
+    (``<system>-fmi3_<protocol>.csv`` for a file of FMI 3.0 components, so that it does not overwrite
+    the FMI 2.0 file's run; written under a temporary name and renamed)."""
     with tempfile.TemporaryDirectory(prefix="ssp_") as tmp:
         loaded = read_ssp(path, Path(tmp))
         drive, duration = protocol_drive(loaded, protocol)
     t_end = duration if t_end is None else t_end
     run = (run_system_libcosim if libcosim else run_system)(path, drive, t_end)
-    target = Path(out) / f"{loaded.system.name}_{protocol}{'_libcosim' if libcosim else ''}.csv"
+    fmi3 = "-fmi3" if any(md.fmiVersion.startswith("3.") for md in loaded.descriptions.values()) else ""
+    target = Path(out) / f"{loaded.system.name}{fmi3}_{protocol}{'_libcosim' if libcosim else ''}.csv"
     names = ["time", *run.channels]
     with atomic_path(target) as partial:
         np.savetxt(partial, np.column_stack([run.time, *run.channels.values()]), delimiter=",",

@@ -131,3 +131,15 @@ def test_a_file_that_mixes_fmi_versions_is_refused_by_the_master(system_ssp, sys
     drive, _ = protocol_drive(read_ssp(mixed, tmp_path / "drive"), "step-30")
     with pytest.raises(SspError, match=r"components of more than one FMI version \(FMI 2\.0: rig; FMI 3\.0: strut\)"):
         run_system(mixed, drive, 0.01)
+
+
+def test_the_command_line_runs_an_fmi3_file_beside_the_fmi2_one(system_ssp, system_ssp_fmi3, tmp_path):
+    from cosim.cli import main
+
+    if system_ssp.stem != "StrutRig":
+        pytest.skip("one system is enough")
+    for ssp in (system_ssp, system_ssp_fmi3):
+        assert main(["run", "--system", str(ssp), "--protocol", "step-30", "--t-end", "0.05", "--out",
+                     str(tmp_path)]) == 0
+    fmi2, fmi3 = (tmp_path / "StrutRig_step-30.csv").read_text(), (tmp_path / "StrutRig-fmi3_step-30.csv").read_text()
+    assert fmi3 == fmi2 and len(fmi2.splitlines()) == 52
