@@ -68,7 +68,8 @@ class MeCalls:
 
     model: type  # fmpy's class of the instance
     update: str  # fmpy's method of the event iteration, returning (needed, terminate, _, _, defined, next time)
-    derivatives: str  # fmpy's method that fills the derivatives, and the C function's name after the prefix
+    derivatives: str  # fmpy's method that fills the derivatives
+    c_derivatives: str  # the C function that does, after the prefix
     prefix: str  # of the C functions: fmi2, fmi3
 
     def function(self, fmu, name: str, prototype: str):
@@ -76,8 +77,9 @@ class MeCalls:
         return _function(fmu.dll, self.prefix + name, prototype)
 
 
-FMI2_ME = MeCalls(FMU2Model, "newDiscreteStates", "getDerivatives", "fmi2")
-FMI3_ME = MeCalls(FMU3Model, "updateDiscreteStates", "getContinuousStateDerivatives", "fmi3")
+FMI2_ME = MeCalls(FMU2Model, "newDiscreteStates", "getDerivatives", "GetDerivatives", "fmi2")
+FMI3_ME = MeCalls(FMU3Model, "updateDiscreteStates", "getContinuousStateDerivatives", "GetContinuousStateDerivatives",
+                  "fmi3")
 
 _set_stop_time = sundials_cvode.CVodeSetStopTime
 _set_stop_time.argtypes = [ctypes.c_void_p, ctypes.c_double]
@@ -225,7 +227,7 @@ class _Solver(CVodeSolver):
         calls = instance.calls
         self._set_time = calls.function(fmu, "SetTime", _SET_TIME)
         self._set_x = calls.function(fmu, "SetContinuousStates", _ARRAY)
-        self._get_dx = calls.function(fmu, calls.derivatives[0].upper() + calls.derivatives[1:], _ARRAY)
+        self._get_dx = calls.function(fmu, calls.c_derivatives, _ARRAY)
         self._get_z = calls.function(fmu, "GetEventIndicators", _ARRAY)
         self.n_z = md.numberOfEventIndicators
         super().__init__(nx=md.numberOfContinuousStates, nz=md.numberOfEventIndicators,
