@@ -69,6 +69,7 @@ def test_console_script_help_lists_only_working_subcommands():
     assert "polytropic" in result.stdout
 
 
+@pytest.mark.slow
 def test_build_subcommand_and_build_script_write_both_fmus(tmp_path, capsys):
     from fmpy import read_model_description
 

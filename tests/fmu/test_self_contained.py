@@ -58,6 +58,7 @@ HOST_SCRIPT = textwrap.dedent("""
 """)
 
 
+@pytest.mark.slow
 @pytest.mark.skipif(os.environ.get("STRUT_SKIP_VENV_TEST") == "1", reason="STRUT_SKIP_VENV_TEST=1")
 def test_fmu_runs_in_a_fresh_environment_with_only_fmpy_and_numpy(built_fmus, tmp_path):
     import fmpy

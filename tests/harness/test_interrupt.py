@@ -137,6 +137,7 @@ def _run_length(fmu_dir: Path, out: Path) -> float:
         return min(pool.map(one, range(2)))
 
 
+@pytest.mark.slow
 def test_ctrl_c_at_twenty_moments_keeps_complete_files_and_exits_130(built_fmus, fmu_root, tmp_path):
     fmu_dir = fmu_root  # <root>/python/ holds the Python flavour the runs use
     length = _run_length(fmu_dir, tmp_path)

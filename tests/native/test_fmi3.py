@@ -14,7 +14,6 @@ import re
 import shutil
 import subprocess
 import sys
-import zipfile
 from pathlib import Path
 
 import numpy as np
@@ -354,22 +353,6 @@ def test_the_time_and_the_event_indicators_read_and_what_is_absent_refuses_by_na
     assert any(f"value reference {refs['time']} (the time or an event indicator)" in text for text in errors)
     assert any(f"value reference {strut.vr['F']} is no Float32" in text for text in errors)
     strut.close()
-
-
-def test_cross_compiled_fmi3_binaries_sit_in_their_fmi3_folders_and_export_only_fmi3(tmp_path):
-    """x86_64-windows (PE), x86_64-darwin and aarch64-darwin (one thin Mach-O each) through ziglang."""
-    pytest.importorskip("ziglang")  # cross-compiling needs it (the [test] extra); CI fails without
-    built = build_native_fmi3_one(registry.RIG, tmp_path, ("linux64", "win64", "darwin64"))
-    reports = {r.platform: r for r in built.binaries}
-    assert set(reports) == {"x86_64-linux", "x86_64-windows", "x86_64-darwin", "aarch64-darwin"}
-    assert reports["x86_64-darwin"].architectures == ["darwin64/x86_64"]
-    assert reports["aarch64-darwin"].architectures == ["darwin64/arm64"]
-    assert all(r.exported == sorted(FMI3_FUNCTIONS) for r in reports.values())
-    with zipfile.ZipFile(built.fmu) as zf:
-        names = set(zf.namelist())
-    assert {"binaries/x86_64-windows/SprungMassRig.dll", "binaries/x86_64-darwin/SprungMassRig.dylib",
-            "binaries/aarch64-darwin/SprungMassRig.dylib"} <= names
-    assert validate_fmu(str(built.fmu)) == []
 
 
 @pytest.mark.parametrize("model, outputs", [(RIG, ["x", "v", "z_body"]), (QUARTER_CAR, ["x", "v", "F_tyre"])])

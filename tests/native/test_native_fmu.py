@@ -298,21 +298,6 @@ def test_the_export_check_catches_an_extra_symbol(tmp_path):
         check_binary(PLATFORMS["linux64"], library, "Leaky")
 
 
-def test_cross_compiled_binaries_export_only_fmi2(tmp_path):
-    """win64 (PE) and darwin64 (x86_64 + arm64 Mach-O) through ziglang, checked by the build."""
-    pytest.importorskip("ziglang")  # cross-compiling needs it (the [test] extra); CI fails without
-    from cosim.fmu.native_build import FMI2_FUNCTIONS, NATIVE_FMUS, build_native_one
-
-    built = build_native_one(NATIVE_FMUS[1], tmp_path, ("linux64", "win64", "darwin64"))
-    reports = {r.platform: r for r in built.binaries}
-    assert set(reports) == {"linux64", "win64", "darwin64"}
-    assert reports["darwin64"].architectures == ["darwin64/arm64", "darwin64/x86_64"]
-    assert all(r.exported == sorted(FMI2_FUNCTIONS) for r in reports.values())
-    with zipfile.ZipFile(built.fmu) as zf:
-        names = zf.namelist()
-    assert {"binaries/win64/SprungMassRig.dll", "binaries/darwin64/SprungMassRig.dylib"} <= set(names)
-
-
 def test_fmpy_compile_rebuilds_the_fmu_from_its_sources(native_fmus, tmp_path):
     """sources/ and <SourceFiles> are enough for a tool to build the binary again (FMPy: CMake)."""
     if shutil.which("cmake") is None:

@@ -169,6 +169,7 @@ CHILD_SCRIPT = textwrap.dedent("""
 """)
 
 
+@pytest.mark.slow
 def test_two_hundred_processes_hosting_the_native_fmus_all_exit_normally(unzipped, tmp_path):
     script = tmp_path / "child.py"
     script.write_text(CHILD_SCRIPT)
@@ -213,14 +214,17 @@ def test_the_layout_and_the_flavour_choice(tmp_path, monkeypatch, capsys):
     assert err.count("\n") == 1 and "python flavour" in err
 
 
+@pytest.mark.slow
 def test_strut_cosim_build_builds_the_native_flavour_with_its_checks(tmp_path, capsys):
+    """--flavour native --fmi 2: that flavour and version only (the default builds all three sets,
+    tests/cli/test_cli.py)."""
     from cosim import cli
     from cosim.fmu.native_build import NATIVE_FMUS
 
-    assert cli.main(["build", "--flavour", "native", "--out", str(tmp_path)]) == 0
+    assert cli.main(["build", "--flavour", "native", "--fmi", "2", "--out", str(tmp_path)]) == 0
     out = capsys.readouterr().out
     assert (tmp_path / "native" / f"{STRUT}.fmu").exists() and (tmp_path / "native" / f"{RIG}.fmu").exists()
-    assert not (tmp_path / "python").exists()
+    assert not (tmp_path / "python").exists() and not (tmp_path / "native-fmi3").exists()
     assert (tmp_path / "native" / "QuarterCar.fmu").exists()
     exports = "linux64: exports the 44 fmi2 functions and nothing else; needs libm.so.6, libc.so.6"
     assert out.count(exports) == len(NATIVE_FMUS)

@@ -50,8 +50,8 @@ tolerance = 0.01
 
 
 @pytest.mark.filterwarnings("ignore::cosim.harness.master.EquilibriumWarning")
-def test_targets_from_a_known_run_give_its_parameters_back(fmu_root, tmp_path):
-    fmus = {k: str(p.resolve()) for k, p in ensure_built(fmu_root, "native").items()}
+def test_targets_from_a_known_run_give_its_parameters_back(native_fmus, fmu_root, tmp_path):
+    fmus = {k: str(p.resolve()) for k, p in ensure_built(fmu_root, "native").items()}  # the session's build
     probe = T.load_targets(target_file(tmp_path, 1.0, 1.5))
     made = T.model_values(probe, [[TRUE]], fmus, ExecutorSpec("local", 2))[0]
     path = target_file(tmp_path, made["fn_soft"], made["fn_stiff"])
