@@ -59,7 +59,7 @@ CONTINUOUS_STATES: dict[str, tuple[tuple[str, str, str], ...]] = {
         ("state.v_wheel", "m/s", "state: wheel velocity"),
     ),
 }
-EVENT_INDICATORS = {"HydroPneumaticStrut": 2, "QuarterCar": 1}
+EVENT_INDICATORS = {"HydroPneumaticStrut": 4, "QuarterCar": 1}
 
 
 class BuildError(RuntimeError):

@@ -26,6 +26,11 @@ EVENT_INDICATOR_NAMES: dict[str, tuple[tuple[str, str, str], ...]] = {
     "HydroPneumaticStrut": (
         ("indicator.x_above_x_min", "m", "x - x_min: the end stop at full compression (its force has a kink)"),
         ("indicator.x_below_x_max", "m", "x_max - x: the end stop at full extension (its force has a kink)"),
+        ("indicator.spring_switch_due", "s", "t - delay - t_command of the spring valve's pending switch, the delay "
+                                             "from the state now: due where it crosses zero (-1 s while none is "
+                                             "pending)"),
+        ("indicator.damper_switch_due", "s", "t - delay - t_command of the damper valve's pending switch, the delay "
+                                             "from |v| now: due where it crosses zero (-1 s while none is pending)"),
     ),
     "QuarterCar": (
         ("indicator.tyre_force_unclipped", "N", "the tyre's force before its clip at 0: positive while the wheel "

@@ -180,8 +180,8 @@ def test_a_model_exchange_state_restores_and_serialises_in_fmi3(native_fmi3_fmus
     fmu.updateDiscreteStates()
     fmu.enterContinuousTimeMode()
     n = md.numberOfContinuousStates
-    assert (n, md.numberOfEventIndicators) == (5, 2)
-    assert (fmu.getNumberOfContinuousStates(), fmu.getNumberOfEventIndicators()) == (5, 2)
+    assert (n, md.numberOfEventIndicators) == (5, 4)  # the end stops, each valve's pending switch
+    assert (fmu.getNumberOfContinuousStates(), fmu.getNumberOfEventIndicators()) == (5, 4)
     start = (ctypes.c_double * n)()
     fmu.getContinuousStates(start, n)
     chosen = (ctypes.c_double * n)(*[value * 1.01 for value in start])
@@ -342,9 +342,15 @@ def test_the_time_and_the_event_indicators_read_and_what_is_absent_refuses_by_na
     strut.step(0.0, 1e-3)
     strut.step(1e-3, 1e-3)
     x_min, x_max = (next(v.start for v in registry.STRUT.variables if v.name == n) for n in ("x_min", "x_max"))
-    time, above, below, F = strut.fmu.getFloat64([refs["time"], refs["indicator.x_above_x_min"],
-                                                  refs["indicator.x_below_x_max"], strut.vr["F"]])
+    time, above, below, spring, damper, F = strut.fmu.getFloat64(
+        [refs[name] for name in ("time", "indicator.x_above_x_min", "indicator.x_below_x_max",
+                                 "indicator.spring_switch_due", "indicator.damper_switch_due")] + [strut.vr["F"]])
     assert (time, above, below) == (2e-3, 0.01 - x_min, x_max - 0.01) and F == strut.get("F")
+    assert (spring, damper) == (-1.0, -1.0)  # no switch pending
+    strut.set(damper_cmd=1)
+    strut.step(2e-3, 1e-3)  # commanded at 2 ms: due 0.5 t_response(|v| = 0) = 0.0725 s later
+    damper = strut.fmu.getFloat64([refs["indicator.damper_switch_due"]])[0]
+    assert damper == pytest.approx(3e-3 - 2e-3 - 0.0725, abs=1e-11)
     with pytest.raises(FMICallException):
         strut.fmu.setFloat64([refs["time"]], [1.0])
     with pytest.raises(FMICallException):

@@ -107,7 +107,7 @@ def test_model_exchange_on_a_sine_lands_its_valve_switches_where_co_simulation_d
         t_cs = cs["time"][1:][np.diff(cs[name]) != 0]
         t_me = me["time"][1:][np.diff(me[name]) != 0]
         assert len(t_cs) == 1 and t_me.tolist() == t_cs.tolist(), name
-    assert result["time_events"] >= 2  # each delayed switch is landed on as a time event
+    assert result["state_events"] == 2 and result["time_events"] == 0  # each delayed switch: its indicator
     deviation = np.abs(me["F"] - cs["F"])
     assert deviation.max() < 0.005 * np.ptp(cs["F"])  # 0.25 % measured: a switch inside a step, not at its end
 

@@ -44,6 +44,48 @@ def test_the_strut_in_model_exchange_switches_its_valve_when_the_co_simulation_d
     assert deviation.max() < 0.015 * np.ptp(cs["F"])
 
 
+def _valve_switches(path, interface: str, h: float, t_end: float, commands: dict[str, float]):
+    """The strut on a 50 mm 1.5 Hz sine, each valve commanded shut at its time: the sample times at
+    which its state changes, co-simulation (the FMU's RK4, internal step h) or Model Exchange (the
+    harness's CVode loop, commands switched in event mode)."""
+    from cosim.fmu.hosting import open_instance
+    from cosim.fmu.model_exchange import MeInstance
+    from cosim.fmu.ports import Port
+
+    w = 2 * np.pi * 1.5
+    inst = MeInstance(path, "me", hold=(("x", "v"),)) if interface == "me" else open_instance(path, "cs")
+    inst.initialize(0.0, x=0.0, v=0.05 * w)
+    ports = {name: Port(inst, (name,), "Integer") for name in commands}
+    states = []
+    n = int(round(t_end / h))
+    for k in range(n + 1):
+        t = k * h
+        inst.set(x=0.05 * np.sin(w * t), v=0.05 * w * np.cos(w * t))
+        for name, t_command in commands.items():
+            if abs(t - t_command) < h / 2:
+                inst.switch(ports[name], 1) if interface == "me" else ports[name].set(1)
+        states.append((inst.get("spring_state"), inst.get("damper_state")))
+        if k < n:
+            inst.advance(t, h) if interface == "me" else inst.do_step(t, h)
+    inst.free()
+    states = np.array(states)
+    t = np.arange(n + 1) * h
+    return [t[1:][np.diff(states[:, j]) != 0] for j in range(2)]
+
+
+def test_model_exchange_switches_each_valve_within_one_internal_step_of_co_simulation(native_fmus):
+    """Both delay laws: the spring valve's from the force across it, the damper valve's from |v|,
+    each recomputed from the state while the switch waits, in co-simulation at every internal step
+    (here 0.1 ms), in ME by its event indicator. A delay fixed at the command instead (a time
+    event) switches the spring 0.6 ms and the damper 31 ms late here."""
+    h, commands = 1e-4, {"spring_cmd": 0.2, "damper_cmd": 0.5}
+    cs = _valve_switches(native_fmus["HydroPneumaticStrut"], "cs", h, 0.62, commands)
+    me = _valve_switches(native_fmus["HydroPneumaticStrut"], "me", h, 0.62, commands)
+    for name, t_cs, t_me in zip(commands, cs, me):
+        assert len(t_cs) == len(t_me) == 1, (name, t_cs, t_me)
+        assert abs(t_me[0] - t_cs[0]) <= h + 1e-9, (name, t_cs, t_me)
+
+
 def test_a_model_exchange_state_restores_and_serialises(native_fmus, tmp_path):
     path = native_fmus["HydroPneumaticStrut"]
     md = read_model_description(str(path))

@@ -63,7 +63,10 @@ static FmuStatus fmi3_only_value(FmuInstance *inst, unsigned vr, double *value, 
             return FMU_STATUS_ERROR;
         }
     } else if (inst->model != NULL) {
-        inst->binding->me_event_indicators(inst->model, inst->values, z);  /* the model's own states */
+        if (inst->binding->me_event_indicators(inst->model, current_time(inst), inst->values, z, inst->msg) !=
+            MODEL_OK) {  /* the model's own states */
+            return fmu_fail(inst, FMU_STATUS_ERROR, call, "event indicator %u: %s", vr, inst->msg);
+        }
     } else {
         return fmu_fail(inst, FMU_STATUS_ERROR, call, "event indicator %u is known once the model is built", vr);
     }

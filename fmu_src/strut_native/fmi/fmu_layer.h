@@ -86,7 +86,8 @@ typedef struct FmuModel {
     model_status (*me_set_states)(void *model, const void *values, const double x[], char *msg);
     void (*me_nominals)(const void *model, double nominal[]);
     model_status (*me_derivatives)(const void *model, const void *values, double dx[], char *msg);
-    void (*me_event_indicators)(const void *model, const void *values, double z[]);  /* NULL: none */
+    /* The event indicators at time t, the model's state and the inputs in values. NULL: none. */
+    model_status (*me_event_indicators)(const void *model, double t, const void *values, double z[], char *msg);
     /* Event mode at t: the discrete inputs in values take effect, the inputs' jumps since
      * before_values (the values at the last completed step) are handled, due switches apply;
      * *next_event is the next time event (INFINITY if none). NULL: nothing discrete. */

@@ -3,8 +3,9 @@
  * The master's solver integrates the continuous states the binding names; the core keeps them
  * (inst->x) and puts them into the model, at the current inputs, before every evaluation. Events:
  * the discrete inputs (the valve commands) change in event mode only; a delayed valve switch is a
- * time event; the jumps of the continuous inputs at an event are handled against the values of the
- * last completed step (inst->before). A failed evaluation is an Error naming the quantity and its
+ * state event (an indicator of the binding's crosses zero); a binding may also name a time event;
+ * the jumps of the continuous inputs at an event are handled against the values of the last
+ * completed step (inst->before). A failed evaluation is an Error naming the quantity and its
  * value; a failed event leaves the model as it was before it.
  */
 #include <math.h>
@@ -274,7 +275,9 @@ FmuStatus fmu_me_event_indicators(FmuInstance *inst, double z[], size_t n, const
         if (!fmu_me_sync(inst)) {
             return FMU_STATUS_ERROR;
         }
-        inst->binding->me_event_indicators(inst->model, inst->values, z);
+        if (inst->binding->me_event_indicators(inst->model, inst->time, inst->values, z, inst->msg) != MODEL_OK) {
+            return fmu_fail(inst, FMU_STATUS_ERROR, call, "at t = %.17g s: %s", inst->time, inst->msg);
+        }
     }
     return FMU_STATUS_OK;
 }

@@ -147,10 +147,13 @@ static model_status me_derivatives(const void *model, const void *values, double
     return status;
 }
 
-static void me_event_indicators(const void *model, const void *values, double z[])
+static model_status me_event_indicators(const void *model, double t, const void *values, double z[], char *msg)
 {
     const QuarterCarValues *v = values;
+    (void)t;
+    (void)msg;
     z[0] = quarter_car_lift_off_indicator(&((const QuarterCarModel *)model)->car, v->in.z_road, v->in.v_road);
+    return MODEL_OK;
 }
 
 const FmuModel FMU_MODEL = {state_size, create, destroy, initial_inputs, outputs, step, get_state, set_state,

@@ -1,5 +1,6 @@
 /* FMU HydroPneumaticStrut: the strut physics behind the generic FMI layer
  * (the native twin of strut_fmi/strut_adapter.py). */
+#include <math.h>
 #include <stdlib.h>
 
 #include "fmu_layer.h"
@@ -106,17 +107,19 @@ static model_status me_derivatives(const void *model, const void *values, double
     return strut_me_derivatives(((const StrutModel *)model)->strut, v->in.x, v->in.v, dx, msg);
 }
 
-static void me_event_indicators(const void *model, const void *values, double z[])
+static model_status me_event_indicators(const void *model, double t, const void *values, double z[], char *msg)
 {
-    strut_me_event_indicators(((const StrutModel *)model)->strut, ((const StrutValues *)values)->in.x, z);
+    const StrutValues *v = values;
+    return strut_me_event_indicators(((const StrutModel *)model)->strut, t, v->in.x, v->in.v, z, msg);
 }
 
 static model_status me_event(void *model, double t, const void *before_values, const void *values,
                              double *next_event, char *msg)
 {
     const StrutValues *v = values;
+    *next_event = INFINITY;  /* a valve switch is a state event (its indicator), not a time event */
     return strut_me_event(((StrutModel *)model)->strut, t, ((const StrutValues *)before_values)->in.x, v->in.x,
-                          v->in.v, v->in.spring_cmd, v->in.damper_cmd, next_event, msg);
+                          v->in.v, v->in.spring_cmd, v->in.damper_cmd, msg);
 }
 
 const FmuModel FMU_MODEL = {strut_state_size, create, destroy, initial_inputs, outputs, step, get_state, set_state,

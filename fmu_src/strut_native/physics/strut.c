@@ -790,31 +790,50 @@ model_status strut_me_derivatives(const Strut *s, double x, double v, double d[S
     return derivatives(s, s->s.state, x, v, s->s.spring_valve.state == 0, d, msg);
 }
 
-void strut_me_event_indicators(const Strut *s, double x, double z[STRUT_EVENT_INDICATOR_COUNT])
-{
-    z[0] = x - s->params.x_min;  /* the end stops' force has a kink at the ends of the stroke */
-    z[1] = s->params.x_max - x;
-}
-
-/* The earliest time a queued switch of the valve can be due, its delay taken from now. */
-static double next_switch(const DelayedValve *valve, const double delay[2])
+/* How far past its delay the head of the valve's queue is at t, as delayed_valve_update compares
+ * it (due where >= 0): t - delay + VALVE_TIME_EPS - t_command, the delay of the switch's direction
+ * taken from the state now; -1 s while nothing is pending. */
+static double switch_indicator(const DelayedValve *valve, double t, const double delay[2])
 {
     const ValveSwitch *head;
     if (valve->count == 0) {
-        return INFINITY;
+        return -1.0;
     }
     head = &valve->pending[valve->head];
-    return head->t + delay[head->value];
+    return t - delay[head->value] + VALVE_TIME_EPS - head->t;
+}
+
+model_status strut_me_event_indicators(const Strut *s, double t, double x, double v,
+                                       double z[STRUT_EVENT_INDICATOR_COUNT], char *msg)
+{
+    double delay[2];
+    model_status status = check_inputs(s, x, v, "", msg);
+    if (status != MODEL_OK) {
+        return status;
+    }
+    z[0] = x - s->params.x_min;  /* the end stops' force has a kink at the ends of the stroke */
+    z[1] = s->params.x_max - x;
+    z[2] = -1.0;
+    if (s->s.spring_valve.count > 0) {
+        status = spring_delays(s, s->s.state, x, v, delay, msg);
+        if (status != MODEL_OK) {
+            return status;
+        }
+        z[2] = switch_indicator(&s->s.spring_valve, t, delay);
+    }
+    damper_delays(s, v, delay);
+    z[3] = switch_indicator(&s->s.damper_valve, t, delay);
+    return MODEL_OK;
 }
 
 /* Event mode at t: x may have jumped from x_before (the gas in accumulator 1 follows it
  * adiabatically, as a co-simulation step's correction does); the commands register at t; the
  * switches due apply (the branch flow is 0 where the spring valve switched: the shifted state
- * starts from the piston flow's share when it opens); *next_event is the next switch's time (INFINITY if none). */
+ * starts from the piston flow's share when it opens). A pending switch becomes due where its
+ * event indicator crosses zero, not at a time event: its delay follows the state. */
 model_status strut_me_event(Strut *s, double t, double x_before, double x, double v, int spring_cmd, int damper_cmd,
-                            double *next_event, char *msg)
+                            char *msg)
 {
-    double delay[2];
     model_status status = check_inputs(s, x, v, "", msg);
     if (status == MODEL_OK && (spring_cmd < 0 || spring_cmd > 1 || damper_cmd < 0 || damper_cmd > 1)) {
         status = model_fail(msg, MODEL_INVALID_INPUT, "spring_cmd = %d, damper_cmd = %d must be 0 or 1", spring_cmd,
@@ -840,14 +859,5 @@ model_status strut_me_event(Strut *s, double t, double x_before, double x, doubl
         return status;
     }
     s->s.t = t;
-    status = spring_delays(s, s->s.state, x, v, delay, msg);
-    if (status != MODEL_OK) {
-        return status;
-    }
-    *next_event = next_switch(&s->s.spring_valve, delay);
-    damper_delays(s, v, delay);
-    if (next_switch(&s->s.damper_valve, delay) < *next_event) {
-        *next_event = next_switch(&s->s.damper_valve, delay);
-    }
     return MODEL_OK;
 }

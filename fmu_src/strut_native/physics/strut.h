@@ -44,17 +44,20 @@ void strut_state_vector(const Strut *s, double state[5]);
  * The states are (T1, T2, V2, Q2 + r A v, y): the branch flow is counted from the share
  * r = L1 / (L1 + L2) of the piston flow A v that a jump of v gives branch 2 (the co-simulation
  * step splits each change of v so), which makes the rate of the shifted state the flow derivative
- * without the acceleration term, and a jump of v no event. The strut's own equations have no
- * switching surface; the two event indicators mark the ends of the stroke, where the end stops'
- * force has a kink. The valves switch at time events. */
+ * without the acceleration term, and a jump of v no event. Event indicators: x - x_min and
+ * x_max - x, the ends of the stroke, where the end stops' force has a kink; then one per valve,
+ * t - delay(state, x, v) - t_command of its pending switch (-1 s while none is pending), which
+ * crosses zero where co-simulation's update_valves, checking the same law at each internal step,
+ * finds the switch due. No time events: the delay follows the state. */
 #define STRUT_STATE_COUNT 5
-#define STRUT_EVENT_INDICATOR_COUNT 2
+#define STRUT_EVENT_INDICATOR_COUNT 4
 void strut_me_states(const Strut *s, double v, double xhat[STRUT_STATE_COUNT]);
 model_status strut_me_set_states(Strut *s, const double xhat[STRUT_STATE_COUNT], double v, char *msg);
 void strut_me_nominals(const Strut *s, double nominal[STRUT_STATE_COUNT]);
 model_status strut_me_derivatives(const Strut *s, double x, double v, double d[STRUT_STATE_COUNT], char *msg);
-void strut_me_event_indicators(const Strut *s, double x, double z[STRUT_EVENT_INDICATOR_COUNT]);
+model_status strut_me_event_indicators(const Strut *s, double t, double x, double v,
+                                       double z[STRUT_EVENT_INDICATOR_COUNT], char *msg);
 model_status strut_me_event(Strut *s, double t, double x_before, double x, double v, int spring_cmd, int damper_cmd,
-                            double *next_event, char *msg);
+                            char *msg);
 
 #endif
