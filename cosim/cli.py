@@ -367,7 +367,7 @@ def _add_interface_options(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--fmi", type=int, choices=[2, 3], default=2,
                         help="FMI version of the FMU files: 2 (default, <fmu-dir>/native/) or 3 "
                         "(<fmu-dir>/native-fmi3/; build them with strut-cosim build)")
-    parser.add_argument("--rtol", type=float, help="CVode's relative tolerance under --interface me (default 1e-6; "
+    parser.add_argument("--rtol", type=float, help="CVode's relative tolerance under --interface me (default 1e-8; "
                         "the absolute one is rtol times each state's nominal)")
 
 

@@ -40,7 +40,12 @@ from fmpy.sundials.nvector_serial import NV_DATA_S
 from cosim.fmu.hosting import FmuError, FmuInstance, check_version
 from cosim.fmu.ports import Port
 
-DEFAULT_RTOL = 1e-6  # CVode's relative tolerance; the absolute one is rtol times each state's nominal
+# CVode's relative tolerance; the absolute one is rtol times each state's nominal. Each event restarts
+# CVode, and each restart's local error is accepted up to rtol |y|: 3e-4 K of a 300 K gas at 1e-6.
+# A body's x leaves the held line at nearly every communication point, an event each: at 1e-6 the
+# stiff strut's T1 drifted 4 K over the 78 s sweep, at 1e-8 it stays within 0.1 K of co-simulation
+# for the same CPU (the restarts, not the tolerance, set the cost; docs/validation.md).
+DEFAULT_RTOL = 1e-8
 _TIME_TOLERANCE = 1e-12  # s: an event this close to a communication point is at it
 _JUMP_TOLERANCE = 1e-12  # of a held input's unit (m for x): a smaller jump at a communication point is round-off
 _WARNING = 1  # fmi2Warning: the last status that is not a failure

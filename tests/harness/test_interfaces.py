@@ -65,15 +65,15 @@ def test_the_command_line_says_which_interface_each_fmu_ran(native_fmus, tmp_pat
                  "--fmu-dir", str(_root(native_fmus)), "--no-plot", "--quiet"])
     said = capsys.readouterr().out
     assert code == 0
-    assert "strut Model Exchange (fmpy's CVode, rtol 1e-06" in said and "rig co-simulation" in said
+    assert "strut Model Exchange (fmpy's CVode, rtol 1e-08" in said and "rig co-simulation" in said
     sidecar = json.loads((tmp_path / "step-30.json").read_text())
     assert sidecar["run"]["interfaces"] == {"strut": "me", "rig": "cs"}
 
 
 def test_validate_through_model_exchange_reports_the_tolerance_each_case_meets(native_fmus, tmp_path):
-    """spring-characteristic_spring-on meets its own tolerance in ME; valve-timing does not (its
-    spring valve closes 4 ms later in ME at 15.2 s: the delay is fixed at the command there) and
-    comes back with the factor it meets, which the exit code counts."""
+    """spring-characteristic_spring-on meets its own tolerance in ME; valve-timing does not (T1
+    and T2 about 1 K off co-simulation's in places, x24.6 at rtol 1e-8) and comes back with the
+    factor it meets, which the exit code counts."""
     folder = tmp_path / "cases"
     folder.mkdir()
     for name in ("spring-characteristic_spring-on", "valve-timing"):
@@ -159,6 +159,19 @@ def test_bad_interface_options_are_refused_on_the_command_line(capsys):
             main(["run", "--protocol", "step-30", *option])
         assert stopped.value.code == 2
     assert "invalid choice" in capsys.readouterr().err
+
+
+def test_the_stiff_strut_under_a_body_keeps_its_gas_temperature_in_model_exchange(native_fmus):
+    """The stiff-spring sweep's first 10 s (SDOF): the body's x leaves the held line at nearly every
+    step, so each point is an event and a CVode restart, and each restart's local error is accepted
+    up to rtol |T1|. At the default rtol (1e-8) T1 stays within 0.1 K of co-simulation at 1 ms and x
+    within 0.05 mm (measured 0.049 K and 0.020 mm); at rtol 1e-6 they drifted 0.75 K and 0.38 mm."""
+    trace = load_trace(CASES / "sweep_spring-on_damper-off.csv.gz")
+    cs = simulate(native_fmus, run_setup(trace, duration=10.0)).frame
+    me = simulate(native_fmus, run_setup(trace, duration=10.0, interface="me")).frame
+    assert len(me) == len(cs) == 10001
+    assert np.abs(me["T1"].to_numpy() - cs["T1"].to_numpy()).max() < 0.1
+    assert np.abs(me["x"].to_numpy() - cs["x"].to_numpy()).max() < 5e-5
 
 
 def test_a_jump_of_x_at_a_communication_point_moves_the_gas_as_in_co_simulation(native_fmus):
