@@ -44,7 +44,8 @@ def test_the_c_host_over_the_co_simulation_interface_is_clean(sanitized, tmp_pat
 
 
 def test_the_me_host_over_the_model_exchange_interface_is_clean(sanitized, tmp_path, monkeypatch):
-    """Time events (a delayed valve switch), state events (the end stops) and step events, sanitized."""
+    """State events (the end stops, the delayed valve switches: the strut has no time events) and
+    step events, sanitized."""
     import numpy as np
 
     _, fmus = sanitized
@@ -58,7 +59,7 @@ def test_the_me_host_over_the_model_exchange_interface_is_clean(sanitized, tmp_p
     # run_me_host raises on a non-zero exit, which a sanitizer report causes (halt_on_error, no recover)
     result, rows = run_me_host(exe, fmus["HydroPneumaticStrut"], reals, integers, ["F"], 1e-3, 1, tmp_path,
                                rates={"x": "v"})
-    assert result["state_events"] > 0 and result["time_events"] > 0 and abs(rows["F"]).max() > 1e4
+    assert result["state_events"] > 0 and result["time_events"] == 0 and abs(rows["F"]).max() > 1e4
 
 
 def test_the_fmi3_c_host_over_the_co_simulation_interface_is_clean(native_fmi3_fmus, tmp_path, monkeypatch):
