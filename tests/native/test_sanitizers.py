@@ -46,8 +46,8 @@ def test_the_c_host_over_the_co_simulation_interface_is_clean(sanitized, tmp_pat
 @pytest.mark.parametrize("fmi", [2, 3])
 def test_the_me_host_over_the_model_exchange_interface_is_clean(sanitized, native_fmi3_fmus, tmp_path, monkeypatch,
                                                                fmi):
-    """Time events (a delayed valve switch), state events (the end stops) and step events, sanitized;
-    FMI 3.0: the same host on fmi3 calls (-DME_HOST_FMI3) and the FMI 3.0 strut."""
+    """State events (the end stops, the delayed valve switches: the strut has no time events) and
+    step events, sanitized; FMI 3.0: the same host on fmi3 calls (-DME_HOST_FMI3) and the FMI 3.0 strut."""
     import numpy as np
 
     strut = "HydroPneumaticStrut"
@@ -63,7 +63,7 @@ def test_the_me_host_over_the_model_exchange_interface_is_clean(sanitized, nativ
     # run_me_host raises on a non-zero exit, which a sanitizer report causes (halt_on_error, no recover)
     result, rows = run_me_host(exe, fmus["HydroPneumaticStrut"], reals, integers, ["F"], 1e-3, 1, tmp_path,
                                rates={"x": "v"})
-    assert result["state_events"] > 0 and result["time_events"] > 0 and abs(rows["F"]).max() > 1e4
+    assert result["state_events"] > 0 and result["time_events"] == 0 and abs(rows["F"]).max() > 1e4
 
 
 def test_the_fmi3_c_host_over_the_co_simulation_interface_is_clean(native_fmi3_fmus, tmp_path, monkeypatch):
