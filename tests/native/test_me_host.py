@@ -155,9 +155,9 @@ def _quarter_car_inputs(t_end=1.0):
 @pytest.mark.parametrize("model", ["HydroPneumaticStrut", "QuarterCar"])
 def test_the_me_host_through_fmi3_gives_fmi2s_numbers_to_the_bit(me_host, me_host_fmi3, native_fmus,
                                                                   native_fmi3_fmus, model, tmp_path):
-    """The same host loop on FMI 3.0's calls (me_host_fmi.h): the strut past its end stops (state
-    events) across delayed valve switches (time events; the spring valve on for 0.1 s only, or the
-    gas passes 600 K), the quarter car's tyre lifting off behind a bump (state events); each the
+    """The same host loop on FMI 3.0's calls (me_host_fmi.h): the strut past its end stops across
+    delayed valve switches (state events both; the spring valve on for 0.1 s only, or the gas
+    passes 600 K), the quarter car's tyre lifting off behind a bump (state events); each the
     same steps, events and outputs as through FMI 2.0, to the bit."""
     if model == "HydroPneumaticStrut":
         t = np.arange(0.0, 1.0 + H / 2, H)
@@ -173,7 +173,9 @@ def test_the_me_host_through_fmi3_gives_fmi2s_numbers_to_the_bit(me_host, me_hos
     runs = {fmi: run_me_host(host, fmus[model], reals, integers, outputs, H, 1, tmp_path / f"fmi{fmi}", rates=rates)
             for fmi, host, fmus in ((2, me_host, native_fmus), (3, me_host_fmi3, native_fmi3_fmus))}
     (result2, rows2), (result3, rows3) = runs[2], runs[3]
-    assert result3["state_events"] > 0 and (model == "QuarterCar" or result3["time_events"] >= 2)
+    # the strut: three valve switches and its end stops (beyond 0.1 m from 0.17 s, both ends each cycle)
+    assert result3["state_events"] >= (3 + 2 if model == "HydroPneumaticStrut" else 1)
+    assert result3["time_events"] == 0
     assert {k: v for k, v in result3.items() if k != "loop_seconds"} == {
         k: v for k, v in result2.items() if k != "loop_seconds"}
     assert rows3.keys() == rows2.keys()
