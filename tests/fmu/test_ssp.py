@@ -5,6 +5,7 @@ import zipfile
 
 import numpy as np
 import pytest
+from systems import session_system
 
 from cosim.fmu.ssp import SSD_NAME, SspError, build_system, read_ssp, schema_problems, ssd_xml, system
 from cosim.harness.system import protocol_drive, run_system
@@ -110,10 +111,10 @@ def test_rear_wheels_follow_the_front_tracks_by_wheelbase_over_speed():
 
 
 @pytest.fixture(scope="module")
-def vehicle_ssp(tmp_path_factory):
+def vehicle_ssp(native_fmus, tmp_path_factory):
     if "vehicle" not in SYSTEMS:
         pytest.skip("this build has no Vehicle4x4 FMU")
-    return build_system("vehicle", tmp_path_factory.mktemp("ssp_vehicle"), "native")
+    return session_system("vehicle", native_fmus, tmp_path_factory.mktemp("ssp_vehicle"))
 
 
 def test_the_vehicle_file_holds_six_instances_their_wiring_and_a_parameter_set(vehicle_ssp, tmp_path):

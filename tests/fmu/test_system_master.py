@@ -5,9 +5,10 @@ Integer input only when it changes; none of that may change a bit of the results
 
 import numpy as np
 import pytest
+from systems import session_system
 
 from cosim.fmu.hosting import FmuError, FmuInstance
-from cosim.fmu.ssp import SspError, build_system, read_ssp
+from cosim.fmu.ssp import SspError, read_ssp
 from cosim.harness.system import Drive, protocol_drive, run_system
 from strut_fmi import registry
 
@@ -56,8 +57,8 @@ def plain_run(ssp, drive, t_end: float, folder) -> dict[str, np.ndarray]:
 
 
 @pytest.fixture(scope="module", params=SYSTEMS)
-def system_ssp(request, tmp_path_factory):
-    return build_system(request.param, tmp_path_factory.mktemp(f"ssp_{request.param}"), "native")
+def system_ssp(request, native_fmus, tmp_path_factory):
+    return session_system(request.param, native_fmus, tmp_path_factory.mktemp(f"ssp_{request.param}"))
 
 
 def test_the_master_equals_the_plain_scheme_bit_for_bit(system_ssp, tmp_path):
@@ -87,10 +88,10 @@ def test_a_failing_fmu_stops_the_run_with_its_name_the_call_and_the_time(system_
 
 
 @pytest.fixture(scope="module")
-def system_ssp_fmi3(system_ssp, tmp_path_factory):
-    """The same system with the FMI 3.0 FMUs (``build --system NAME --fmi 3``)."""
+def system_ssp_fmi3(system_ssp, native_fmi3_fmus, tmp_path_factory):
+    """The same system with the FMI 3.0 FMUs (as ``build --system NAME --fmi 3`` writes it)."""
     name = {"StrutRig": "rig", "Vehicle4x4": "vehicle"}[system_ssp.stem]
-    return build_system(name, tmp_path_factory.mktemp(f"ssp_{name}_fmi3"), "native", fmi=3)
+    return session_system(name, native_fmi3_fmus, tmp_path_factory.mktemp(f"ssp_{name}_fmi3"), fmi=3)
 
 
 def test_the_fmi3_file_runs_in_the_master_with_the_fmi2_files_numbers_to_the_bit(system_ssp, system_ssp_fmi3,
@@ -120,25 +121,23 @@ def test_libcosim_is_not_given_an_fmi3_file_and_the_refusal_says_why(system_ssp_
         run_system_libcosim(system_ssp_fmi3, drive, 0.01)
 
 
-def test_a_file_that_mixes_fmi_versions_is_refused_by_the_master(system_ssp, system_ssp_fmi3, tmp_path):
+def test_a_file_that_mixes_fmi_versions_is_refused_by_the_master(native_fmus, native_fmi3_fmus, tmp_path):
     from cosim.fmu.ssp import system, write_ssp
 
-    if system_ssp.stem != "StrutRig":
-        pytest.skip("one system is enough")
-    fmus = {"HydroPneumaticStrut": read_ssp(system_ssp_fmi3, tmp_path / "fmi3").fmus["strut"],
-            "SprungMassRig": read_ssp(system_ssp, tmp_path / "fmi2").fmus["rig"]}
+    fmus = {"HydroPneumaticStrut": native_fmi3_fmus["HydroPneumaticStrut"],
+            "SprungMassRig": native_fmus["SprungMassRig"]}
     mixed = write_ssp(system("rig"), fmus, tmp_path / "Mixed.ssp")
     drive, _ = protocol_drive(read_ssp(mixed, tmp_path / "drive"), "step-30")
     with pytest.raises(SspError, match=r"components of more than one FMI version \(FMI 2\.0: rig; FMI 3\.0: strut\)"):
         run_system(mixed, drive, 0.01)
 
 
-def test_the_command_line_runs_an_fmi3_file_beside_the_fmi2_one(system_ssp, system_ssp_fmi3, tmp_path):
+def test_the_command_line_runs_an_fmi3_file_beside_the_fmi2_one(native_fmus, native_fmi3_fmus, tmp_path):
     from cosim.cli import main
 
-    if system_ssp.stem != "StrutRig":
-        pytest.skip("one system is enough")
-    for ssp in (system_ssp, system_ssp_fmi3):
+    files = (session_system("rig", native_fmus, tmp_path / "fmi2"),
+             session_system("rig", native_fmi3_fmus, tmp_path / "fmi3", fmi=3))
+    for ssp in files:
         assert main(["run", "--system", str(ssp), "--protocol", "step-30", "--t-end", "0.05", "--out",
                      str(tmp_path)]) == 0
     fmi2, fmi3 = (tmp_path / "StrutRig_step-30.csv").read_text(), (tmp_path / "StrutRig-fmi3_step-30.csv").read_text()
