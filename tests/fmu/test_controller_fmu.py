@@ -7,14 +7,13 @@ import pytest
 from controller_sequences import H, corner_sequences, harness_decisions
 
 from cosim.fmu.hosting import FmuError, FmuInstance
-from cosim.fmu.ssp import build_fmus
 from strut_physics.controller import CORNERS
 
 
 @pytest.fixture(scope="module", params=["native", "python"])
-def controller_fmu(request, tmp_path_factory):
-    folder = tmp_path_factory.mktemp(f"controller_{request.param}")
-    return build_fmus(("StrutController",), folder, request.param)["StrutController"]
+def controller_fmu(request):
+    """The session's controller FMU of each flavour (tests/conftest.py builds every FMU of the registry)."""
+    return request.getfixturevalue("native_fmus" if request.param == "native" else "built_fmus")["StrutController"]
 
 
 def drive(path, seq, n, **parameters):
