@@ -1,7 +1,9 @@
 """Ctrl-C on ``strut-cosim run``: exit 130, a complete CSV and sidecar of what ran (or nothing if
 nothing ran), never a crash, never a part of a file, and no configuration after the interrupted one.
 
-The runs use the Python flavour of the FMUs: a Belgian-paving run takes seconds there. The moments
+Mid-run interrupts use the Python flavour of the FMUs: a Belgian-paving run takes seconds there,
+long enough to land inside. The others use the native flavour, which reaches the same moments
+sooner (the same file is written, under the same temporary name). The moments
 are found from the child itself, not from a clock, so a loaded machine does not move them: start-up
 is once the command has loaded pandas and before it loads an FMU's binary (read from
 ``/proc/<pid>/maps``), mid-run is a share of the run's measured length after the (n-th) strut FMU's
@@ -33,9 +35,9 @@ def _restore_sigint():
     signal.signal(signal.SIGINT, signal.SIG_DFL)
 
 
-def _command(fmu_dir: Path, out: Path, several: bool) -> list[str]:
+def _command(fmu_dir: Path, out: Path, several: bool, flavour: str = "python") -> list[str]:
     command = [sys.executable, "-c", "from cosim.cli import entry_point; entry_point()", "run", "--protocol",
-               "belgian-25", "--out", str(out), "--fmu-dir", str(fmu_dir), "--flavour", "python", "--no-plot",
+               "belgian-25", "--out", str(out), "--fmu-dir", str(fmu_dir), "--flavour", flavour, "--no-plot",
                "--quiet"]
     return command + (["--damper", ",".join(CONFIGURATIONS)] if several else [])
 
@@ -61,8 +63,9 @@ def _wait(child: subprocess.Popen, ready, timeout: float = 240.0) -> None:
 def _interrupt(fmu_dir: Path, out: Path, moment: str, delay: float, several: bool) -> subprocess.CompletedProcess:
     # delay: for mid-run, the seconds after the strut binary of the run meant is mapped
     """Start a run, send SIGINT at the moment named, return the finished process."""
-    child = subprocess.Popen(_command(fmu_dir, out, several), stdout=subprocess.PIPE, stderr=subprocess.PIPE,
-                             text=True, preexec_fn=_restore_sigint)
+    flavour = "python" if moment == "mid-run" else "native"
+    child = subprocess.Popen(_command(fmu_dir, out, several, flavour), stdout=subprocess.PIPE,
+                             stderr=subprocess.PIPE, text=True, preexec_fn=_restore_sigint)
     if moment == "start-up":  # the command is running (pandas loaded), no FMU loaded yet
         _wait(child, lambda: "pandas/_libs" in _mapped(child.pid))
         if _strut_binaries(_mapped(child.pid)):
@@ -138,8 +141,8 @@ def _run_length(fmu_dir: Path, out: Path) -> float:
 
 
 @pytest.mark.slow
-def test_ctrl_c_at_twenty_moments_keeps_complete_files_and_exits_130(built_fmus, fmu_root, tmp_path):
-    fmu_dir = fmu_root  # <root>/python/ holds the Python flavour the runs use
+def test_ctrl_c_at_twenty_moments_keeps_complete_files_and_exits_130(built_fmus, native_fmus, fmu_root, tmp_path):
+    fmu_dir = fmu_root  # <root>/python/ and <root>/native/ hold the flavours the runs use
     length = _run_length(fmu_dir, tmp_path)
 
     def one(index: int):
