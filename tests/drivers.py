@@ -58,3 +58,14 @@ def sine_drive(fmu, n: int, h: float = 1e-3, amplitude: float = 0.02, f: float =
         fmu.set(x=amplitude * math.sin(w * t_end), v=amplitude * w * math.cos(w * t_end))
         rows.append([fmu.get(name) for name in names] + [fmu.get("spring_state")])
     return np.array(rows)
+
+
+def input_signal(t, **columns):
+    """fmpy's ``simulate_fmu`` input table: ``time`` and the columns named, Integer where the name
+    ends in ``_cmd`` (the valve commands), Real otherwise."""
+    dtype = [("time", float)] + [(name, np.int32 if name.endswith("_cmd") else float) for name in columns]
+    sig = np.zeros(len(t), dtype=dtype)
+    sig["time"] = t
+    for name, values in columns.items():
+        sig[name] = values
+    return sig

@@ -18,6 +18,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from drivers import input_signal
 import strut_physics
 from fmpy import extract, read_model_description, simulate_fmu
 from fmpy.fmi1 import FMICallException
@@ -135,19 +136,10 @@ def test_fmi3_co_simulation_equals_fmi2_bit_for_bit(native_fmus, native_fmi3_fmu
     assert np.ptp(results[3][:, -1]) > 1e3  # the strut's force moved: the runs were not trivial
 
 
-def _signal(t, **columns):
-    dtype = [("time", float)] + [(name, np.int32 if name.endswith("_cmd") else float) for name in columns]
-    sig = np.zeros(len(t), dtype=dtype)
-    sig["time"] = t
-    for name, values in columns.items():
-        sig[name] = values
-    return sig
-
-
 def test_fmi3_model_exchange_agrees_with_fmi2_model_exchange(native_fmus, native_fmi3_fmus):
     t = np.arange(0, 0.4005, 1e-3)
     w = 2 * np.pi * 1.5
-    sig = _signal(t, x=0.05 * np.sin(w * t), v=0.05 * w * np.cos(w * t), spring_cmd=(t >= 0.2).astype(int),
+    sig = input_signal(t, x=0.05 * np.sin(w * t), v=0.05 * w * np.cos(w * t), spring_cmd=(t >= 0.2).astype(int),
                   damper_cmd=(t >= 0.3).astype(int))
     out = ["F", "spring_state", "damper_state"]
     runs = [simulate_fmu(fmus[STRUT], fmi_type="ModelExchange", stop_time=0.4, output_interval=1e-3, input=sig,
@@ -365,7 +357,7 @@ def test_the_time_and_the_event_indicators_read_and_what_is_absent_refuses_by_na
 def test_the_bodies_fmi3_model_exchange_agrees_with_fmi2(native_fmus, native_fmi3_fmus, model, outputs):
     """A 30 mm 3 Hz road from 0.2 s (the quarter car's tyre loaded and unloaded), through CVode."""
     t = np.arange(0, 1.0005, 1e-3)
-    sig = _signal(t, z_road=0.03 * (t >= 0.2) * np.sin(2 * np.pi * 3 * (t - 0.2)))
+    sig = input_signal(t, z_road=0.03 * (t >= 0.2) * np.sin(2 * np.pi * 3 * (t - 0.2)))
     fmi2, fmi3 = (simulate_fmu(fmus[model], fmi_type="ModelExchange", stop_time=1.0, output_interval=1e-3,
                                input=sig, output=outputs, relative_tolerance=1e-6)
                   for fmus in (native_fmus, native_fmi3_fmus))

@@ -12,25 +12,17 @@ import shutil
 
 import numpy as np
 import pytest
+from drivers import input_signal
 from fmpy import read_model_description, simulate_fmu
 from fmpy.fmi2 import FMU2Model
 
 pytestmark = pytest.mark.skipif(shutil.which("cc") is None, reason="no C compiler 'cc'")
 
 
-def _signal(t, **columns):
-    dtype = [("time", float)] + [(name, np.int32 if name.endswith("_cmd") else float) for name in columns]
-    sig = np.zeros(len(t), dtype=dtype)
-    sig["time"] = t
-    for name, values in columns.items():
-        sig[name] = values
-    return sig
-
-
 def test_the_strut_in_model_exchange_switches_its_valve_when_the_co_simulation_does(native_fmus):
     t = np.arange(0, 0.4005, 1e-3)
     w = 2 * np.pi * 1.5
-    sig = _signal(t, x=0.05 * np.sin(w * t), v=0.05 * w * np.cos(w * t), spring_cmd=(t >= 0.2).astype(int),
+    sig = input_signal(t, x=0.05 * np.sin(w * t), v=0.05 * w * np.cos(w * t), spring_cmd=(t >= 0.2).astype(int),
                   damper_cmd=(t >= 0.3).astype(int))
     out = ["F", "spring_state", "damper_state"]
     cs = simulate_fmu(native_fmus["HydroPneumaticStrut"], stop_time=0.4, output_interval=1e-3, input=sig, output=out)
