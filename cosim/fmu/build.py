@@ -28,7 +28,7 @@ import strut_fmi
 import strut_physics
 from strut_fmi.registry import FMUS, FmuSpec
 
-from cosim.fmu.compliance import fmutool_check, replace_in_zip, validate
+from cosim.fmu.compliance import check_and_copy, replace_in_zip
 from cosim.fmu.model_description import BuildError, rewrite_model_description
 from cosim.fmu.native_build import PLATFORMS, NativeBuild, build_native_all, c_compiler
 from cosim.fmu.native_build_fmi3 import FOLDER as FMI3_FOLDER
@@ -85,14 +85,7 @@ def build_one(spec: FmuSpec, out_dir: Path) -> Path:
         with zipfile.ZipFile(built) as zf:
             xml_text = zf.read("modelDescription.xml")
         replace_in_zip(built, "modelDescription.xml", rewrite_model_description(xml_text, spec.variables))
-        problems = validate(built)
-        if problems:
-            raise BuildError(f"{spec.model_identifier}: fmpy validate reports:\n  " + "\n  ".join(problems))
-        errors = fmutool_check(built)
-        if errors:
-            raise BuildError(f"{spec.model_identifier}: fmutool -check reports:\n  " + "\n  ".join(errors))
-        target = out_dir / f"{spec.model_identifier}.fmu"
-        shutil.copy2(built, target)
+        target = check_and_copy(built, out_dir, spec.model_identifier)
     return target
 
 

@@ -12,6 +12,8 @@ from pathlib import Path
 
 from fmpy.validation import validate_fmu
 
+from cosim.fmu.model_description import BuildError
+
 
 def replace_in_zip(fmu: Path, member: str, data: bytes) -> None:
     """Rewrite one member of an FMU (a zip file) in place."""
@@ -43,3 +45,17 @@ def fmutool_check(fmu: Path) -> list[str] | None:
     if run.returncode != 0 and not errors:
         errors = [f"fmutool exited with {run.returncode}"]
     return errors
+
+
+def check_and_copy(built: Path, out_dir: Path, what: str) -> Path:
+    """Check a built ``.fmu`` with fmpy validate and fmutool (a BuildError naming ``what`` and each
+    finding), then copy it to ``out_dir/<its name>``; that path. Every build ends here."""
+    problems = validate(built)
+    if problems:
+        raise BuildError(f"{what}: fmpy validate reports:\n  " + "\n  ".join(problems))
+    errors = fmutool_check(built)
+    if errors:
+        raise BuildError(f"{what}: fmutool -check reports:\n  " + "\n  ".join(errors))
+    target = Path(out_dir) / Path(built).name
+    shutil.copy2(built, target)
+    return target

@@ -37,7 +37,7 @@ import fmpy
 import strut_native
 from strut_fmi import registry
 
-from cosim.fmu.compliance import fmutool_check, validate
+from cosim.fmu.compliance import check_and_copy
 from cosim.fmu.model_description import (CONTINUOUS_STATES, EVENT_INDICATORS, BuildError, build_epoch,
                                          native_skeleton, rewrite_model_description, spec_metadata)
 from cosim.fmu.native_codegen import table_digest_text, variables_c
@@ -477,14 +477,7 @@ def package_checked(root: Path, out_dir: Path, model: str, label: str, reports: 
     binaries' reports then name their place in it. Shared by the FMI 2.0 and FMI 3.0 builds."""
     built = root.parent / f"{model}.fmu"
     write_zip(built, root)
-    problems = validate(built)
-    if problems:
-        raise BuildError(f"{model} ({label}): fmpy validate reports:\n  " + "\n  ".join(problems))
-    errors = fmutool_check(built)
-    if errors:
-        raise BuildError(f"{model} ({label}): fmutool -check reports:\n  " + "\n  ".join(errors))
-    target = out_dir / f"{model}.fmu"
-    shutil.copy2(built, target)
+    target = check_and_copy(built, out_dir, f"{model} ({label})")
     for report in reports:
         report.path = f"{target}!/binaries/{report.platform}/{Path(report.path).name}"
     return NativeBuild(target, reports)
