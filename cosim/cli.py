@@ -283,6 +283,15 @@ def _calibrate_targets(args: argparse.Namespace, fits, params, out, executor) ->
     return 0 if result.success else 1
 
 
+def _print_native(native, version: str, prefix: str, linux: str, checks: str) -> None:
+    """A native FMU as built: its hash and checks, and what each binary exports (the build has
+    checked that list against the standard's) and, on Linux, needs."""
+    print(f"built {native.fmu}  ({version}sha256 {sha256_of(native.fmu)[:16]}; {checks}: no problems)")
+    for binary in native.binaries:
+        extra = f"; needs {', '.join(binary.needed)}, GLIBC {binary.glibc} at most" if binary.platform == linux else ""
+        print(f"  {binary.platform}: exports the {len(binary.exported)} {prefix} functions and nothing else{extra}")
+
+
 def _build(args: argparse.Namespace) -> int:
     from cosim.fmu import build  # noqa: PLC0415 - pythonfmu and fmpy load only when building
     from cosim.fmu.compliance import fmutool_path  # noqa: PLC0415
@@ -312,17 +321,9 @@ def _build(args: argparse.Namespace) -> int:
     for path in built.python:
         print(f"built {path}  (sha256 {sha256_of(path)[:16]}; {checks}: no problems)")
     for native in built.native:
-        print(f"built {native.fmu}  (sha256 {sha256_of(native.fmu)[:16]}; {checks}: no problems)")
-        for binary in native.binaries:
-            extra = (f"; needs {', '.join(binary.needed)}, GLIBC {binary.glibc} at most"
-                     if binary.platform == "linux64" else "")
-            print(f"  {binary.platform}: exports the 44 fmi2 functions and nothing else{extra}")
+        _print_native(native, "", "fmi2", "linux64", checks)
     for native in built.native_fmi3:
-        print(f"built {native.fmu}  (FMI 3.0; sha256 {sha256_of(native.fmu)[:16]}; {checks}: no problems)")
-        for binary in native.binaries:
-            extra = (f"; needs {', '.join(binary.needed)}, GLIBC {binary.glibc} at most"
-                     if binary.platform == "x86_64-linux" else "")
-            print(f"  {binary.platform}: exports the 75 fmi3 functions and nothing else{extra}")
+        _print_native(native, "FMI 3.0; ", "fmi3", "x86_64-linux", checks)
     for note in built.notes:
         print(f"note: {note}", file=sys.stderr)
     if not fmutool_path():
