@@ -28,7 +28,11 @@ Why a loop of our own on fmpy's lower-level API (``FMU2Model`` and ``fmpy.sundia
 - The FMU's time events (a delayed valve switch) end an integration at their time, and
   ``fmi2CompletedIntegratorStep`` is called after each one.
 - A held input that jumps at a communication point (its rate did not land on the next value) is
-  an event at the start of the next integration (:meth:`MeInstance.settle`).
+  an event (:meth:`MeInstance.settle`), whose first step, the jump, is taken before the point's
+  outputs are read when the master calls it there (the harness's couplings do). The commands of a
+  point join the same event; its iteration, with the switches they and the jump make due, runs
+  when the next integration starts (:meth:`MeInstance.resume`), as a co-simulation FMU applies
+  them inside the step.
 """
 
 from __future__ import annotations
@@ -112,8 +116,9 @@ class MeInstance(FmuInstance):
         super().__init__(fmu_path, instance_name)
         self.solver: _Solver | None = None
         self.next_event = math.inf
-        self.events = 0  # event iterations after the start: switches, jumps, time and state events
+        self.events = 0  # event modes after the start: commands and jumps at a point, time and state events
         self.hold_end: list[float] | None = None  # the held inputs where the last integration ended
+        self.in_event = False  # an event is open at this point (switch, settle); resume closes it
 
     def _model_identifier(self) -> str:
         if self.md.modelExchange is None:
@@ -137,46 +142,70 @@ class MeInstance(FmuInstance):
         self.advance(t, h)
 
     def switch(self, port: Port | None = None, *values) -> None:
-        """An event at the current time: discrete inputs (``port``'s) set in event mode, if given."""
-        self.events += 1
-        self._call("enterEventMode", self.fmu.enterEventMode)
+        """Discrete inputs (``port``'s) set in event mode at the current time. The event stays open
+        for the rest of the point and is iterated when the next integration starts
+        (:meth:`resume`): as in co-simulation, where a command takes effect inside the step, the
+        point's outputs (the valve states) read after it are the FMU's before it."""
+        self._open_event()
         if port is not None:
             port.set(*values)
-        self._event_iteration()
-        self._call("enterContinuousTimeMode", self.fmu.enterContinuousTimeMode)
-        self.solver.reset(self.t)
 
     def settle(self) -> None:
-        """At the start of an integration: if a held input jumped from where the last one left it
-        (a rate that did not land on the next value), an event, so the FMU takes the jump as a
-        co-simulation FMU takes a new input (the strut: the gas of accumulator 1 follows a jump of
-        x adiabatically). It comes after the outputs of the point are read, as a valve switch due
-        at that point does in a co-simulation step; the outputs themselves are then the FMU's
-        before the jump's correction (a co-simulation FMU corrects them as the new x arrives)."""
+        """If a held input jumped from where the last integration left it (a rate that did not land
+        on the next value), an event, so the FMU takes the jump as a co-simulation FMU takes a new
+        input (the strut: the gas of accumulator 1 follows a jump of x adiabatically).
+
+        A master calls it after setting a point's inputs and before reading its outputs. It makes
+        the first step of the event iteration, in which the strut takes the jump and asks for
+        another; the rest, in which the switches the jump made due apply, waits for
+        :meth:`resume`. Outputs read in between are a co-simulation FMU's at the point: the jump
+        taken (it corrects its outputs as the new x arrives), a switch due there not yet (it
+        applies inside the step). :meth:`advance` calls it too, for a master that does not; a
+        second call at the same point finds no jump."""
         if self.hold_end is None:
             return
         now = [value.get()[0] for value, _ in self.hold]
-        if any(abs(value - end) > _JUMP_TOLERANCE for value, end in zip(now, self.hold_end)):
-            self.switch()
+        jumped = any(abs(value - end) > _JUMP_TOLERANCE for value, end in zip(now, self.hold_end))
         self.hold_end = now
+        if jumped:
+            self._open_event()
+            self._event_step()
+
+    def resume(self) -> None:
+        """Ends the event left open at this point, if any: the iteration until the FMU needs no
+        more, continuous-time mode, CVode restarted."""
+        if self.in_event:
+            self._event_iteration()
+            self._call("enterContinuousTimeMode", self.fmu.enterContinuousTimeMode)
+            self.in_event = False
+            self.solver.reset(self.t)
+
+    def _open_event(self) -> None:
+        if not self.in_event:
+            self.events += 1
+            self._call("enterEventMode", self.fmu.enterEventMode)
+            self.in_event = True
 
     def _event_iteration(self) -> None:
-        """fmi2NewDiscreteStates (fmi3UpdateDiscreteStates) until the FMU needs no more; its next
-        time event kept."""
+        """fmi2NewDiscreteStates (fmi3UpdateDiscreteStates) until the FMU needs no more."""
+        while self._event_step():
+            pass
+
+    def _event_step(self) -> bool:
+        """One step of the event iteration: whether the FMU needs another; its next time event kept."""
         update = self.calls.update
-        while True:
-            needed, terminate, _, _, defined, next_time = self._call(update, getattr(self.fmu, update))
-            if terminate:
-                raise FmuError(self.name, update, self.t, list(self.messages) + ["terminateSimulation"], fmi=self.fmi)
-            if not needed:
-                break
+        needed, terminate, _, _, defined, next_time = self._call(update, getattr(self.fmu, update))
+        if terminate:
+            raise FmuError(self.name, update, self.t, list(self.messages) + ["terminateSimulation"], fmi=self.fmi)
         self.next_event = next_time if defined else math.inf
+        return bool(needed)
 
     def advance(self, t: float, dt: float) -> None:
         """Integrate from ``t`` (the current time) to ``t + dt``, the held inputs' values and rates
         read at ``t``; the time, state and step events on the way handled in event mode."""
         t_end = t + dt
         self.settle()
+        self.resume()
         self.hold_start = [(value.get()[0], rate.get()[0], value) for value, rate in self.hold]
         self.hold_t = t
         while self.t < t_end - _TIME_TOLERANCE:
@@ -189,7 +218,8 @@ class MeInstance(FmuInstance):
                 raise FmuError(self.name, "completedIntegratorStep", self.t, list(self.messages) + ["terminate"],
                                fmi=self.fmi)
             if root or step_event or abs(self.t - self.next_event) <= _TIME_TOLERANCE:
-                self.switch()
+                self._open_event()
+                self.resume()
         self.hold_end = [value0 + rate0 * (t_end - t) for value0, rate0, _ in self.hold_start]
 
 

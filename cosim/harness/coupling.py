@@ -168,6 +168,26 @@ class Coupling:
         """Numbers worth recording about the start, and warnings about it (none by default)."""
         return {}, []
 
+    def _sequence(self, calls: list[tuple[Port, str, int]]):
+        """The exchange's calls as one :class:`~cosim.fmu.ports.CallSequence`. With the strut in
+        Model Exchange, the first step of its jump event
+        (:meth:`~cosim.fmu.model_exchange.MeInstance.settle`) comes between setting its ``x, v``
+        and reading its outputs, the rest (the switches the jump made due) when the strut next
+        advances: the row of a jump reads what a co-simulation strut gives there, the gas of
+        accumulator 1 moved with the new ``x`` and the valves as they were."""
+        strut = self.instances["strut"]
+        if not isinstance(strut, MeInstance):
+            return CallSequence(calls)
+        cut = 1 + next(i for i, (port, direction, _) in enumerate(calls)
+                       if port is self.strut_xv and direction == "set")
+        before, after = CallSequence(calls[:cut]), CallSequence(calls[cut:])
+
+        def exchange(row: int) -> None:
+            before(row)
+            strut.settle()
+            after(row)
+        return exchange
+
     # -- the set-up ------------------------------------------------------------------------------
     def initialise(self, t0: float, d0: float, rate0: float, parameters: ParameterSet) -> None:
         raise NotImplementedError
@@ -186,8 +206,8 @@ class StrutAlone(Coupling):
     def initialise(self, t0: float, d0: float, rate0: float, parameters: ParameterSet) -> None:
         self.instances["strut"].initialize(t0, x=d0, v=rate0, **parameters.strut)
         self._ports()
-        self.exchange = CallSequence([(self.strut_xv, "set", self.offset("x")),
-                                      (self.strut_out, "get", self.offset("F"))])
+        self.exchange = self._sequence([(self.strut_xv, "set", self.offset("x")),
+                                        (self.strut_out, "get", self.offset("F"))])
 
 
 class StrutOnBody(Coupling):
@@ -222,7 +242,7 @@ class StrutOnBody(Coupling):
         if STRUT_SIGNALS[0] != "F":  # the strut's F is read into the row and set on the body from there
             raise AssertionError("F must be the first strut signal")
         at_x, at_F = self.offset("x"), self.offset("F")
-        self.exchange = CallSequence([
+        self.exchange = self._sequence([
             (self.road, "set", self.offset("z_road")),       # road into the body
             (self.body_xv, "get", at_x),                     # its x, v (states: no feedthrough)
             (self.strut_xv, "set", at_x),                    # into the strut

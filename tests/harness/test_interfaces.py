@@ -49,6 +49,31 @@ def test_a_trace_through_model_exchange_switches_and_forces_as_its_co_simulation
     assert deviation.max() < 0.01 * np.ptp(cs.frame["F"])
 
 
+@pytest.mark.parametrize("case, duration", [("step-30", 2.0), ("step-60", 2.0), ("belgian-25", 5.0),
+                                            ("valve-timing", None)])
+def test_model_exchange_forces_within_half_a_percent_of_converged_co_simulation(native_fmus, case, duration):
+    """The steps and the Belgian paving on the rig, and valve-timing's 16 switches of each valve
+    (the spring's delay from the force across it, the damper's from |v|): the strut in ME at the
+    default rtol against co-simulation at the same 1 ms communication step with a 0.1 ms internal
+    step, where it has converged. Measured: 0.003 % of the force range on the steps, 0.001 % on the
+    paving, 0.037 % on valve-timing, whose co-simulation at a 1 ms internal step is itself 0.54 %
+    off (a switch lands on its internal-step grid). The bound, 0.1 %, is a few times the largest of
+    those and a fifth of the issue's 0.5 %; every switch lands on the row it does in co-simulation
+    at 1 ms."""
+    source = load_trace(CASES / f"{case}.csv.gz") if case == "valve-timing" else protocol(case)
+    setup = run_setup(source, duration=duration)
+    cs = simulate(native_fmus, setup)
+    converged = simulate(native_fmus, setup.but(parameters=(*setup.parameters, {"max_step": 1e-4})))
+    me = simulate(native_fmus, setup.but(interface="me"))
+    assert me.ok and converged.ok and len(me.frame) == len(cs.frame)
+    F = converged.frame["F"].to_numpy()
+    assert np.abs(me.frame["F"].to_numpy() - F).max() < 0.001 * np.ptp(F)
+    for valve in ("spring_state", "damper_state"):
+        np.testing.assert_array_equal(_switch_times(me.frame, valve), _switch_times(cs.frame, valve))
+    if case == "valve-timing":
+        assert all(len(_switch_times(cs.frame, valve)) == 16 for valve in ("spring_state", "damper_state"))
+
+
 def test_a_coupled_run_puts_the_strut_in_model_exchange_and_says_the_body_runs_co_simulation(native_fmus):
     setup = run_setup(protocol("step-30"), duration=1.0)
     cs = simulate(native_fmus, setup)
@@ -176,9 +201,9 @@ def test_the_stiff_strut_under_a_body_keeps_its_gas_temperature_in_model_exchang
 
 def test_a_jump_of_x_at_a_communication_point_moves_the_gas_as_in_co_simulation(native_fmus):
     """x held at 0 (v = 0), then 20 mm of compression at once at 0.5 s: the co-simulation strut
-    moves the gas adiabatically as the new x arrives, the ME strut in an event at the start of the
-    next integration; from the next row on the two agree. The row of the jump itself reads the ME
-    strut's outputs before the correction (docs/harness.md, "FMI interfaces and versions")."""
+    moves the gas adiabatically as the new x arrives, the ME strut in the first step of an event
+    before the row's outputs are read (docs/harness.md, "FMI interfaces and versions"); the two
+    agree in the row of the jump and after it."""
     from cosim.harness.case import RunSetup
     from cosim.inputs.motion import CommandSchedule, SampledMotion
 
@@ -188,7 +213,7 @@ def test_a_jump_of_x_at_a_communication_point_moves_the_gas_as_in_co_simulation(
     cs, me = simulate(native_fmus, setup).frame, simulate(native_fmus, setup.but(interface="me")).frame
     jump = 500
     assert cs["T1"][jump] - cs["T1"][jump - 1] > 20.0  # the adiabatic heating of the jump, in that row
-    assert me["T1"][jump] == pytest.approx(me["T1"][jump - 1], abs=1e-3)  # not yet in ME's
+    assert me["T1"][jump] == pytest.approx(cs["T1"][jump], rel=1e-6)  # and in ME's
     for column in ("T1", "F", "p1"):
         assert me[column][jump + 1] == pytest.approx(cs[column][jump + 1], rel=1e-5)
         assert me[column].iloc[-1] == pytest.approx(cs[column].iloc[-1], rel=1e-4)

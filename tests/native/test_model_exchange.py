@@ -1,9 +1,12 @@
 """FMI 2.0 Model Exchange of the native strut FMU, through fmpy's CVode, against their co-simulation.
 
-Measured (docs/native.md): the strut on a 50 mm 1.5 Hz sine with a spring switch deviates from
-its own co-simulation at 1 ms by 1.2 % of the force range, from co-simulation at 0.1 ms by
-0.75 %: the co-simulation step itself moves the force by up to 0.95 % between 1 and 0.1 ms. The
-bounds below are those measured, not the issue's 0.5 %."""
+The first test drives it through ``fmpy.simulate_fmu``, as a user might first try: fmpy sets the
+inputs at its output points and in its root function only, so they reach the model late, and its
+root function sets a changed valve command in continuous-time mode, which the FMU refuses
+(fmpy reports the refused ``fmi2SetInteger`` from its callback; docs/native.md, "Driving an ME
+FMU from fmpy"). Measured there: 1.2 % of the force range off co-simulation at 1 ms, the bound
+below. The issue's 0.5 % is held through the harness's loop, which sets the inputs at every
+evaluation (tests/harness/test_interfaces.py: within 0.1 %)."""
 
 from __future__ import annotations
 

@@ -82,6 +82,7 @@ struct FmuInstance {
     double *dx;                    /* their derivatives, for GetReal of a der(...) variable */
     unsigned char *before;         /* the values at the last completed step or event: their jumps */
     unsigned char *model_backup;   /* the model's state before an event, to put back if it fails */
+    int event_changed;             /* this event mode's iterations changed a state or took a jump */
 };
 
 /* What an event iteration tells the master (the members of FMI's event info). */

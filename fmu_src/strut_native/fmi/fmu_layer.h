@@ -88,11 +88,14 @@ typedef struct FmuModel {
     model_status (*me_derivatives)(const void *model, const void *values, double dx[], char *msg);
     /* The event indicators at time t, the model's state and the inputs in values. NULL: none. */
     model_status (*me_event_indicators)(const void *model, double t, const void *values, double z[], char *msg);
-    /* Event mode at t: the discrete inputs in values take effect, the inputs' jumps since
-     * before_values (the values at the last completed step) are handled, due switches apply;
-     * *next_event is the next time event (INFINITY if none). NULL: nothing discrete. */
+    /* Event mode at t, one step of the event iteration: the discrete inputs in values take effect,
+     * the inputs' jumps since before_values (the values at the last completed step or event
+     * iteration) are handled, due switches apply; *next_event is the next time event (INFINITY if
+     * none); *again = 1 asks for another step at the same time (newDiscreteStatesNeeded), as the
+     * strut does after a jump so that the switches it makes due come a step later. NULL: nothing
+     * discrete. */
     model_status (*me_event)(void *model, double t, const void *before_values, const void *values,
-                             double *next_event, char *msg);
+                             double *next_event, int *again, char *msg);
 } FmuModel;
 
 /* Hidden even where the build does not pass -fvisibility=hidden (a rebuild from sources/ with

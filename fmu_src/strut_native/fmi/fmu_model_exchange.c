@@ -126,6 +126,7 @@ FmuStatus fmu_me_enter_continuous_mode(FmuInstance *inst, const char *call)
         return FMU_STATUS_ERROR;
     }
     inst->mode = MODE_CONTINUOUS;
+    inst->event_changed = 0;
     remember_values(inst);
     return FMU_STATUS_OK;
 }
@@ -161,18 +162,21 @@ FmuStatus fmu_me_new_discrete_states(FmuInstance *inst, FmuEventInfo *info, cons
     memset(info, 0, sizeof *info);
     if (inst->binding->me_event != NULL) {
         inst->binding->get_state(inst->model, inst->model_backup);
-        if (inst->binding->me_event(inst->model, inst->time, inst->before, inst->values, &next, inst->msg) !=
-            MODEL_OK) {
+        if (inst->binding->me_event(inst->model, inst->time, inst->before, inst->values, &next,
+                                    &info->new_discrete_states_needed, inst->msg) != MODEL_OK) {
             inst->binding->set_state(inst->model, inst->model_backup, spare);
             return fmu_fail(inst, FMU_STATUS_ERROR, call, "event at t = %.17g s: %s", inst->time, inst->msg);
         }
     }
     inst->binding->me_get_states(inst->model, inst->values, inst->dx);  /* dx: scratch for the new states */
-    info->values_changed = inputs_jumped(inst);
+    inst->event_changed |= inputs_jumped(inst);
     for (i = 0; i < FMU_CONTINUOUS_STATES; i++) {
-        info->values_changed |= memcmp(&inst->dx[i], &inst->x[i], sizeof(double)) != 0;
+        inst->event_changed |= memcmp(&inst->dx[i], &inst->x[i], sizeof(double)) != 0;
         inst->x[i] = inst->dx[i];
     }
+    /* Said at every step of the iteration, not only at the one that changed them: a master may
+     * read the flag of the last step only (the jump is taken a step before the switches). */
+    info->values_changed = inst->event_changed;
     info->next_event_defined = isfinite(next);
     info->next_event_time = info->next_event_defined ? next : 0.0;
     remember_values(inst);

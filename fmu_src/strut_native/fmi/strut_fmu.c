@@ -114,12 +114,12 @@ static model_status me_event_indicators(const void *model, double t, const void 
 }
 
 static model_status me_event(void *model, double t, const void *before_values, const void *values,
-                             double *next_event, char *msg)
+                             double *next_event, int *again, char *msg)
 {
     const StrutValues *v = values;
     *next_event = INFINITY;  /* a valve switch is a state event (its indicator), not a time event */
     return strut_me_event(((StrutModel *)model)->strut, t, ((const StrutValues *)before_values)->in.x, v->in.x,
-                          v->in.v, v->in.spring_cmd, v->in.damper_cmd, msg);
+                          v->in.v, v->in.spring_cmd, v->in.damper_cmd, again, msg);
 }
 
 const FmuModel FMU_MODEL = {strut_state_size, create, destroy, initial_inputs, outputs, step, get_state, set_state,

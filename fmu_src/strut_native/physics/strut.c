@@ -836,15 +836,19 @@ model_status strut_me_event_indicators(const Strut *s, double t, double x, doubl
     return MODEL_OK;
 }
 
-/* Event mode at t: x may have jumped from x_before (the gas in accumulator 1 follows it
- * adiabatically, as a co-simulation step's correction does); the commands register at t; the
- * switches due apply (the branch flow is 0 where the spring valve switched: the shifted state
- * starts from the piston flow's share when it opens). A pending switch becomes due where its
- * event indicator crosses zero, not at a time event: its delay follows the state. */
+/* Event mode at t, one call per step of the event iteration. x may have jumped from x_before:
+ * then this call moves the gas in accumulator 1 adiabatically, as a co-simulation strut does when
+ * the new x arrives, and asks for another (*again = 1). Otherwise the commands register at t and
+ * the switches due apply (the branch flow is 0 where the spring valve switched: the shifted state
+ * starts from the piston flow's share when it opens). So a switch that the jump makes due applies
+ * a step of super-dense time after it: outputs read between the two steps are a co-simulation
+ * strut's at the point (the jump taken, the switch not yet). A pending switch becomes due where
+ * its event indicator crosses zero, not at a time event: its delay follows the state. */
 model_status strut_me_event(Strut *s, double t, double x_before, double x, double v, int spring_cmd, int damper_cmd,
-                            char *msg)
+                            int *again, char *msg)
 {
     model_status status = check_inputs(s, x, v, "", msg);
+    *again = 0;
     if (status == MODEL_OK && (spring_cmd < 0 || spring_cmd > 1 || damper_cmd < 0 || damper_cmd > 1)) {
         status = model_fail(msg, MODEL_INVALID_INPUT, "spring_cmd = %d, damper_cmd = %d must be 0 or 1", spring_cmd,
                             damper_cmd);
@@ -854,6 +858,9 @@ model_status strut_me_event(Strut *s, double t, double x_before, double x, doubl
         s->s.x_end = x_before;
         status = T1_at(s, x, s->s.state[iT1], s->s.state[iV2], &s->s.state[iT1], msg);
         s->s.has_x_end = 0;
+        *again = status == MODEL_OK;
+        s->s.t = t;
+        return status;
     }
     if (status == MODEL_OK) {
         status = delayed_valve_command(&s->s.spring_valve, "spring", t, spring_cmd, msg);

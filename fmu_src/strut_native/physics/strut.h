@@ -58,6 +58,6 @@ model_status strut_me_derivatives(const Strut *s, double x, double v, double d[S
 model_status strut_me_event_indicators(const Strut *s, double t, double x, double v,
                                        double z[STRUT_EVENT_INDICATOR_COUNT], char *msg);
 model_status strut_me_event(Strut *s, double t, double x_before, double x, double v, int spring_cmd, int damper_cmd,
-                            char *msg);
+                            int *again, char *msg);
 
 #endif
