@@ -97,8 +97,9 @@ def test_the_command_line_says_which_interface_each_fmu_ran(native_fmus, tmp_pat
 
 def test_validate_through_model_exchange_reports_the_tolerance_each_case_meets(native_fmus, tmp_path):
     """spring-characteristic_spring-on meets its own tolerance in ME; valve-timing does not (T1
-    and T2 about 1 K off co-simulation's in places, x24.6 at rtol 1e-8) and comes back with the
-    factor it meets, which the exit code counts."""
+    and T2 about 1 K off the reference, co-simulation at 1 ms, after a switch: x20.2 at rtol 1e-8,
+    where co-simulation at 0.1 ms meets x20.6; docs/validation.md) and comes back with the factor
+    it meets, which the exit code counts."""
     folder = tmp_path / "cases"
     folder.mkdir()
     for name in ("spring-characteristic_spring-on", "valve-timing"):
