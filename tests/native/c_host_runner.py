@@ -13,15 +13,23 @@ import numpy as np
 from cosim.fmu.native_build import fmi_include_dir
 
 HOST_SOURCE = Path(__file__).resolve().parent / "c_host.c"
-HOST_SOURCE_FMI3 = Path(__file__).resolve().parent / "c_host_fmi3.c"  # its FMI 3.0 twin
 COLUMNS = ("time", "z_road", "z_body", "a_body", "x", "v", "F")
 
 
-def compile_host(folder: Path, source: Path = HOST_SOURCE) -> Path:
-    cc = shutil.which("cc")
-    exe = Path(folder) / source.stem
-    subprocess.run([cc, "-std=c99", "-O2", "-Wall", "-Wextra", "-Werror", f"-I{fmi_include_dir()}",
-                    str(source), "-o", str(exe), "-ldl"], check=True, capture_output=True, text=True)
+def _version(fmi: int) -> tuple[str, tuple[str, ...]]:
+    """The executable's name and the define of c_host.c's FMI version (2, or 3: -DC_HOST_FMI3)."""
+    if fmi not in (2, 3):
+        raise ValueError(f"fmi = {fmi!r}: c_host.c runs FMI 2 or 3")
+    return ("c_host_fmi3", ("-DC_HOST_FMI3",)) if fmi == 3 else ("c_host", ())
+
+
+def compile_host(folder: Path, fmi: int = 2) -> Path:
+    """c_host.c through FMI 2.0 co-simulation, or with ``fmi`` 3 the same loop through FMI 3.0's."""
+    name, define = _version(fmi)
+    exe = Path(folder) / name
+    subprocess.run([shutil.which("cc"), "-std=c99", "-O2", "-Wall", "-Wextra", "-Werror", *define,
+                    f"-I{fmi_include_dir()}", str(HOST_SOURCE), "-o", str(exe), "-ldl"],
+                   check=True, capture_output=True, text=True)
     return exe
 
 
@@ -77,15 +85,16 @@ def compile_prefixed_objects(fmu: Path, prefix: str, folder: Path, macro: str = 
     return sorted(objects.glob("*.o"))
 
 
-def compile_linked_host(folder: Path, strut_fmu: Path, rig_fmu: Path, source: Path = HOST_SOURCE,
-                        macro: str = "FMI2_FUNCTION_PREFIX") -> Path:
-    """c_host.c (or its FMI 3.0 twin, with macro FMI3_FUNCTION_PREFIX) with both FMUs' sources
-    linked in (prefixes Strut_ and Rig_) instead of loaded."""
+def compile_linked_host(folder: Path, strut_fmu: Path, rig_fmu: Path, fmi: int = 2) -> Path:
+    """c_host.c with both FMUs' sources linked in (FMI2_FUNCTION_PREFIX, with ``fmi`` 3
+    FMI3_FUNCTION_PREFIX: Strut_ and Rig_) instead of loaded."""
+    name, define = _version(fmi)
+    macro = f"FMI{fmi}_FUNCTION_PREFIX"
     objects = (compile_prefixed_objects(strut_fmu, "Strut_", folder / "strut", macro)
                + compile_prefixed_objects(rig_fmu, "Rig_", folder / "rig", macro))
-    exe = Path(folder) / f"{source.stem}_linked"
-    subprocess.run([shutil.which("cc"), "-std=c99", "-O2", "-Wall", "-Wextra", "-Werror", "-DC_HOST_LINKED",
-                    f"-I{fmi_include_dir()}", str(source), *map(str, objects), "-o", str(exe), "-lm", "-ldl"],
+    exe = Path(folder) / f"{name}_linked"
+    subprocess.run([shutil.which("cc"), "-std=c99", "-O2", "-Wall", "-Wextra", "-Werror", "-DC_HOST_LINKED", *define,
+                    f"-I{fmi_include_dir()}", str(HOST_SOURCE), *map(str, objects), "-o", str(exe), "-lm", "-ldl"],
                    check=True, capture_output=True, text=True)
     return exe
 
@@ -93,12 +102,13 @@ def compile_linked_host(folder: Path, strut_fmu: Path, rig_fmu: Path, source: Pa
 SANITIZE = ("-fsanitize=address,undefined", "-fno-sanitize-recover=all", "-fno-omit-frame-pointer", "-g")
 
 
-def compile_sanitized_host(folder: Path, source: Path = HOST_SOURCE) -> Path:
-    """c_host.c (or its FMI 3.0 twin) with AddressSanitizer and UBSan (the FMUs it loads must be
-    built with them too)."""
-    exe = Path(folder) / f"{source.stem}_sanitized"
-    subprocess.run([shutil.which("cc"), "-std=c99", "-O1", "-Wall", "-Wextra", "-Werror", *SANITIZE,
-                    f"-I{fmi_include_dir()}", str(source), "-o", str(exe), "-ldl"],
+def compile_sanitized_host(folder: Path, fmi: int = 2) -> Path:
+    """c_host.c (FMI 2.0 or 3.0) with AddressSanitizer and UBSan (the FMUs it loads must be built
+    with them too)."""
+    name, define = _version(fmi)
+    exe = Path(folder) / f"{name}_sanitized"
+    subprocess.run([shutil.which("cc"), "-std=c99", "-O1", "-Wall", "-Wextra", "-Werror", *SANITIZE, *define,
+                    f"-I{fmi_include_dir()}", str(HOST_SOURCE), "-o", str(exe), "-ldl"],
                    check=True, capture_output=True, text=True)
     return exe
 

@@ -309,15 +309,15 @@ def test_two_fmi3_builds_of_the_same_sources_are_byte_identical(tmp_path, monkey
 
 
 def test_the_c_host_runs_fmi3_exactly_as_fmi2(native_fmus, native_fmi3_fmus, tmp_path):
-    """A second master no Python touches: tests/native/c_host_fmi3.c, the FMI 3.0 twin of c_host.c,
-    on the strut and the rig gives c_host.c's FMI 2.0 results bit for bit."""
+    """A second master no Python touches: tests/native/c_host.c built for FMI 3.0 (-DC_HOST_FMI3),
+    on the strut and the rig, gives its FMI 2.0 build's results bit for bit."""
     sys.path.insert(0, str(Path(__file__).resolve().parent))
-    from c_host_runner import HOST_SOURCE_FMI3, compile_host, run_host
+    from c_host_runner import compile_host, run_host
 
     from cosim.inputs.signals import actuator_step
 
     road = actuator_step(0.03)
-    fmi2_host, fmi3_host = compile_host(tmp_path), compile_host(tmp_path, HOST_SOURCE_FMI3)
+    fmi2_host, fmi3_host = compile_host(tmp_path), compile_host(tmp_path, fmi=3)
     _, fmi2 = run_host(fmi2_host, native_fmus, road, 0.5, 1e-3, 1, 1, tmp_path / "fmi2")
     _, fmi3 = run_host(fmi3_host, native_fmi3_fmus, road, 0.5, 1e-3, 1, 1, tmp_path / "fmi3")
     for name, column in fmi2.items():

@@ -16,7 +16,7 @@ from cosim.inputs.signals import actuator_step, sine
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
-from c_host_runner import (HOST_SOURCE_FMI3, compile_me_host, compile_sanitized_host, run_host,  # noqa: E402
+from c_host_runner import (compile_me_host, compile_sanitized_host, run_host,  # noqa: E402
                            run_me_host, sanitized_fmu)
 
 pytestmark = [pytest.mark.sanitize,
@@ -67,10 +67,10 @@ def test_the_me_host_over_the_model_exchange_interface_is_clean(sanitized, nativ
 
 
 def test_the_fmi3_c_host_over_the_co_simulation_interface_is_clean(native_fmi3_fmus, tmp_path, monkeypatch):
-    """The same through the FMI 3.0 ABI: tests/native/c_host_fmi3.c on the FMI 3.0 FMUs."""
+    """The same through the FMI 3.0 ABI: tests/native/c_host.c built for FMI 3.0 on the FMI 3.0 FMUs."""
     fmus = {name: sanitized_fmu(native_fmi3_fmus[name], tmp_path / "fmus", "x86_64-linux")
             for name in ("HydroPneumaticStrut", "SprungMassRig")}
-    exe = compile_sanitized_host(tmp_path, HOST_SOURCE_FMI3)
+    exe = compile_sanitized_host(tmp_path, fmi=3)
     monkeypatch.setenv("ASAN_OPTIONS", "detect_leaks=1:halt_on_error=1")
     monkeypatch.setenv("UBSAN_OPTIONS", "print_stacktrace=1:halt_on_error=1")
     result, rows = run_host(exe, fmus, sine(0.02, 1.5, 15), 1.0, 1e-3, 1, 0, tmp_path / "run")
