@@ -117,6 +117,24 @@ def test_validate_through_model_exchange_reports_the_tolerance_each_case_meets(n
     assert "interface me: 1 of 2 cases meet their tolerance, 1 only widened" in validate.met_summary(results)
 
 
+def test_valve_timing_fails_co_simulation_converged_in_its_step_as_it_fails_model_exchange(native_fmus, tmp_path):
+    """What ME misses on valve-timing is the reference's own step: its outputs are co-simulation
+    at a 1 ms internal step, and co-simulation at 0.1 ms (the converged run, which ME's force
+    follows within 0.04 % of its range) misses the case's T1 tube by the same factor as ME
+    (measured x20.6 and x20.2), where co-simulation at 1 ms meets it."""
+    folder = tmp_path / "cases"
+    folder.mkdir()
+    for suffix in (".csv.gz", ".json"):
+        shutil.copy(CASES / f"valve-timing{suffix}", folder)
+    runs = {label: validate.validate_folder(folder, _root(native_fmus), tmp_path / label, interface=interface,
+                                            parameters=[layer], include_simulated=True)[0][0]
+            for label, interface, layer in (("cs-1ms", "cs", {}), ("cs-0.1ms", "cs", {"strut.max_step": 1e-4}),
+                                            ("me", "me", {}))}
+    assert runs["cs-1ms"].passed
+    assert runs["cs-0.1ms"].failed and runs["me"].failed
+    assert runs["me"].met == pytest.approx(runs["cs-0.1ms"].met, rel=0.15)
+
+
 def test_the_factor_a_tube_meets_is_the_smallest_that_passes():
     t = np.linspace(0.0, 1.0, 1001)
     measured = np.sin(2 * np.pi * t)
