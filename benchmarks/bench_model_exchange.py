@@ -1,7 +1,7 @@
 """The strut through FMI 2.0 Model Exchange on fmpy's CVode, beside its co-simulation, on the
 Belgian paving.
 
-    python benchmarks/bench_model_exchange.py [--repeat 1] [--rtol 1e-6] [--fmu-dir build/fmu]
+    python benchmarks/bench_model_exchange.py [--repeat 1] [--rtol 1e-8] [--fmu-dir build/fmu]
 
 The common case of benchmarks/README.md: 14.4 s of the seed's Belgian paving at 25 km/h, strut
 (BWR gas, damper on, spring off), 1 ms communication steps, native FMUs, through the harness
@@ -39,6 +39,7 @@ sys.path.insert(0, str(ROOT / "fmu_src"))
 
 from cosim.common.machine import machine  # noqa: E402
 from cosim.fmu.hosting import ensure_built  # noqa: E402
+from cosim.fmu.model_exchange import DEFAULT_RTOL  # noqa: E402
 from cosim.harness.case import RunSetup  # noqa: E402
 from cosim.harness.master import simulate  # noqa: E402
 from cosim.inputs.motion import CommandSchedule, SampledMotion, SignalMotion  # noqa: E402
@@ -68,7 +69,8 @@ def strut_alone(frame, h: float, rates: bool = True) -> RunSetup:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeat", type=int, default=1)
-    parser.add_argument("--rtol", type=float, default=1e-6, help="CVode's relative tolerance (default 1e-6)")
+    parser.add_argument("--rtol", type=float, default=DEFAULT_RTOL,
+                        help=f"CVode's relative tolerance (default {DEFAULT_RTOL:g}, the harness's)")
     parser.add_argument("--fmu-dir", type=Path, default=ROOT / "build" / "fmu")
     args = parser.parse_args()
     paths = ensure_built(args.fmu_dir, "native")
