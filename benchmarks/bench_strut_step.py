@@ -14,7 +14,8 @@ and prints the best CPU time of the repeats per 1 ms step (CPU time, not wall-cl
 other processes on a shared machine do not count). ``--callgrind`` runs the host once more under
 valgrind's callgrind and prints the instructions per step of each loop: a count that does not
 depend on the machine's load. ``--baseline DIR`` (repeatable) times another build (say one of main, built with
-``strut-cosim build --flavour native --output DIR``) in the same run, alternating with this one.
+``strut-cosim build --flavour native --out DIR`` in that checkout) in the same run, alternating with
+this one; a baseline is never built here, so that this tree's sources cannot stand in for it.
 
 A benchmark, not a test: nothing passes or fails.
 """
@@ -36,7 +37,7 @@ sys.path.insert(0, str(ROOT))
 sys.path.insert(0, str(ROOT / "fmu_src"))
 
 from cosim.common.machine import machine  # noqa: E402
-from cosim.fmu.hosting import ensure_built  # noqa: E402
+from cosim.fmu.hosting import ensure_built, fmu_folder  # noqa: E402
 from cosim.fmu.native_build import fmi_include_dir  # noqa: E402
 from cosim.inputs.signals import random_road  # noqa: E402
 
@@ -61,9 +62,16 @@ def extract(fmu: Path, folder: Path) -> tuple[str, str]:
     return str(folder.resolve()), guid
 
 
-def host_arguments(fmu_dir: Path, work: Path, road_file: Path, steps: int) -> list[str]:
-    """The host's arguments but the repeat count, for the native FMUs under fmu_dir."""
-    paths = ensure_built(fmu_dir, "native")
+def host_arguments(fmu_dir: Path, work: Path, road_file: Path, steps: int, build: bool = True) -> list[str]:
+    """The host's arguments but the repeat count, for the native FMUs under fmu_dir (built from
+    this tree's sources if any is missing and ``build``; else a missing one is an error)."""
+    if build:
+        paths = ensure_built(fmu_dir, "native")
+    else:
+        paths = {model: fmu_folder(fmu_dir, "native") / f"{model}.fmu" for model in MODELS}
+        missing = [str(path) for path in paths.values() if not path.exists()]
+        if missing:
+            raise FileNotFoundError(f"baseline FMUs {missing} not found: build that checkout's native FMUs there")
     folders = [part for model in MODELS for part in extract(paths[model], work / model)]
     return [*folders, str(road_file), repr(H), str(steps), "0", "1"]
 
@@ -136,7 +144,7 @@ def main() -> None:
         road_file = work / "road.txt"
         road_file.write_text("".join(f"{z!r} {v!r}\n" for z, v, _ in (road(k * H) for k in range(steps + 1))))
         exe = str(compile_host(work))
-        commands = {name: [exe, *host_arguments(folder, work / f"fmu{i}", road_file, steps)]
+        commands = {name: [exe, *host_arguments(folder, work / f"fmu{i}", road_file, steps, build=i == 0)]
                     for i, (name, folder) in enumerate(builds.items())}
         results = {name: [] for name in builds}
         for _ in range(args.rounds):
