@@ -24,12 +24,12 @@ static model_status check_charge(double p_static, double T_static, double V_stat
     return MODEL_OK;
 }
 
-static model_status bottoming(const char *name, double V, double V_floor, char *msg)
+void accumulator_bottoming(const char *name, double V, double V_floor, char *msg)
 {
     char a[32], b[32];
-    return model_fail(msg, MODEL_BOTTOMING,
-                      "accumulator %s: gas volume %s m^3 below its floor %s m^3 (the floating piston would bottom out)",
-                      name, model_repr(a, V), model_repr(b, V_floor));
+    model_fail(msg, MODEL_BOTTOMING,
+               "accumulator %s: gas volume %s m^3 below its floor %s m^3 (the floating piston would bottom out)",
+               name, model_repr(a, V), model_repr(b, V_floor));
 }
 
 model_status gas_mass_from_charge(const GasModel *gas, double p_static, double T_static, double V_static,
@@ -100,74 +100,10 @@ model_status polytropic_accumulator_init(Accumulator *acc, const char *name, dou
     return MODEL_OK;
 }
 
-/* gas_state(T, v), remembering the last two states evaluated (accumulator.py: _gas_state). A host
- * reads the outputs before each step, at the state the step then starts from, so the step's
- * correction of T1 and its first Runge-Kutta stage find their gas states here: 3 of the 12
- * evaluations of a step. The memo caches a pure function, so it is written through the const
- * pointer: every Accumulator lives in a malloc'ed Strut, none is defined const. */
-static inline model_status memo_gas_state(const Accumulator *acc, double T, double v, double *p, double *T_dpdT,
-                                          double *cv, char *msg)
-{
-    GasMemo *memo = (GasMemo *)&acc->memo;
-    model_status status;
-    int i = T == memo->T[0] && v == memo->v[0] ? 0 : T == memo->T[1] && v == memo->v[1] ? 1 : -1;
-    if (i < 0) {
-        status = gas_state(&acc->gas, T, v, p, T_dpdT, cv, msg);
-        if (status != MODEL_OK) {
-            return status;
-        }
-        i = 1 - memo->newest; /* the older entry makes way */
-        memo->T[i] = T;
-        memo->v[i] = v;
-        memo->p[i] = *p;
-        memo->T_dpdT[i] = *T_dpdT;
-        memo->cv[i] = *cv;
-        memo->newest = i;
-        return MODEL_OK;
-    }
-    *p = memo->p[i];
-    *T_dpdT = memo->T_dpdT[i];
-    *cv = memo->cv[i];
-    return MODEL_OK;
-}
-
-model_status accumulator_evaluate(const Accumulator *acc, double T, double V, double dV_dt,
-                                  double *p_out, double *dT_dt, char *msg)
-{
-    if (!(V >= acc->V_floor)) {
-        return bottoming(acc->name, V, acc->V_floor, msg);
-    }
-    if (acc->thermal) {
-        double p, T_dpdT, cv;
-        model_status status = memo_gas_state(acc, T, V * acc->inv_mass, &p, &T_dpdT, &cv, msg);
-        if (status != MODEL_OK) {
-            return status;
-        }
-        *p_out = p;
-        *dT_dt = (acc->T_ambient - T) * acc->inv_tau - T_dpdT / cv * dV_dt * acc->inv_mass;
-        return MODEL_OK;
-    }
-    *p_out = acc->p_static * model_pow(acc->V_static / V, acc->n);
-    *dT_dt = 0.0;
-    return MODEL_OK;
-}
-
 double accumulator_temperature(const Accumulator *acc, double T_state, double V)
 {
     if (acc->thermal) {
         return T_state;
     }
     return acc->T_static * model_pow(acc->V_static / V, acc->n - 1.0);
-}
-
-model_status accumulator_adiabatic_temperature_change(const Accumulator *acc, double T, double V, double dV,
-                                                      double *dT, char *msg)
-{
-    double p, T_dpdT, cv;
-    model_status status = memo_gas_state(acc, T, V * acc->inv_mass, &p, &T_dpdT, &cv, msg);
-    if (status != MODEL_OK) {
-        return status;
-    }
-    *dT = -T_dpdT / cv * dV * acc->inv_mass;
-    return MODEL_OK;
 }
