@@ -66,7 +66,8 @@ int fmu_me_sync(FmuInstance *inst)
 
 int fmu_me_reference(const FmuInstance *inst, unsigned vr)
 {
-    return fmu_me_supported() && vr >= inst->table->count && vr < inst->table->count + 2 * FMU_CONTINUOUS_STATES;
+    /* the range first: it is false for every variable of the table, the hot path of each get and set */
+    return vr >= inst->table->count && vr < inst->table->count + 2 * FMU_CONTINUOUS_STATES && fmu_me_supported();
 }
 
 /* In co-simulation the states are the model's own; in Model Exchange the solver's. */
