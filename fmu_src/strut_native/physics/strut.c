@@ -60,6 +60,8 @@ struct Strut {
     double V_circuit;
     double m_added[2];
     double x_lo, x_hi;
+    double steps_h;        /* the last communication step h and its count of internal steps: */
+    long steps_n;          /* a host mostly keeps h, so ceil(h / max_step) is taken once */
     StrutState s;
 };
 
@@ -212,7 +214,7 @@ static void damper_delays(const Strut *s, double v, double delay[2])
 }
 
 /* Apply the valve switches due at t; closing the spring valve stops branch 2. */
-static model_status update_valves(Strut *s, double t, double state[5], double x, double v, char *msg)
+static model_status apply_valve_switches(Strut *s, double t, double state[5], double x, double v, char *msg)
 {
     DelayedValve *spring = &s->s.spring_valve;
     DelayedValve *damper = &s->s.damper_valve;
@@ -231,6 +233,15 @@ static model_status update_valves(Strut *s, double t, double state[5], double x,
         delayed_valve_update(damper, t, delay[0], delay[1]);
     }
     return MODEL_OK;
+}
+
+/* update_valves with its test inline: mostly no switch is pending, and then there is nothing to do. */
+static inline model_status update_valves(Strut *s, double t, double state[5], double x, double v, char *msg)
+{
+    if (s->s.spring_valve.count == 0 && s->s.damper_valve.count == 0) {
+        return MODEL_OK;
+    }
+    return apply_valve_switches(s, t, state, x, v, msg);
 }
 
 /* ---- life cycle ------------------------------------------------------------------------------ */
@@ -379,6 +390,7 @@ model_status strut_create(Strut **out, const StrutParameters *p, const char *res
     s->m_added[1] = added_mass(&s->geom, p->m_piston, 0);
     s->x_lo = p->x_min - p->stop_max_penetration;
     s->x_hi = p->x_max + p->stop_max_penetration;
+    s->steps_h = NAN; /* equals no h */
     status = strut_reset(s, 0.0, 0.0, 0.0, msg);
     if (status != MODEL_OK) {
         strut_free(s);
@@ -484,13 +496,33 @@ model_status strut_outputs(const Strut *s, double x, double v, StrutOutputs *out
     return MODEL_OK;
 }
 
+/* The Runge-Kutta updates of the five states, written out (no loop to count): out = base + c k, and
+ * state + h6 (k1 + 2 k2 + 2 k3 + k4), the operations of strut.py's tuples. */
+static inline void rk4_stage(double out[5], const double base[5], double c, const double k[5])
+{
+    out[0] = base[0] + c * k[0];
+    out[1] = base[1] + c * k[1];
+    out[2] = base[2] + c * k[2];
+    out[3] = base[3] + c * k[3];
+    out[4] = base[4] + c * k[4];
+}
+
+static inline void rk4_combine(double state[5], double h6, const double k1[5], const double k2[5],
+                               const double k3[5], const double k4[5])
+{
+    state[0] = state[0] + h6 * (k1[0] + 2.0 * k2[0] + 2.0 * k3[0] + k4[0]);
+    state[1] = state[1] + h6 * (k1[1] + 2.0 * k2[1] + 2.0 * k3[1] + k4[1]);
+    state[2] = state[2] + h6 * (k1[2] + 2.0 * k2[2] + 2.0 * k3[2] + k4[2]);
+    state[3] = state[3] + h6 * (k1[3] + 2.0 * k2[3] + 2.0 * k3[3] + k4[3]);
+    state[4] = state[4] + h6 * (k1[4] + 2.0 * k2[4] + 2.0 * k3[4] + k4[4]);
+}
+
 static model_status advance(Strut *s, double t, double h, double x, double v, int spring_cmd, int damper_cmd,
                             long n, char *msg)
 {
     double state[5], st[5], k1[5], k2[5], k3[5], k4[5];
     double hs, h6;
     long i;
-    int j;
     model_status status;
     status = delayed_valve_command(&s->s.spring_valve, "spring", t, spring_cmd, msg);
     if (status != MODEL_OK) {
@@ -526,31 +558,23 @@ static model_status advance(Strut *s, double t, double h, double x, double v, in
         if (status != MODEL_OK) {
             return status;
         }
-        for (j = 0; j < 5; j++) {
-            st[j] = state[j] + 0.5 * hs * k1[j];
-        }
+        rk4_stage(st, state, 0.5 * hs, k1);
         status = derivatives(s, st, xm, v, spring_open, k2, msg);
         if (status != MODEL_OK) {
             return status;
         }
-        for (j = 0; j < 5; j++) {
-            st[j] = state[j] + 0.5 * hs * k2[j];
-        }
+        rk4_stage(st, state, 0.5 * hs, k2);
         status = derivatives(s, st, xm, v, spring_open, k3, msg);
         if (status != MODEL_OK) {
             return status;
         }
-        for (j = 0; j < 5; j++) {
-            st[j] = state[j] + hs * k3[j];
-        }
+        rk4_stage(st, state, hs, k3);
         status = derivatives(s, st, xb, v, spring_open, k4, msg);
         if (status != MODEL_OK) {
             return status;
         }
         h6 = hs / 6.0;
-        for (j = 0; j < 5; j++) {
-            state[j] = state[j] + h6 * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j]);
-        }
+        rk4_combine(state, h6, k1, k2, k3, k4);
     }
     status = update_valves(s, t + h, state, x + v * h, v, msg);
     if (status != MODEL_OK) {
@@ -639,17 +663,21 @@ model_status strut_step(Strut *s, double t, double h, double x, double v, int sp
     if (damper_cmd != 0 && damper_cmd != 1) {
         return model_fail(msg, MODEL_INVALID_INPUT, "damper_cmd = %d must be 0 or 1", damper_cmd);
     }
-    n_real = ceil(h / s->params.max_step - 1e-9);
-    if (n_real < 1.0) {
-        n_real = 1.0;
-    }
-    if (!(n_real <= MAX_INTERNAL_STEPS)) {
-        return model_fail(msg, MODEL_INVALID_INPUT,
-                          "communication step h = %s s needs more internal steps of max_step than the native build "
-                          "counts (2^31 - 1)", model_repr(r, h));
+    if (h != s->steps_h) {
+        n_real = ceil(h / s->params.max_step - 1e-9);
+        if (n_real < 1.0) {
+            n_real = 1.0;
+        }
+        if (!(n_real <= MAX_INTERNAL_STEPS)) {
+            return model_fail(msg, MODEL_INVALID_INPUT,
+                              "communication step h = %s s needs more internal steps of max_step than the native "
+                              "build counts (2^31 - 1)", model_repr(r, h));
+        }
+        s->steps_h = h;
+        s->steps_n = (long)n_real;
     }
     save(s, &saved);
-    status = advance(s, t, h, x, v, spring_cmd, damper_cmd, (long)n_real, msg);
+    status = advance(s, t, h, x, v, spring_cmd, damper_cmd, s->steps_n, msg);
     if (status != MODEL_OK) {
         restore(s, &saved);
     }
