@@ -47,4 +47,15 @@ double model_pow(double x, double y);
 /* Python's str.replace("  ", " ") in place (the parameter messages apply it to drop empty units). */
 void model_squeeze_double_spaces(char *s);
 
+/* A function of the step's hot path, inlined into each caller whatever the compiler's size
+ * heuristics say: gcc at -O2 keeps the Runge-Kutta stage's circuit and derivatives as calls, and
+ * every call spills the live floating-point values (no xmm register survives a call on x86-64). */
+#if defined(__GNUC__) || defined(__clang__)
+#define MODEL_HOT_INLINE static inline __attribute__((always_inline))
+#elif defined(_MSC_VER)
+#define MODEL_HOT_INLINE static __forceinline
+#else
+#define MODEL_HOT_INLINE static inline
+#endif
+
 #endif

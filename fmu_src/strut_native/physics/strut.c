@@ -70,8 +70,8 @@ typedef struct Circuit { double Q1, Q2, V1, p1, dT1, p2, dT2; } Circuit;
 /* ---- equations ------------------------------------------------------------------------------- */
 
 /* Flows, volume V1, pressures and temperature rates at one instant; Q2 = 0 behind a closed valve. */
-static inline model_status circuit(const Strut *s, double T1, double T2, double V2, double Q2, double x,
-                                   double v, int spring_open, Circuit *c, char *msg)
+MODEL_HOT_INLINE model_status circuit(const Strut *s, double T1, double T2, double V2, double Q2, double x,
+                                      double v, int spring_open, Circuit *c, char *msg)
 {
     double A = s->A;
     model_status status;
@@ -89,8 +89,8 @@ static inline model_status circuit(const Strut *s, double T1, double T2, double 
 }
 
 /* d(state)/dt at inputs x, v with the strut acceleration term left out (a = 0). */
-static model_status derivatives(const Strut *s, const double state[5], double x, double v, int spring_open,
-                                double d[5], char *msg)
+MODEL_HOT_INLINE model_status derivatives(const Strut *s, const double state[5], double x, double v,
+                                          int spring_open, double d[5], char *msg)
 {
     const double a = 0.0;
     Circuit c;
@@ -152,7 +152,7 @@ static inline model_status check_inputs(const Strut *s, double x, double v, cons
 
 /* Gas temperature of accumulator 1 once the input x has replaced the extrapolated one (x_end):
  * the difference moved the gas in accumulator 1 too, adiabatically. */
-static model_status T1_at(const Strut *s, double x, double T1, double V2, double *out, char *msg)
+MODEL_HOT_INLINE model_status T1_at(const Strut *s, double x, double T1, double V2, double *out, char *msg)
 {
     double V1, dT;
     model_status status;
