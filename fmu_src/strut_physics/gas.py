@@ -180,6 +180,8 @@ class BWRGas(GasModel):
         self.R = constants.R
         self.real_gas_cv = real_gas_cv
         self._c_over_gamma = constants.c / constants.gamma  # once, not per call: the same bits
+        self._a_alpha = constants.a * constants.alpha  # a alpha w3 w3 and 2 C0 iT2 evaluate left to right:
+        self._two_C0 = 2.0 * constants.C0  # the products of constants first, so these are the same bits
         self.name = "bwr" if real_gas_cv else "bwr_seed_cv"
 
     def state(self, T: float, v: float) -> tuple[float, float, float]:
@@ -195,8 +197,8 @@ class BWRGas(GasModel):
         iT2 = iT * iT
         exp_term = k.c * w3 * (1.0 + gw2) * e * iT2
         p = (RT * w + (k.B0 * RT - k.A0 - k.C0 * iT2) * w2 + (k.b * RT - k.a) * w3
-             + k.a * k.alpha * w3 * w3 + exp_term)
-        T_dpdT = RT * w + (k.B0 * RT + 2.0 * k.C0 * iT2) * w2 + k.b * RT * w3 - 2.0 * exp_term
+             + self._a_alpha * w3 * w3 + exp_term)
+        T_dpdT = RT * w + (k.B0 * RT + self._two_C0 * iT2) * w2 + k.b * RT * w3 - 2.0 * exp_term
         cv = _cv_ideal(T, iT, k.R)
         if self.real_gas_cv:
             cv += 6.0 * iT2 * iT * (k.C0 * w - self._c_over_gamma * (1.0 - (1.0 + 0.5 * gw2) * e))

@@ -51,6 +51,8 @@ void gas_bwr_init(GasModel *g, const BWRConstants *constants, int real_gas_cv)
     g->R = constants->R;
     g->real_gas_cv = real_gas_cv;
     g->c_over_gamma = constants->c / constants->gamma; /* once, not per call: the same bits */
+    g->a_alpha = constants->a * constants->alpha;      /* a alpha w3 w3 and 2 C0 iT2 evaluate left to */
+    g->two_C0 = 2.0 * constants->C0;                   /* right: these products first, the same bits */
     g->name = real_gas_cv ? "bwr" : "bwr_seed_cv";
     g->T_min = 150.0;
     g->T_max = 600.0;
@@ -151,8 +153,8 @@ model_status gas_state(const GasModel *g, double T, double v, double *p_out, dou
         double iT2 = iT * iT;
         double exp_term = k->c * w3 * (1.0 + gw2) * e * iT2;
         double p = (RT * w + (k->B0 * RT - k->A0 - k->C0 * iT2) * w2 + (k->b * RT - k->a) * w3
-                    + k->a * k->alpha * w3 * w3 + exp_term);
-        double T_dpdT = RT * w + (k->B0 * RT + 2.0 * k->C0 * iT2) * w2 + k->b * RT * w3 - 2.0 * exp_term;
+                    + g->a_alpha * w3 * w3 + exp_term);
+        double T_dpdT = RT * w + (k->B0 * RT + g->two_C0 * iT2) * w2 + k->b * RT * w3 - 2.0 * exp_term;
         double cv = cv_ideal(T, iT, y, ey, k->R);
         if (g->real_gas_cv) {
             cv += 6.0 * iT2 * iT * (k->C0 * w - g->c_over_gamma * (1.0 - (1.0 + 0.5 * gw2) * e));

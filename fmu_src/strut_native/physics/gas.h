@@ -22,6 +22,7 @@ typedef struct GasModel {
     BWRConstants k;        /* BWR only */
     int real_gas_cv;       /* BWR only */
     double c_over_gamma;   /* BWR only: k.c / k.gamma, computed once */
+    double a_alpha, two_C0; /* BWR only: k.a k.alpha and 2 k.C0, computed once */
 } GasModel;
 
 double cv_ideal_nitrogen(double T, double R);
