@@ -69,6 +69,7 @@ struct FmuInstance {
     unsigned char *explicitly_set; /* by row */
     unsigned char *fresh;          /* by row: inputs set since the last step */
     const FmuVariable **outputs;   /* the outputs' variables, the Real ones first */
+    size_t *output_offsets;        /* and their offsets in values: the hot path reads these */
     size_t output_count, real_output_count;
     void *model;
     int parameters_changed;        /* before initialisation: the model lags the parameters */

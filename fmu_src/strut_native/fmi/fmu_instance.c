@@ -264,25 +264,25 @@ static void rebuild_if_needed(FmuInstance *inst)
  * unsigned char may alias anything. */
 static void copy_outputs(const FmuInstance *inst, unsigned char *to, unsigned char *from)
 {
-    const FmuVariable *const *outputs = inst->outputs;
+    const size_t *offsets = inst->output_offsets;
     size_t i, n_real = inst->real_output_count, n = inst->output_count;
     for (i = 0; i < n_real; i++) {
-        *real_at(to, outputs[i]) = *real_at(from, outputs[i]);
+        *(double *)(void *)(to + offsets[i]) = *(const double *)(void *)(from + offsets[i]);
     }
     for (; i < n; i++) {
-        *int_at(to, outputs[i]) = *int_at(from, outputs[i]);
+        *(int *)(void *)(to + offsets[i]) = *(const int *)(void *)(from + offsets[i]);
     }
 }
 
 /* The first Real output of scratch that is not finite, or NULL. */
 static const FmuVariable *non_finite_output(const FmuInstance *inst)
 {
-    const FmuVariable *const *outputs = inst->outputs;
+    const size_t *offsets = inst->output_offsets;
     unsigned char *scratch = inst->scratch;
     size_t i, n_real = inst->real_output_count;
     for (i = 0; i < n_real; i++) {
-        if (!isfinite(*real_at(scratch, outputs[i]))) {
-            return outputs[i];
+        if (!isfinite(*(const double *)(void *)(scratch + offsets[i]))) {
+            return inst->outputs[i];
         }
     }
     return NULL;
@@ -548,6 +548,7 @@ void fmu_instance_free(FmuInstance *inst)
     free(inst->explicitly_set);
     free(inst->fresh);
     free(inst->outputs);
+    free(inst->output_offsets);
     free(inst->name);
     free(inst->resource_dir);
     fmu_me_free(inst);
@@ -566,18 +567,22 @@ static int allocate(FmuInstance *inst, const char *name, const char *resource_ur
     inst->explicitly_set = calloc(1, table->count);
     inst->fresh = calloc(1, table->count);
     inst->outputs = calloc(table->count, sizeof *inst->outputs);
+    inst->output_offsets = calloc(table->count, sizeof *inst->output_offsets);
     if (inst->name == NULL || inst->values == NULL || inst->scratch == NULL || inst->explicitly_set == NULL ||
-        inst->fresh == NULL || inst->outputs == NULL || !set_start_values(inst) || !fmu_me_allocate(inst)) {
+        inst->fresh == NULL || inst->outputs == NULL || inst->output_offsets == NULL || !set_start_values(inst) ||
+        !fmu_me_allocate(inst)) {
         return 0;
     }
     for (i = 0; i < table->count; i++) {
         if (table->variables[i].causality == FMU_OUTPUT && table->variables[i].type == FMU_REAL) {
+            inst->output_offsets[inst->output_count] = table->variables[i].offset;
             inst->outputs[inst->output_count++] = &table->variables[i];
         }
     }
     inst->real_output_count = inst->output_count;
     for (i = 0; i < table->count; i++) {
         if (table->variables[i].causality == FMU_OUTPUT && table->variables[i].type != FMU_REAL) {
+            inst->output_offsets[inst->output_count] = table->variables[i].offset;
             inst->outputs[inst->output_count++] = &table->variables[i];
         }
     }
