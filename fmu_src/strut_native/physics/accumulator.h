@@ -64,8 +64,10 @@ static inline model_status accumulator_gas_state(const Accumulator *acc, double 
     return MODEL_OK;
 }
 
-/* Pressure [Pa] and dT/dt [K/s] at gas temperature T, volume V and its rate dV_dt. */
-static inline model_status accumulator_evaluate(const Accumulator *acc, double T, double V, double dV_dt,
+/* Pressure [Pa] and dT/dt [K/s] at gas temperature T, volume V and its rate dV_dt. memo = 0: a state
+ * no evaluation has met (the Runge-Kutta stages 2 to 4 of a step), so the memo is neither searched
+ * nor filled; the same numbers either way. */
+static inline model_status accumulator_evaluate(const Accumulator *acc, double T, double V, double dV_dt, int memo,
                                                 double *p_out, double *dT_dt, char *msg)
 {
     if (!(V >= acc->V_floor)) {
@@ -74,7 +76,8 @@ static inline model_status accumulator_evaluate(const Accumulator *acc, double T
     }
     if (acc->thermal) {
         double p, T_dpdT, cv;
-        model_status status = accumulator_gas_state(acc, T, V * acc->inv_mass, &p, &T_dpdT, &cv, msg);
+        model_status status = memo ? accumulator_gas_state(acc, T, V * acc->inv_mass, &p, &T_dpdT, &cv, msg)
+                                   : gas_state(&acc->gas, T, V * acc->inv_mass, &p, &T_dpdT, &cv, msg);
         if (status != MODEL_OK) {
             return status;
         }

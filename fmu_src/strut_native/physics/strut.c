@@ -69,9 +69,10 @@ typedef struct Circuit { double Q1, Q2, V1, p1, dT1, p2, dT2; } Circuit;
 
 /* ---- equations ------------------------------------------------------------------------------- */
 
-/* Flows, volume V1, pressures and temperature rates at one instant; Q2 = 0 behind a closed valve. */
+/* Flows, volume V1, pressures and temperature rates at one instant; Q2 = 0 behind a closed valve.
+ * memo: as accumulator_evaluate's (0 for a state no evaluation has met). */
 MODEL_HOT_INLINE model_status circuit(const Strut *s, double T1, double T2, double V2, double Q2, double x,
-                                      double v, int spring_open, Circuit *c, char *msg)
+                                      double v, int spring_open, int memo, Circuit *c, char *msg)
 {
     double A = s->A;
     model_status status;
@@ -81,20 +82,21 @@ MODEL_HOT_INLINE model_status circuit(const Strut *s, double T1, double T2, doub
     c->Q1 = -A * v - Q2;
     c->Q2 = Q2;
     c->V1 = s->V_circuit + A * x - V2;
-    status = accumulator_evaluate(&s->acc1, T1, c->V1, -c->Q1, &c->p1, &c->dT1, msg);
+    status = accumulator_evaluate(&s->acc1, T1, c->V1, -c->Q1, memo, &c->p1, &c->dT1, msg);
     if (status != MODEL_OK) {
         return status;
     }
-    return accumulator_evaluate(&s->acc2, T2, V2, -Q2, &c->p2, &c->dT2, msg);
+    return accumulator_evaluate(&s->acc2, T2, V2, -Q2, memo, &c->p2, &c->dT2, msg);
 }
 
 /* d(state)/dt at inputs x, v with the strut acceleration term left out (a = 0). */
 MODEL_HOT_INLINE model_status derivatives(const Strut *s, const double state[5], double x, double v,
-                                          int spring_open, double d[5], char *msg)
+                                          int spring_open, int memo, double d[5], char *msg)
 {
     const double a = 0.0;
     Circuit c;
-    model_status status = circuit(s, state[iT1], state[iT2], state[iV2], state[iQ2], x, v, spring_open, &c, msg);
+    model_status status = circuit(s, state[iT1], state[iT2], state[iV2], state[iQ2], x, v, spring_open, memo, &c,
+                                  msg);
     if (status != MODEL_OK) {
         return status;
     }
@@ -195,7 +197,7 @@ static model_status spring_delays(const Strut *s, const double state[5], double 
     int spring_open = s->s.spring_valve.state == 0;
     double pJ, dF;
     Circuit c;
-    model_status status = circuit(s, state[iT1], state[iT2], state[iV2], state[iQ2], x, v, spring_open, &c, msg);
+    model_status status = circuit(s, state[iT1], state[iT2], state[iV2], state[iQ2], x, v, spring_open, 1, &c, msg);
     if (status != MODEL_OK) {
         return status;
     }
@@ -466,7 +468,7 @@ model_status strut_outputs(const Strut *s, double x, double v, StrutOutputs *out
         return status;
     }
     spring_open = s->s.spring_valve.state == 0;
-    status = circuit(s, T1, T2, V2, Q2, x, v, spring_open, &c, msg);
+    status = circuit(s, T1, T2, V2, Q2, x, v, spring_open, 1, &c, msg);
     if (status != MODEL_OK) {
         return status;
     }
@@ -554,22 +556,22 @@ static model_status advance(Strut *s, double t, double h, double x, double v, in
         xa = x + v * dt0;
         xm = xa + v * 0.5 * hs;
         xb = xa + v * hs;
-        status = derivatives(s, state, xa, v, spring_open, k1, msg);
+        status = derivatives(s, state, xa, v, spring_open, 1, k1, msg); /* the outputs' states: in the memo */
         if (status != MODEL_OK) {
             return status;
         }
         rk4_stage(st, state, 0.5 * hs, k1);
-        status = derivatives(s, st, xm, v, spring_open, k2, msg);
+        status = derivatives(s, st, xm, v, spring_open, 0, k2, msg);
         if (status != MODEL_OK) {
             return status;
         }
         rk4_stage(st, state, 0.5 * hs, k2);
-        status = derivatives(s, st, xm, v, spring_open, k3, msg);
+        status = derivatives(s, st, xm, v, spring_open, 0, k3, msg);
         if (status != MODEL_OK) {
             return status;
         }
         rk4_stage(st, state, hs, k3);
-        status = derivatives(s, st, xb, v, spring_open, k4, msg);
+        status = derivatives(s, st, xb, v, spring_open, 0, k4, msg);
         if (status != MODEL_OK) {
             return status;
         }
@@ -825,7 +827,7 @@ model_status strut_me_derivatives(const Strut *s, double x, double v, double d[S
         return status;
     }
     /* dQ2/dt without the acceleration term is the rate of the shifted state Q2 + r A v */
-    return derivatives(s, s->s.state, x, v, s->s.spring_valve.state == 0, d, msg);
+    return derivatives(s, s->s.state, x, v, s->s.spring_valve.state == 0, 1, d, msg);
 }
 
 /* How far past its delay the head of the valve's queue is at t, as delayed_valve_update compares
