@@ -105,20 +105,24 @@ double damper_force(const DamperTables *t, double v, int hard)
 {
     const double *table = hard ? t->D_on : t->D_off;
     const double *speeds = t->v;
-    size_t lo = 0, hi = t->n, i;
+    size_t lo = 0, hi = t->n, i = t->last;
     double v0;
-    /* bisect_right(speeds, v) - 1, clipped to [0, n - 2] */
-    while (lo < hi) {
-        size_t mid = (lo + hi) / 2;
-        if (v < speeds[mid]) {
-            hi = mid;
-        } else {
-            lo = mid + 1;
+    /* bisect_right(speeds, v) - 1, clipped to [0, n - 2]; the last interval first: successive
+     * steps mostly stay in it, and where it holds v it is the interval the bisection finds */
+    if (!((i == 0 || speeds[i] <= v) && (i == t->n - 2 || v < speeds[i + 1]))) {
+        while (lo < hi) {
+            size_t mid = (lo + hi) / 2;
+            if (v < speeds[mid]) {
+                hi = mid;
+            } else {
+                lo = mid + 1;
+            }
         }
-    }
-    i = lo == 0 ? 0 : lo - 1;
-    if (i > t->n - 2) {
-        i = t->n - 2;
+        i = lo == 0 ? 0 : lo - 1;
+        if (i > t->n - 2) {
+            i = t->n - 2;
+        }
+        ((DamperTables *)t)->last = i;
     }
     v0 = speeds[i];
     return table[i] + (table[i + 1] - table[i]) * (v - v0) / (speeds[i + 1] - v0);

@@ -12,6 +12,8 @@
 typedef struct DamperTables {
     size_t n;
     double *v, *D_on, *D_off;       /* owned, n each */
+    size_t last;                    /* the interval damper_force found last: a cache, written through
+                                     * const pointers (every DamperTables lives in a malloc'ed Strut) */
     char source[DAMPER_SOURCE_LEN]; /* file name or "built-in illustrative tables" */
 } DamperTables;
 
