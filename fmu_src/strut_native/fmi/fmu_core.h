@@ -152,7 +152,12 @@ FMU_INTERNAL int fmu_me_allocate(FmuInstance *inst);  /* 0 when out of memory */
 FMU_INTERNAL void fmu_me_free(FmuInstance *inst);
 FMU_INTERNAL void fmu_me_start(FmuInstance *inst);     /* at the exit of initialisation */
 FMU_INTERNAL int fmu_me_sync(FmuInstance *inst);       /* the solver's states into the model; 0 if refused */
-FMU_INTERNAL int fmu_me_reference(const FmuInstance *inst, unsigned vr);  /* a state or derivative vr */
+/* A state or derivative vr; inline, the range first: it is false for every variable of the table,
+ * and each get and set asks. */
+static inline int fmu_me_reference(const FmuInstance *inst, unsigned vr)
+{
+    return vr >= inst->table->count && vr < inst->table->count + 2 * FMU_CONTINUOUS_STATES && fmu_me_supported();
+}
 FMU_INTERNAL void fmu_me_refresh(FmuInstance *inst);  /* states and derivatives for GetReal */
 FMU_INTERNAL double fmu_me_real(const FmuInstance *inst, unsigned vr);
 FMU_INTERNAL FmuStatus fmu_me_enter_event_mode(FmuInstance *inst, const char *call);

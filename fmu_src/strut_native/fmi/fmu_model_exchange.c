@@ -64,12 +64,6 @@ int fmu_me_sync(FmuInstance *inst)
     return 1;
 }
 
-int fmu_me_reference(const FmuInstance *inst, unsigned vr)
-{
-    /* the range first: it is false for every variable of the table, the hot path of each get and set */
-    return vr >= inst->table->count && vr < inst->table->count + 2 * FMU_CONTINUOUS_STATES && fmu_me_supported();
-}
-
 /* In co-simulation the states are the model's own; in Model Exchange the solver's. */
 void fmu_me_refresh(FmuInstance *inst)
 {
