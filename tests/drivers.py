@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
+import contextlib
 import math
+import sys
 
 import numpy as np
 from strut_physics import Strut
@@ -69,3 +71,25 @@ def input_signal(t, **columns):
     for name, values in columns.items():
         sig[name] = values
     return sig
+
+
+@contextlib.contextmanager
+def refused_command_sets(call: str):
+    """Around ``fmpy.simulate_fmu(fmi_type="ModelExchange")`` with valve commands in its input
+    table: fmpy's root function sets every input, in continuous-time mode, so a changed command
+    set there is refused by the FMU (FMI: discrete inputs change in event mode), and fmpy's ctypes
+    callback raises, which Python reports as unraisable (docs/native.md, "Driving an ME FMU from
+    fmpy"). Yields the list of those refusals of ``call`` (``fmi2SetInteger``, ``fmi3SetInt32``);
+    any other unraisable exception in the block fails the test."""
+    from fmpy.fmi1 import FMICallException
+
+    caught: list = []
+    previous = sys.unraisablehook
+    sys.unraisablehook = caught.append
+    try:
+        yield caught
+    finally:
+        sys.unraisablehook = previous
+    others = [u.exc_value for u in caught
+              if not (isinstance(u.exc_value, FMICallException) and str(u.exc_value).startswith(f"{call} failed"))]
+    assert not others, f"unexpected errors in fmpy's callbacks: {others!r}"

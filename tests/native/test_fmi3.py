@@ -18,7 +18,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from drivers import input_signal
+from drivers import input_signal, refused_command_sets
 import strut_physics
 from fmpy import extract, read_model_description, simulate_fmu
 from fmpy.fmi1 import FMICallException
@@ -142,8 +142,12 @@ def test_fmi3_model_exchange_agrees_with_fmi2_model_exchange(native_fmus, native
     sig = input_signal(t, x=0.05 * np.sin(w * t), v=0.05 * w * np.cos(w * t), spring_cmd=(t >= 0.2).astype(int),
                   damper_cmd=(t >= 0.3).astype(int))
     out = ["F", "spring_state", "damper_state"]
-    runs = [simulate_fmu(fmus[STRUT], fmi_type="ModelExchange", stop_time=0.4, output_interval=1e-3, input=sig,
-                         output=out, relative_tolerance=1e-6) for fmus in (native_fmus, native_fmi3_fmus)]
+    runs = []
+    for fmus, call in ((native_fmus, "fmi2SetInteger"), (native_fmi3_fmus, "fmi3SetInt32")):
+        with refused_command_sets(call) as refused:  # fmpy sets a changed command in continuous-time mode first
+            runs.append(simulate_fmu(fmus[STRUT], fmi_type="ModelExchange", stop_time=0.4, output_interval=1e-3,
+                                     input=sig, output=out, relative_tolerance=1e-6))
+        assert refused
     fmi2, fmi3 = runs
     for name in ("spring_state", "damper_state"):
         switches = [run["time"][1:][np.diff(run[name]) != 0] for run in runs]

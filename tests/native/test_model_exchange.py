@@ -15,7 +15,7 @@ import shutil
 
 import numpy as np
 import pytest
-from drivers import input_signal
+from drivers import input_signal, refused_command_sets
 from fmpy import read_model_description, simulate_fmu
 from fmpy.fmi2 import FMU2Model
 
@@ -29,8 +29,10 @@ def test_the_strut_in_model_exchange_switches_its_valve_when_the_co_simulation_d
                   damper_cmd=(t >= 0.3).astype(int))
     out = ["F", "spring_state", "damper_state"]
     cs = simulate_fmu(native_fmus["HydroPneumaticStrut"], stop_time=0.4, output_interval=1e-3, input=sig, output=out)
-    me = simulate_fmu(native_fmus["HydroPneumaticStrut"], fmi_type="ModelExchange", stop_time=0.4,
-                      output_interval=1e-3, input=sig, output=out, relative_tolerance=1e-6)
+    with refused_command_sets("fmi2SetInteger") as refused:
+        me = simulate_fmu(native_fmus["HydroPneumaticStrut"], fmi_type="ModelExchange", stop_time=0.4,
+                          output_interval=1e-3, input=sig, output=out, relative_tolerance=1e-6)
+    assert refused  # fmpy's root function set the changed commands in continuous-time mode first
     for name in ("spring_state", "damper_state"):
         t_cs = cs["time"][1:][np.diff(cs[name]) != 0]
         t_me = me["time"][1:][np.diff(me[name]) != 0]
