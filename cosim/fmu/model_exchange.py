@@ -117,7 +117,7 @@ class MeInstance(FmuInstance):
         self.solver: _Solver | None = None
         self.next_event = math.inf
         self.events = 0  # event modes after the start: commands and jumps at a point, time and state events
-        self.hold_end: list[float] | None = None  # the held inputs where the last integration ended
+        self.hold_end: list[float] | None = None  # the held inputs where the last integration ended, until compared
         self.in_event = False  # an event is open at this point (switch, settle); resume closes it
 
     def _model_identifier(self) -> str:
@@ -160,13 +160,13 @@ class MeInstance(FmuInstance):
         another; the rest, in which the switches the jump made due apply, waits for
         :meth:`resume`. Outputs read in between are a co-simulation FMU's at the point: the jump
         taken (it corrects its outputs as the new x arrives), a switch due there not yet (it
-        applies inside the step). :meth:`advance` calls it too, for a master that does not; a
-        second call at the same point finds no jump."""
+        applies inside the step). :meth:`advance` calls it too, for a master that does not; once
+        the inputs are compared, the next call compares nothing until an integration has ended
+        (the harness's couplings call it at every point, so the inputs are read once a step)."""
         if self.hold_end is None:
             return
-        now = [value.get()[0] for value, _ in self.hold]
-        jumped = any(abs(value - end) > _JUMP_TOLERANCE for value, end in zip(now, self.hold_end))
-        self.hold_end = now
+        jumped = any(abs(value.get()[0] - end) > _JUMP_TOLERANCE for (value, _), end in zip(self.hold, self.hold_end))
+        self.hold_end = None
         if jumped:
             self._open_event()
             self._event_step()
